@@ -1,0 +1,92 @@
+"""The triage request/response schema shared by triage-api, the hub and any EMS client.
+
+Field names are fixed by the project (issue #2); units are in the names. Every input is optional,
+because a robot at a victim's side rarely gets every vital sign, but a request must carry at least
+one usable field.
+"""
+
+from enum import StrEnum
+from typing import Annotated, Literal, Self
+
+from pydantic import Field, StringConstraints, ValidationInfo, field_validator, model_validator
+
+from artemis_shared.limits import AGE_LIMIT, PAIN_LIMIT, VITAL_LIMITS, check_vital
+from artemis_shared.messages import Contract, MentalStatus
+
+
+class Sex(StrEnum):
+    FEMALE = "female"
+    MALE = "male"
+    UNKNOWN = "unknown"
+
+
+class MciCategory(StrEnum):
+    """START / JumpSTART colours, with their NEMSIS v3.5 eScene.08 codes in ``NEMSIS_ESCENE_08``."""
+
+    IMMEDIATE = "immediate"  # red
+    DELAYED = "delayed"  # yellow
+    MINOR = "minor"  # green
+    EXPECTANT = "expectant"  # black
+
+
+NEMSIS_ESCENE_08 = {
+    MciCategory.IMMEDIATE: "2708001",
+    MciCategory.DELAYED: "2708003",
+    MciCategory.MINOR: "2708005",
+    MciCategory.EXPECTANT: "2708007",
+}
+
+Acuity = Annotated[int, Field(ge=1, le=5, description="ESI-like level, 1 = most urgent")]
+
+
+class TriageRequest(Contract):
+    age_years: Annotated[float, Field(ge=AGE_LIMIT.low, le=AGE_LIMIT.high)] | None = None
+    sex: Sex | None = None
+    heart_rate_bpm: float | None = None
+    resp_rate_per_min: float | None = None
+    spo2_pct: float | None = None
+    systolic_bp_mmhg: float | None = None
+    diastolic_bp_mmhg: float | None = None
+    temperature_c: float | None = None
+    pain_0_10: Annotated[int, Field(ge=PAIN_LIMIT.low, le=PAIN_LIMIT.high)] | None = None
+    mental_status: MentalStatus | None = None
+    chief_complaint: Annotated[str, StringConstraints(max_length=2000)] | None = None
+    injury: bool | None = None
+    ambulatory: bool | None = Field(
+        default=None, description="START's first question: can the person walk? Unknown if absent."
+    )
+
+    @field_validator(*VITAL_LIMITS)
+    @classmethod
+    def _possible(cls, value: float | None, info: ValidationInfo) -> float | None:
+        if value is not None:
+            check_vital(info.field_name or "", value)
+        return value
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Self:
+        if not self.model_fields_set or all(
+            getattr(self, name) is None for name in type(self).model_fields
+        ):
+            raise ValueError("the request has no usable field: give at least one vital, age or complaint")
+        if (
+            self.systolic_bp_mmhg is not None
+            and self.diastolic_bp_mmhg is not None
+            and self.diastolic_bp_mmhg > self.systolic_bp_mmhg
+        ):
+            raise ValueError("diastolic_bp_mmhg must not exceed systolic_bp_mmhg")
+        return self
+
+
+class ModelRef(Contract):
+    name: str
+    version: str
+    sha256: Annotated[str, StringConstraints(pattern=r"^[0-9a-f]{64}$")]
+
+
+class TriageResponse(Contract):
+    acuity: Acuity
+    probabilities: dict[Literal[1, 2, 3, 4, 5], Annotated[float, Field(ge=0, le=1)]]
+    mci_category: MciCategory
+    rules_fired: list[str]
+    model: ModelRef
