@@ -1,7 +1,7 @@
 """Zenoh key expressions: the one place that spells them.
 
-    artemis/<incident>/robot/<robot_id>/<stream>   a robot's published messages
-    artemis/<incident>/hub/ack/<robot_id>          the hub's HubAck after each commit
+artemis/<incident>/robot/<robot_id>/<stream>   a robot's published messages
+artemis/<incident>/hub/ack/<robot_id>          the hub's HubAck after each commit
 """
 
 from dataclasses import dataclass

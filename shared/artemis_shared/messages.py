@@ -29,9 +29,7 @@ from artemis_shared.limits import AGE_LIMIT, PAIN_LIMIT, VITAL_LIMITS, check_vit
 from artemis_shared.timeutil import UtcDatetime, utc_now
 
 # Ids become Zenoh key segments, so they must never contain '/', '*', '$', '?' or '#'.
-Identifier = Annotated[
-    str, StringConstraints(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
-]
+Identifier = Annotated[str, StringConstraints(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")]
 Seq = Annotated[int, Field(ge=0, lt=2**63)]
 Metres = Annotated[float, Field(allow_inf_nan=False, ge=-100_000, le=100_000)]
 Radians = Annotated[float, Field(allow_inf_nan=False, ge=-math.pi, le=math.pi)]

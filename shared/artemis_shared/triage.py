@@ -6,7 +6,7 @@ one usable field.
 """
 
 from enum import StrEnum
-from typing import Annotated, Literal, Self
+from typing import Annotated, Self
 
 from pydantic import Field, StringConstraints, ValidationInfo, field_validator, model_validator
 
@@ -65,9 +65,7 @@ class TriageRequest(Contract):
 
     @model_validator(mode="after")
     def _consistent(self) -> Self:
-        if not self.model_fields_set or all(
-            getattr(self, name) is None for name in type(self).model_fields
-        ):
+        if not self.model_fields_set or all(getattr(self, name) is None for name in type(self).model_fields):
             raise ValueError("the request has no usable field: give at least one vital, age or complaint")
         if (
             self.systolic_bp_mmhg is not None
@@ -86,7 +84,15 @@ class ModelRef(Contract):
 
 class TriageResponse(Contract):
     acuity: Acuity
-    probabilities: dict[Literal[1, 2, 3, 4, 5], Annotated[float, Field(ge=0, le=1)]]
+    probabilities: dict[Acuity, Annotated[float, Field(ge=0, le=1)]]
     mci_category: MciCategory
     rules_fired: list[str]
     model: ModelRef
+
+    @model_validator(mode="after")
+    def _a_distribution_over_all_levels(self) -> Self:
+        if set(self.probabilities) != {1, 2, 3, 4, 5}:
+            raise ValueError("probabilities must give every level 1-5")
+        if abs(sum(self.probabilities.values()) - 1.0) > 1e-3:
+            raise ValueError("probabilities must sum to 1")
+        return self

@@ -28,3 +28,7 @@ def zenoh_config(settings: ZenohSettings) -> zenoh.Config:
 
 def open_session(settings: ZenohSettings) -> zenoh.Session:
     return zenoh.open(zenoh_config(settings))
+
+
+def close_session(session: zenoh.Session) -> None:
+    session.close()  # type: ignore[no-untyped-call]  # zenoh's stubs leave close() untyped

@@ -1,1 +1,1 @@
-"""."""
+"""ARTEMIS robot agent: one process per robot."""

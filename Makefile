@@ -1,0 +1,36 @@
+# ARTEMIS — every entry point. `make demo` runs the system; `make test` checks it.
+SHELL := /bin/bash
+VENV := .venv
+PY := $(VENV)/bin/python
+ROBOTS ?= 1
+SCENE ?=
+STAMP := $(VENV)/.setup-done
+
+.PHONY: setup test lint format demo bench clean
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml scripts/setup.sh
+	bash scripts/setup.sh
+	touch $(STAMP)
+
+lint: setup
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/mypy
+
+format: setup
+	$(VENV)/bin/ruff format .
+	$(VENV)/bin/ruff check --fix .
+
+test: lint
+	$(VENV)/bin/pytest
+
+demo: setup
+	$(VENV)/bin/artemis-sim demo --robots $(ROBOTS) $(if $(SCENE),--scene $(SCENE))
+
+bench: setup
+	$(PY) bench/run.py
+
+clean:
+	rm -rf var bench-results test-artifacts .pytest_cache .mypy_cache .ruff_cache

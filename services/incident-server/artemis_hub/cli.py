@@ -1,0 +1,24 @@
+"""`artemis-hub`: run the incident server."""
+
+import argparse
+import logging
+
+import uvicorn
+
+from artemis_hub.config import HubSettings
+from artemis_hub.main import create_app
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(
+        prog="artemis-hub",
+        description="ARTEMIS incident server: Zenoh ingest, REST API. Settings: ARTEMIS_* variables.",
+    )
+    parser.add_argument("--host", help="bind address (ARTEMIS_HOST, default 127.0.0.1)")
+    parser.add_argument("--port", type=int, help="HTTP port (ARTEMIS_PORT, default 8000)")
+    parser.add_argument("--database-url", help="SQLAlchemy URL (DATABASE_URL, default sqlite:///var/hub.db)")
+    args = parser.parse_args(argv)
+    overrides = {k: v for k, v in vars(args).items() if v is not None}
+    settings = HubSettings(**overrides)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s hub %(levelname)s %(name)s: %(message)s")
+    uvicorn.run(create_app(settings), host=settings.host, port=settings.port, log_level="info")

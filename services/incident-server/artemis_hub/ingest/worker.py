@@ -1,0 +1,159 @@
+"""Zenoh -> database: the hub's ingest loop.
+
+The Zenoh callback only enqueues; one writer thread decodes, stores a batch per commit, and then
+publishes a HubAck per robot naming every seq that is now durably stored (new or a replay). A
+message dropped because the queue is full, or lost with a failed commit, is simply never acked:
+the robot's outbox sends it again. That is the whole delivery guarantee: acked => committed.
+"""
+
+import logging
+import queue
+import threading
+import time
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from pydantic import ValidationError
+from sqlalchemy.orm import Session, sessionmaker
+
+from artemis_hub.database.core import transaction
+from artemis_hub.ingest.service import store_batch
+from artemis_shared.keys import all_robots, decode_message, hub_ack_key
+from artemis_shared.messages import HubAck, RobotMessage
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class IngestStats:
+    received: int = 0
+    stored: int = 0
+    duplicates: int = 0
+    rejected: int = 0
+    dropped: int = 0
+    failed_commits: int = 0
+    batches: int = 0
+    last_rejection: str | None = None
+    lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+
+    def snapshot(self) -> dict[str, Any]:
+        with self.lock:
+            return {k: v for k, v in vars(self).items() if k != "lock"}
+
+
+class IngestWorker:
+    def __init__(
+        self,
+        session: Any,
+        factory: sessionmaker[Session],
+        incident_id: str,
+        hub_id: str,
+        *,
+        batch_max: int,
+        batch_wait_s: float,
+        on_stored: Any = None,
+        queue_max: int = 50_000,
+    ) -> None:
+        self._zenoh = session
+        self._factory = factory
+        self._incident_id = incident_id
+        self._hub_id = hub_id
+        self._batch_max = batch_max
+        self._batch_wait_s = batch_wait_s
+        self._on_stored = on_stored
+        self._queue: queue.Queue[tuple[str, bytes]] = queue.Queue(maxsize=queue_max)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="ingest-writer", daemon=True)
+        self._subscriber: Any = None
+        self.stats = IngestStats()
+
+    def start(self) -> None:
+        self._thread.start()
+        self._subscriber = self._zenoh.declare_subscriber(all_robots(self._incident_id), self._enqueue)
+
+    def stop(self) -> None:
+        if self._subscriber is not None:
+            self._subscriber.undeclare()
+        self._stop.set()
+        self._thread.join(timeout=10)
+
+    def _enqueue(self, sample: Any) -> None:
+        try:
+            self._queue.put_nowait((str(sample.key_expr), sample.payload.to_bytes()))
+        except queue.Full:
+            with self.stats.lock:
+                self.stats.dropped += 1  # never acked, so the robot resends it
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            raw = self._gather()
+            if raw:
+                self._process(raw)
+
+    def _gather(self) -> list[tuple[str, bytes]]:
+        try:
+            batch = [self._queue.get(timeout=0.2)]
+        except queue.Empty:
+            return []
+        deadline = time.monotonic() + self._batch_wait_s
+        while len(batch) < self._batch_max:
+            remaining = deadline - time.monotonic()
+            try:
+                batch.append(
+                    self._queue.get(timeout=max(remaining, 0)) if remaining > 0 else self._queue.get_nowait()
+                )
+            except queue.Empty:
+                break
+        return batch
+
+    def _process(self, raw: Sequence[tuple[str, bytes]]) -> None:
+        messages = [m for m in (self._decode(key, payload) for key, payload in raw) if m is not None]
+        with self.stats.lock:
+            self.stats.received += len(raw)
+        if not messages:
+            return
+        try:
+            self._commit(messages)
+        except Exception:
+            log.exception("batch commit failed; storing its %d messages one by one", len(messages))
+            for message in messages:
+                self._commit_alone(message)
+
+    def _decode(self, key: str, payload: bytes) -> RobotMessage | None:
+        try:
+            return decode_message(key, payload)
+        except (ValidationError, ValueError) as exc:
+            log.warning("rejected message on %s: %s", key, exc)
+            with self.stats.lock:
+                self.stats.rejected += 1
+                self.stats.last_rejection = f"{key}: {str(exc)[:300]}"
+            return None
+
+    def _commit(self, messages: Sequence[RobotMessage]) -> None:
+        with transaction(self._factory) as session:
+            fresh = store_batch(session, self._incident_id, messages)
+        with self.stats.lock:
+            self.stats.batches += 1
+            self.stats.stored += len(fresh)
+            self.stats.duplicates += len(messages) - len(fresh)
+        self._ack([m for m in messages if m.incident_id == self._incident_id])
+        if fresh and self._on_stored is not None:
+            self._on_stored(fresh)
+
+    def _commit_alone(self, message: RobotMessage) -> None:
+        try:
+            self._commit([message])
+        except Exception:
+            log.exception("could not store %s; it stays unacknowledged", message.message_id)
+            with self.stats.lock:
+                self.stats.failed_commits += 1
+
+    def _ack(self, messages: Sequence[RobotMessage]) -> None:
+        by_robot: dict[str, list[int]] = defaultdict(list)
+        for message in messages:
+            by_robot[message.robot_id].append(message.seq)
+        for robot_id, seqs in by_robot.items():
+            ack = HubAck(robot_id=robot_id, seqs=sorted(set(seqs)), hub_id=self._hub_id)
+            self._zenoh.put(hub_ack_key(self._incident_id, robot_id), ack.model_dump_json())

@@ -1,0 +1,58 @@
+"""Robots of the fleet, as the hub last heard from them, and the raw message log."""
+
+from datetime import datetime
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict
+from sqlalchemy import JSON, BigInteger, Float, String, UniqueConstraint
+from sqlalchemy.orm import Mapped, mapped_column
+
+from artemis_hub.database.core import Base, UtcDateTime
+
+
+class Robot(Base):
+    __tablename__ = "robot"
+    __table_args__ = (UniqueConstraint("incident_id", "robot_id"),)
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    incident_id: Mapped[str] = mapped_column(String(64), index=True)
+    robot_id: Mapped[str] = mapped_column(String(64))
+    last_seen_at: Mapped[datetime] = mapped_column(UtcDateTime())
+    x_m: Mapped[float | None] = mapped_column(Float)
+    y_m: Mapped[float | None] = mapped_column(Float)
+    yaw_rad: Mapped[float | None] = mapped_column(Float)
+    battery_pct: Mapped[float | None] = mapped_column(Float)
+    mode: Mapped[str | None] = mapped_column(String(32))
+    last_error: Mapped[str | None] = mapped_column(String(500))
+    status_seq: Mapped[int] = mapped_column(BigInteger, default=-1)
+
+
+class RobotMessageRecord(Base):
+    """Every message stored exactly once: the unique key is what makes replays harmless."""
+
+    __tablename__ = "robot_message"
+    __table_args__ = (UniqueConstraint("incident_id", "message_id"),)
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    incident_id: Mapped[str] = mapped_column(String(64))
+    message_id: Mapped[str] = mapped_column(String(140))
+    robot_id: Mapped[str] = mapped_column(String(64), index=True)
+    seq: Mapped[int] = mapped_column(BigInteger)
+    kind: Mapped[str] = mapped_column(String(16))
+    created_at: Mapped[datetime] = mapped_column(UtcDateTime())
+    received_at: Mapped[datetime] = mapped_column(UtcDateTime())
+    payload: Mapped[dict[str, Any]] = mapped_column(JSON)
+
+
+class RobotRead(BaseModel):
+    model_config = ConfigDict(from_attributes=True)
+
+    robot_id: str
+    incident_id: str
+    last_seen_at: datetime
+    x_m: float | None
+    y_m: float | None
+    yaw_rad: float | None
+    battery_pct: float | None
+    mode: str | None
+    last_error: str | None

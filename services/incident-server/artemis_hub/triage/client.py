@@ -1,0 +1,42 @@
+"""HTTP client for triage-api. The hub knows it only through the shared triage contract."""
+
+from typing import Protocol
+
+import httpx
+
+from artemis_shared.triage import TriageRequest, TriageResponse
+
+
+class TriageUnavailableError(Exception):
+    """triage-api gave no acuity: unreachable, or up without a model (``no_model``)."""
+
+    def __init__(self, reason: str, *, no_model: bool = False) -> None:
+        super().__init__(reason)
+        self.no_model = no_model
+
+
+class Assessor(Protocol):
+    def assess(self, request: TriageRequest) -> TriageResponse: ...
+
+
+class TriageClient:
+    def __init__(self, base_url: str, timeout_s: float) -> None:
+        self._http = httpx.Client(base_url=base_url, timeout=timeout_s)
+
+    def assess(self, request: TriageRequest) -> TriageResponse:
+        try:
+            response = self._http.post(
+                "/v1/triage",
+                content=request.model_dump_json(exclude_none=True),
+                headers={"content-type": "application/json"},
+            )
+        except httpx.HTTPError as exc:
+            raise TriageUnavailableError(f"triage-api unreachable: {exc.__class__.__name__}") from exc
+        if response.status_code == 503:
+            raise TriageUnavailableError(f"triage-api: {response.text[:200]}", no_model=True)
+        if response.status_code != 200:
+            raise TriageUnavailableError(f"triage-api answered {response.status_code}: {response.text[:200]}")
+        return TriageResponse.model_validate_json(response.content)
+
+    def close(self) -> None:
+        self._http.close()

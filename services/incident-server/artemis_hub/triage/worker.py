@@ -1,0 +1,46 @@
+"""Background loop that triages victims as reports arrive, and retries those left waiting."""
+
+import logging
+import threading
+
+from sqlalchemy.orm import Session, sessionmaker
+
+from artemis_hub.triage.client import TriageClient
+from artemis_hub.triage.service import triage_pending
+
+log = logging.getLogger(__name__)
+
+
+class TriageWorker:
+    def __init__(
+        self, factory: sessionmaker[Session], client: TriageClient, incident_id: str, retry_s: float
+    ) -> None:
+        self._factory = factory
+        self._client = client
+        self._incident_id = incident_id
+        self._retry_s = retry_s
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="triage-worker", daemon=True)
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def poke(self) -> None:
+        """New reports were stored: run a pass now instead of at the next retry tick."""
+        self._wake.set()
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._wake.set()
+        self._thread.join(timeout=10)
+        self._client.close()
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            try:
+                triage_pending(self._factory, self._client, self._incident_id)
+            except Exception:
+                log.exception("triage pass failed; retrying in %.1f s", self._retry_s)
+            self._wake.wait(timeout=self._retry_s)
+            self._wake.clear()

@@ -1,0 +1,31 @@
+"""Robot agent settings, read from ARTEMIS_ROBOT_* environment variables (and .env)."""
+
+from pathlib import Path
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+from artemis_shared.zenoh_session import ZenohSettings
+
+_ID = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"
+
+
+class RobotSettings(BaseSettings):
+    model_config = SettingsConfigDict(
+        env_prefix="ARTEMIS_ROBOT_", env_file=".env", env_nested_delimiter="__", extra="ignore"
+    )
+
+    robot_id: str = Field(default="robot-1", pattern=_ID)
+    incident_id: str = Field(default="demo", pattern=_ID)
+    state_dir: Path = Field(default=Path("var/robots"), description="outbox and seq counter live here")
+    scene: Path | None = Field(default=None, description="scene JSON for the scripted mission")
+    speed_m_s: float = Field(default=1.0, gt=0, description="scripted walking speed")
+    time_scale: float = Field(default=1.0, gt=0, description=">1 runs the scripted mission faster")
+    status_period_s: float = Field(default=1.0, gt=0)
+    resend_after_s: float = Field(default=2.0, gt=0, description="first retry of an unacked message")
+    resend_max_s: float = Field(default=30.0, gt=0, description="retry back-off cap")
+    outbox_max_messages: int = Field(default=100_000, ge=100, description="bounds the outbox on disk")
+    zenoh: ZenohSettings = Field(default_factory=lambda: ZenohSettings(connect=["tcp/127.0.0.1:7447"]))
+
+    def outbox_path(self) -> Path:
+        return self.state_dir / f"{self.robot_id}.outbox.sqlite"

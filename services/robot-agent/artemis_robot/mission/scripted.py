@@ -1,0 +1,152 @@
+"""The walking-skeleton mission: replay a path through a scene's victims and report each one.
+
+It stands in for search, perception and interview (issues #6 and #7) while publishing the real
+contract messages through the real outbox, so every seam downstream is exercised. Its detections
+and vitals say ``scripted`` so no one can mistake them for sensed values.
+"""
+
+import math
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+from artemis_robot.mission.route import leg, nearest_neighbour_order, standoff
+from artemis_shared.messages import (
+    Measurement,
+    PersonDetection,
+    Pose2D,
+    PoseSample,
+    RobotMessage,
+    RobotMode,
+    RobotStatus,
+    SitePoint,
+    TrackSample,
+    VictimReport,
+    VitalsReading,
+)
+from artemis_shared.timeutil import utc_now
+from artemis_sim.scene import Scene, SceneVictim
+
+STANDOFF_M = 1.0
+_VITALS = (
+    "heart_rate_bpm",
+    "resp_rate_per_min",
+    "spo2_pct",
+    "systolic_bp_mmhg",
+    "diastolic_bp_mmhg",
+    "temperature_c",
+)
+
+
+class ScriptedMission:
+    def __init__(
+        self,
+        scene: Scene,
+        incident_id: str,
+        robot_id: str,
+        next_seq: Callable[[], int],
+        publish: Callable[[RobotMessage], None],
+        *,
+        speed_m_s: float,
+        time_scale: float,
+        status_period_s: float,
+        start: tuple[float, float] = (1.0, 1.0),
+    ) -> None:
+        self._scene, self._publish, self._next_seq = scene, publish, next_seq
+        self._ids = {"incident_id": incident_id, "robot_id": robot_id}
+        self._speed, self._scale, self._status_period = speed_m_s, time_scale, status_period_s
+        self._pose = Pose2D(x_m=start[0], y_m=start[1], yaw_rad=0.0)
+        self._track: list[PoseSample] = []
+        self._mode = RobotMode.SEARCHING
+        self._last_status = 0.0
+
+    def _envelope(self) -> dict[str, Any]:
+        return {**self._ids, "seq": self._next_seq()}
+
+    def run(self, stop: threading.Event) -> None:
+        here = (self._pose.x_m, self._pose.y_m)
+        victims = self._scene.victims
+        for index in nearest_neighbour_order(here, [(v.x_m, v.y_m) for v in victims]):
+            if stop.is_set():
+                return
+            self._visit(victims[index], stop)
+        self._mode = RobotMode.DONE
+        self._flush_track()
+        self._send_status()
+
+    def _visit(self, victim: SceneVictim, stop: threading.Event) -> None:
+        self._mode = RobotMode.APPROACHING
+        here = (self._pose.x_m, self._pose.y_m)
+        goal = standoff(here, (victim.x_m, victim.y_m), STANDOFF_M)
+        dt = 0.2
+        for x, y, yaw in leg(here, goal, self._speed, dt):
+            if stop.wait(dt / self._scale):
+                return
+            self._move(x, y, yaw)
+        self._mode = RobotMode.INTERVIEWING
+        self._flush_track()
+        self._report(victim)
+
+    def _move(self, x: float, y: float, yaw: float) -> None:
+        self._pose = Pose2D(x_m=x, y_m=y, yaw_rad=math.remainder(yaw, math.tau))
+        self._track.append(PoseSample(t=utc_now(), pose=self._pose, source="scripted"))
+        if time.monotonic() - self._last_status >= self._status_period / self._scale:
+            self._send_status()
+            self._flush_track()
+
+    def _send_status(self) -> None:
+        self._last_status = time.monotonic()
+        self._publish(RobotStatus(**self._envelope(), pose=self._pose, battery_pct=100.0, mode=self._mode))
+
+    def _flush_track(self) -> None:
+        if self._track:
+            self._publish(TrackSample(**self._envelope(), samples=self._track))
+            self._track = []
+
+    def _report(self, victim: SceneVictim) -> None:
+        encounter = f"{self._ids['robot_id']}-{victim.victim_id}"
+        range_m = math.dist((self._pose.x_m, self._pose.y_m), (victim.x_m, victim.y_m))
+        bearing = math.remainder(
+            math.atan2(victim.y_m - self._pose.y_m, victim.x_m - self._pose.x_m) - self._pose.yaw_rad,
+            math.tau,
+        )
+        where = SitePoint(x_m=victim.x_m, y_m=victim.y_m)
+        detection = PersonDetection(
+            **self._envelope(),
+            encounter_id=encounter,
+            detector="scripted",
+            bearing_rad=bearing,
+            range_m=range_m,
+            range_source="none",
+            robot_pose=self._pose,
+            position=where,
+            confidence=1.0,
+        )
+        self._publish(detection)
+        vitals = self._scripted_vitals(victim, encounter)
+        for reading in vitals:
+            self._publish(reading)
+        self._publish(
+            VictimReport(
+                **self._envelope(),
+                encounter_id=encounter,
+                location=where,
+                detection=detection,
+                vitals=vitals,
+                age_years=victim.record.age_years if victim.record else None,
+            )
+        )
+
+    def _scripted_vitals(self, victim: SceneVictim, encounter: str) -> list[VitalsReading]:
+        if victim.record is None:
+            return []
+        values = {name: getattr(victim.record, name) for name in _VITALS}
+        fields = {name: Measurement(value=v) for name, v in values.items() if v is not None}
+        if not fields:
+            return []
+        return [
+            VitalsReading(
+                **self._envelope(), encounter_id=encounter, sensor="scripted-scene-record", **fields
+            )
+        ]

@@ -1,0 +1,1 @@
+"""Reporting to the hub: the on-disk outbox and the Zenoh link."""

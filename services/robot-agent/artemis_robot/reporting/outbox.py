@@ -1,0 +1,93 @@
+"""The robot's on-disk outbox: a message is deleted only when the hub has acknowledged it.
+
+SQLite gives atomic writes and survives a process kill; the seq counter lives in the same file
+so seqs stay monotonic across restarts (a restarted robot never reuses a seq the hub has seen).
+"""
+
+import sqlite3
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from artemis_shared.keys import encode_message, key_for
+from artemis_shared.messages import RobotMessage
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS outbox (
+    seq INTEGER PRIMARY KEY, key TEXT NOT NULL, payload BLOB NOT NULL, kind TEXT NOT NULL,
+    attempts INTEGER NOT NULL DEFAULT 0, next_attempt REAL NOT NULL
+);
+CREATE TABLE IF NOT EXISTS counter (id INTEGER PRIMARY KEY CHECK (id = 1), next_seq INTEGER NOT NULL);
+INSERT OR IGNORE INTO counter (id, next_seq) VALUES (1, 0);
+"""
+
+
+class OutboxFullError(Exception):
+    pass
+
+
+@dataclass(frozen=True)
+class Pending:
+    seq: int
+    key: str
+    payload: bytes
+    attempts: int
+
+
+class Outbox:
+    def __init__(self, path: Path, max_messages: int) -> None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self._db = sqlite3.connect(path, check_same_thread=False, isolation_level=None)
+        self._db.execute("PRAGMA journal_mode=WAL")
+        self._db.execute("PRAGMA synchronous=FULL")
+        self._db.executescript(_SCHEMA)
+        self._lock = threading.Lock()
+        self._max = max_messages
+
+    def next_seq(self) -> int:
+        with self._lock:
+            (seq,) = self._db.execute(
+                "UPDATE counter SET next_seq = next_seq + 1 WHERE id = 1 RETURNING next_seq - 1"
+            ).fetchone()
+            return int(seq)
+
+    def put(self, message: RobotMessage) -> None:
+        with self._lock:
+            if self._count() >= self._max:
+                raise OutboxFullError(f"outbox holds {self._max} unacknowledged messages")
+            self._db.execute(
+                "INSERT INTO outbox (seq, key, payload, kind, next_attempt) VALUES (?, ?, ?, ?, ?)",
+                (message.seq, key_for(message), encode_message(message), message.kind, time.time()),
+            )
+
+    def due(self, now: float, limit: int = 200) -> list[Pending]:
+        with self._lock:
+            rows = self._db.execute(
+                "SELECT seq, key, payload, attempts FROM outbox WHERE next_attempt <= ? ORDER BY seq LIMIT ?",
+                (now, limit),
+            ).fetchall()
+        return [Pending(int(s), str(k), bytes(p), int(a)) for s, k, p, a in rows]
+
+    def mark_sent(self, retries: list[tuple[int, float]]) -> None:
+        """Record a send of each (seq, time of its next retry)."""
+        with self._lock:
+            self._db.executemany(
+                "UPDATE outbox SET attempts = attempts + 1, next_attempt = ? WHERE seq = ?",
+                [(retry_at, seq) for seq, retry_at in retries],
+            )
+
+    def acknowledge(self, seqs: list[int]) -> None:
+        with self._lock:
+            self._db.executemany("DELETE FROM outbox WHERE seq = ?", [(s,) for s in seqs])
+
+    def pending_count(self) -> int:
+        with self._lock:
+            return self._count()
+
+    def _count(self) -> int:
+        return int(self._db.execute("SELECT COUNT(*) FROM outbox").fetchone()[0])
+
+    def close(self) -> None:
+        with self._lock:
+            self._db.close()

@@ -1,0 +1,1 @@
+"""Triage assessments: the /v1/triage endpoints."""

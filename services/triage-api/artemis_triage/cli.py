@@ -1,0 +1,24 @@
+"""`artemis-triage`: run triage-api."""
+
+import argparse
+import logging
+from pathlib import Path
+
+import uvicorn
+
+from artemis_triage.config import TriageSettings
+from artemis_triage.main import create_app
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(
+        prog="artemis-triage",
+        description="ARTEMIS triage-api: acuity from vitals, age and complaint. Settings: ARTEMIS_TRIAGE_*.",
+    )
+    parser.add_argument("--host", help="bind address (ARTEMIS_TRIAGE_HOST, default 127.0.0.1)")
+    parser.add_argument("--port", type=int, help="HTTP port (ARTEMIS_TRIAGE_PORT, default 8001)")
+    parser.add_argument("--model-dir", type=Path, help="model folder (ARTEMIS_TRIAGE_MODEL_DIR)")
+    args = parser.parse_args(argv)
+    settings = TriageSettings(**{k: v for k, v in vars(args).items() if v is not None})
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s triage %(levelname)s %(name)s: %(message)s")
+    uvicorn.run(create_app(settings), host=settings.host, port=settings.port, log_level="info")

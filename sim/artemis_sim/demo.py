@@ -1,0 +1,135 @@
+"""`make demo`: the whole system as local processes on this machine.
+
+triage-api, the incident server (SQLite), the web app and N robots, joined by Zenoh in peer mode
+on loopback. Ctrl-C (or SIGTERM) stops every process it started.
+"""
+
+import argparse
+import os
+import signal
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+from types import FrameType
+
+from artemis_sim.scene import generate_scene
+
+_BIN = Path(sys.executable).parent
+
+
+def _wait_http(url: str, timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            with urllib.request.urlopen(url, timeout=1):
+                return True
+        except OSError:
+            time.sleep(0.2)
+    return False
+
+
+class Fleet:
+    """Child processes started in order and stopped in reverse."""
+
+    def __init__(self, log_dir: Path) -> None:
+        self._log_dir = log_dir
+        self._children: list[tuple[str, subprocess.Popen[bytes]]] = []
+
+    def start(self, name: str, argv: list[str], env: dict[str, str]) -> None:
+        log = (self._log_dir / f"{name}.log").open("ab")
+        child = subprocess.Popen(argv, env={**os.environ, **env}, stdout=log, stderr=subprocess.STDOUT)
+        self._children.append((name, child))
+
+    def dead(self) -> list[str]:
+        return [name for name, child in self._children if child.poll() is not None]
+
+    def stop(self) -> None:
+        for _name, child in reversed(self._children):
+            if child.poll() is None:
+                child.terminate()
+        for _name, child in reversed(self._children):
+            try:
+                child.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                child.kill()
+
+
+def _parse(argv: list[str] | None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="artemis-sim demo", description=__doc__)
+    parser.add_argument("--robots", type=int, default=1)
+    parser.add_argument("--scene", type=Path, help="scene JSON; default: a seeded scene is generated")
+    parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument("--victims", type=int, default=10)
+    parser.add_argument("--var-dir", type=Path, default=Path("var/demo"), help="databases, outboxes and logs")
+    parser.add_argument("--zenoh-port", type=int, default=7447)
+    return parser.parse_args(argv)
+
+
+def _start_services(fleet: Fleet, var: Path, zenoh_port: int) -> None:
+    endpoint = f'["tcp/127.0.0.1:{zenoh_port}"]'
+    fleet.start("triage-api", [str(_BIN / "artemis-triage")], {})
+    fleet.start(
+        "incident-server",
+        [str(_BIN / "artemis-hub")],
+        {
+            "DATABASE_URL": f"sqlite:///{var / 'hub.db'}",
+            "ARTEMIS_ZENOH__LISTEN": endpoint,
+        },
+    )
+    fleet.start("web-ui", [str(_BIN / "artemis-web")], {})
+
+
+def _start_robots(fleet: Fleet, var: Path, scene: Path, robots: int, zenoh_port: int) -> None:
+    for index in range(1, robots + 1):
+        fleet.start(
+            f"robot-{index}",
+            [str(_BIN / "artemis-robot")],
+            {
+                "ARTEMIS_ROBOT_ROBOT_ID": f"robot-{index}",
+                "ARTEMIS_ROBOT_SCENE": str(scene),
+                "ARTEMIS_ROBOT_STATE_DIR": str(var / "robots"),
+                "ARTEMIS_ROBOT_ZENOH__CONNECT": f'["tcp/127.0.0.1:{zenoh_port}"]',
+            },
+        )
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parse(argv)
+    var: Path = args.var_dir.resolve()
+    var.mkdir(parents=True, exist_ok=True)
+    for stale in [*var.glob("hub.db*"), *var.glob("robots/*")]:
+        stale.unlink()  # each demo starts a fresh incident
+    scene = args.scene or var / "scene.json"
+    if args.scene is None:
+        generate_scene(args.seed, args.victims).save(scene)
+    fleet = Fleet(var)
+    stopping = False
+
+    def on_signal(_signum: int, _frame: FrameType | None) -> None:
+        nonlocal stopping
+        stopping = True
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    try:
+        _start_services(fleet, var, args.zenoh_port)
+        if not _wait_http("http://127.0.0.1:8000/healthz", 30):
+            print(f"incident server did not start; see {var}/incident-server.log", file=sys.stderr)
+            return 1
+        _start_robots(fleet, var, scene, args.robots, args.zenoh_port)
+        print(
+            f"ARTEMIS demo running: open http://127.0.0.1:8080/  (API http://127.0.0.1:8000/docs, "
+            f"logs in {var}); Ctrl-C stops everything.",
+            flush=True,
+        )
+        while not stopping:
+            if dead := [d for d in fleet.dead() if not d.startswith("robot-")]:
+                print(f"stopped unexpectedly: {', '.join(dead)}; see {var}", file=sys.stderr)
+                return 1
+            time.sleep(0.5)
+        return 0
+    finally:
+        fleet.stop()
+        print("ARTEMIS demo stopped.", flush=True)
