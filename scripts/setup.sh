@@ -4,8 +4,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# System packages the project needs at run or test time (Debian names).
-APT_PACKAGES=(${ARTEMIS_APT_PACKAGES:-})
+# System packages the project needs at run or test time: scripts/apt-packages.txt.
+mapfile -t APT_PACKAGES < <(sed -e 's/#.*//' -e '/^[[:space:]]*$/d' scripts/apt-packages.txt | awk '{print $1}')
 
 install_apt() {
   [ ${#APT_PACKAGES[@]} -eq 0 ] && return 0

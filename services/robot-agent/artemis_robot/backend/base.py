@@ -1,0 +1,74 @@
+"""The one interface between the agent and a robot body.
+
+The same agent code drives the MuJoCo world (over Zenoh, a separate process exactly as on a real
+robot) and a Unitree Go1. Every reading carries the time it was taken, because the agent's dead
+reckoning and the hub's tracks depend on it.
+"""
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+
+@dataclass(frozen=True)
+class CameraFrame:
+    t: float  # seconds, monotonic clock of the body
+    rgb: npt.NDArray[np.uint8]  # H x W x 3
+    horizontal_fov_rad: float
+
+
+@dataclass(frozen=True)
+class RangeReading:
+    t: float
+    range_m: float | None  # None: nothing within the sensor's reach
+    max_range_m: float
+
+
+@dataclass(frozen=True)
+class ImuReading:
+    t: float
+    gyro_rad_s: tuple[float, float, float]
+    accel_m_s2: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class VelocityCommand:
+    """The Go1 high-level API's level: body-frame forward and lateral speed, yaw rate."""
+
+    vx_m_s: float
+    vy_m_s: float
+    yaw_rate_rad_s: float
+
+
+@dataclass(frozen=True)
+class AudioClip:
+    sample_rate_hz: int
+    samples: npt.NDArray[np.int16]  # mono
+
+    @property
+    def duration_s(self) -> float:
+        return len(self.samples) / self.sample_rate_hz
+
+
+class RobotBackend(Protocol):
+    robot_id: str
+
+    def camera(self) -> CameraFrame: ...
+
+    def range(self) -> RangeReading: ...
+
+    def imu(self) -> ImuReading: ...
+
+    def command(self, cmd: VelocityCommand) -> None: ...
+
+    def speak(self, text: str) -> float:
+        """Say text through the robot's speaker; returns how long the speech lasts (s)."""
+        ...
+
+    def listen(self, seconds: float) -> AudioClip:
+        """Record the microphone for up to ``seconds``."""
+        ...
+
+    def close(self) -> None: ...
