@@ -96,3 +96,19 @@ class TriageResponse(Contract):
         if abs(sum(self.probabilities.values()) - 1.0) > 1e-3:
             raise ValueError("probabilities must sum to 1")
         return self
+
+
+# A batch is for EMS back-ends re-scoring a roster; the bound keeps one request's work (and its
+# JSON body) small enough that it never stalls the single-patient calls sharing the process.
+MAX_BATCH_ITEMS = 1000
+
+
+class TriageBatchRequest(Contract):
+    """Up to ``MAX_BATCH_ITEMS`` patients, scored independently; results keep the input order."""
+
+    items: Annotated[list[TriageRequest], Field(min_length=1, max_length=MAX_BATCH_ITEMS)]
+
+
+class TriageBatchResponse(Contract):
+    results: list[TriageResponse]
+    model: ModelRef

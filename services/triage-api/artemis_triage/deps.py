@@ -4,7 +4,9 @@ from typing import Annotated
 
 from fastapi import Depends, HTTPException, Request
 
-from artemis_triage.model.registry import ModelState, Predictor
+from artemis_triage.metrics import TriageMetrics
+from artemis_triage.model.inference import OnnxModel
+from artemis_triage.model.registry import ModelState
 
 
 def get_model_state(request: Request) -> ModelState:
@@ -12,12 +14,19 @@ def get_model_state(request: Request) -> ModelState:
     return state
 
 
-def get_predictor(request: Request) -> Predictor:
+def get_model(request: Request) -> OnnxModel:
+    """The verified model, or 503 with the reason (the hub reads 503 as "no model yet")."""
     state = get_model_state(request)
-    if state.predictor is None:
+    if state.model is None:
         raise HTTPException(status_code=503, detail=state.reason)
-    return state.predictor
+    return state.model
+
+
+def get_metrics(request: Request) -> TriageMetrics:
+    metrics: TriageMetrics = request.app.state.metrics
+    return metrics
 
 
 ModelStateDep = Annotated[ModelState, Depends(get_model_state)]
-PredictorDep = Annotated[Predictor, Depends(get_predictor)]
+ModelDep = Annotated[OnnxModel, Depends(get_model)]
+MetricsDep = Annotated[TriageMetrics, Depends(get_metrics)]

@@ -1,0 +1,110 @@
+"""TriageRequests -> the model's input matrix, for one request or a whole batch.
+
+``features.encode`` (shared with training) is the definition of the vector; a single request goes
+through it unchanged. A batch goes through ``encode_batch``, the same arithmetic on whole numpy
+columns (a Python loop over 1,000 rows would take longer than the inference). The two must agree
+exactly: ``registry`` refuses to serve a model when they differ on its probe rows, and the tests
+compare them on real KTAS rows and on generated requests.
+
+The free-text complaint is mapped once per distinct text (``complaint_category``) and handed to
+``features`` as ``complaint_category``, which it honours instead of mapping again.
+"""
+
+from collections.abc import Mapping, Sequence
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from artemis_shared import complaints
+from artemis_shared.triage import TriageRequest
+from artemis_triage import features
+
+Spec = Mapping[str, Any]
+UNKNOWN_AGE_AS_YEARS = 30.0  # features._flags: unknown age takes the adult limits
+
+
+@lru_cache(maxsize=8192)
+def complaint_category(text: str | None) -> str:
+    return complaints.primary(text)
+
+
+def request_fields(request: TriageRequest) -> dict[str, Any]:
+    fields = request.model_dump()
+    fields["complaint_category"] = complaint_category(request.chief_complaint)
+    return fields
+
+
+def encode_one(request: TriageRequest, spec: Spec) -> npt.NDArray[Any]:
+    """A (1, n_features) float32 matrix, built by the training code's own ``features.encode``."""
+    return features.encode(request_fields(request), spec)[np.newaxis, :]
+
+
+def _column(requests: Sequence[TriageRequest], name: str) -> npt.NDArray[Any]:
+    values = (getattr(r, name) for r in requests)
+    return np.array([np.nan if v is None else float(v) for v in values], dtype=np.float64)
+
+
+def _raw_continuous(columns: dict[str, npt.NDArray[Any]]) -> npt.NDArray[Any]:
+    sbp = columns["systolic_bp_mmhg"]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        shock_index = np.where(sbp > 0, columns["heart_rate_bpm"] / sbp, np.nan)
+    return np.column_stack([*(columns[name] for name in features.CONTINUOUS[:-1]), shock_index])
+
+
+def _scaled(raw: npt.NDArray[Any], spec: Spec) -> npt.NDArray[Any]:
+    def param(key: str) -> npt.NDArray[Any]:
+        return np.array([column[key] for column in spec["continuous"]], dtype=np.float64)
+
+    clips = np.array([column["clip"] for column in spec["continuous"]], dtype=np.float64)
+    filled = np.where(np.isnan(raw), param("impute"), np.clip(raw, clips[:, 0], clips[:, 1]))
+    scaled: npt.NDArray[np.float64] = (filled - param("mean")) / param("std")
+    return scaled
+
+
+def _danger_flags(columns: dict[str, npt.NDArray[Any]]) -> npt.NDArray[Any]:
+    age = np.nan_to_num(columns["age_years"], nan=UNKNOWN_AGE_AS_YEARS)
+    bands = np.array(features.DANGER_ZONE, dtype=np.float64)
+    band = np.searchsorted(bands[:, 0], age, side="right")  # first band with age < its upper bound
+    hr_limit, rr_limit = bands[band, 1], bands[band, 2]
+    with np.errstate(invalid="ignore"):  # NaN compares False: a missing vital raises no flag
+        return np.column_stack(
+            [
+                columns["heart_rate_bpm"] > hr_limit,
+                columns["resp_rate_per_min"] > rr_limit,
+                columns["spo2_pct"] < 92.0,
+                columns["temperature_c"] >= 38.0,
+            ]
+        )
+
+
+def _one_hot(values: Sequence[str | None], levels: Sequence[str]) -> npt.NDArray[Any]:
+    column = np.array(values, dtype=object)[:, np.newaxis]
+    hot: npt.NDArray[np.bool_] = column == np.array(levels, dtype=object)[np.newaxis, :]
+    return hot
+
+
+def _categorical(requests: Sequence[TriageRequest], spec: Spec) -> npt.NDArray[Any]:
+    mental = _one_hot([r.mental_status and str(r.mental_status) for r in requests], features.MENTAL)
+    injury = [r.injury for r in requests]
+    return np.column_stack(
+        [
+            _one_hot([r.sex and str(r.sex) for r in requests], features.SEXES),
+            mental,
+            ~mental.any(axis=1),
+            np.array([i is True for i in injury]),
+            np.array([i is None for i in injury]),
+            _one_hot([complaint_category(r.chief_complaint) for r in requests], spec["complaint_categories"]),
+        ]
+    )
+
+
+def encode_batch(requests: Sequence[TriageRequest], spec: Spec) -> npt.NDArray[Any]:
+    """An (n, n_features) float32 matrix equal, row for row, to ``features.encode``."""
+    columns = {name: _column(requests, name) for name in features.CONTINUOUS[:-1]}
+    raw = _raw_continuous(columns)
+    matrix = np.column_stack(
+        [_scaled(raw, spec), np.isnan(raw[:, :-1]), _danger_flags(columns), _categorical(requests, spec)]
+    )
+    return matrix.astype(np.float32)

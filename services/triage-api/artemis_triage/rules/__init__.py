@@ -1,0 +1,37 @@
+"""Safety rules on top of the model: ESI floors (``esi``) and the MCI colour (``mci``)."""
+
+from dataclasses import dataclass
+
+from artemis_shared.triage import MciCategory, TriageRequest
+from artemis_triage.rules import esi, mci
+
+ACUITY_1_IS_IMMEDIATE = "mci_acuity_1_is_immediate"
+
+
+@dataclass(frozen=True)
+class RuledAnswer:
+    acuity: int
+    mci_category: MciCategory
+    rules_fired: list[str]
+
+
+def apply(request: TriageRequest, model_acuity: int) -> RuledAnswer:
+    """The model's level, made more urgent wherever a rule demands it, and the START/JumpSTART colour.
+
+    Every rule only lowers the level number: the result is ``min(model, every fired cap)``. A person
+    at level 1 (needs a life-saving intervention now) is coloured Immediate even when START alone
+    would say Delayed or Minor, so the tablet never shows a level-1 victim in yellow or green.
+    """
+    cap, fired = esi.floor(request)
+    acuity = min(model_acuity, cap)
+    category, step = mci.colour(request)
+    if step is not None:
+        fired.append(step)
+    if acuity == 1 and category is not MciCategory.IMMEDIATE:
+        category = MciCategory.IMMEDIATE
+        fired.append(ACUITY_1_IS_IMMEDIATE)
+    return RuledAnswer(acuity, category, fired)
+
+
+ALL_RULE_NAMES: tuple[str, ...] = (*esi.RULE_NAMES, *mci.STEP_NAMES, ACUITY_1_IS_IMMEDIATE)
+__all__ = ["ALL_RULE_NAMES", "RuledAnswer", "apply", "esi", "mci"]
