@@ -6,6 +6,7 @@ on loopback. Ctrl-C (or SIGTERM) stops every process it started.
 
 import argparse
 import os
+import secrets
 import signal
 import subprocess
 import sys
@@ -67,17 +68,20 @@ def _parse(argv: list[str] | None) -> argparse.Namespace:
     return parser.parse_args(argv)
 
 
-def _start_services(fleet: Fleet, var: Path, zenoh_port: int) -> None:
-    endpoint = f'["tcp/127.0.0.1:{zenoh_port}"]'
+def demo_tokens() -> dict[str, str]:
+    """Fresh random tokens for this run only: the hub has no default token to fall back on."""
+    return {role: secrets.token_urlsafe(24) for role in ("responder", "ems-read", "admin")}
+
+
+def _start_services(fleet: Fleet, var: Path, zenoh_port: int, tokens: dict[str, str]) -> None:
+    spec = ",".join(f"{role}:demo-{role}:{token}" for role, token in tokens.items())
     fleet.start("triage-api", [str(_BIN / "artemis-triage")], {})
-    fleet.start(
-        "incident-server",
-        [str(_BIN / "artemis-hub")],
-        {
-            "DATABASE_URL": f"sqlite:///{var / 'hub.db'}",
-            "ARTEMIS_ZENOH__LISTEN": endpoint,
-        },
-    )
+    hub_env = {
+        "DATABASE_URL": f"sqlite:///{var / 'hub.db'}",
+        "ARTEMIS_ZENOH__LISTEN": f'["tcp/127.0.0.1:{zenoh_port}"]',
+        "ARTEMIS_TOKENS": spec,
+    }
+    fleet.start("incident-server", [str(_BIN / "artemis-hub")], hub_env)
     fleet.start("web-ui", [str(_BIN / "artemis-web")], {})
 
 
@@ -113,15 +117,18 @@ def main(argv: list[str] | None = None) -> int:
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
+    tokens = demo_tokens()
+    (var / "tokens.txt").write_text("".join(f"{role} {token}\n" for role, token in tokens.items()))
     try:
-        _start_services(fleet, var, args.zenoh_port)
+        _start_services(fleet, var, args.zenoh_port, tokens)
         if not _wait_http("http://127.0.0.1:8000/healthz", 30):
             print(f"incident server did not start; see {var}/incident-server.log", file=sys.stderr)
             return 1
         _start_robots(fleet, var, scene, args.robots, args.zenoh_port)
         print(
-            f"ARTEMIS demo running: open http://127.0.0.1:8080/  (API http://127.0.0.1:8000/docs, "
-            f"logs in {var}); Ctrl-C stops everything.",
+            f"ARTEMIS demo running: open http://127.0.0.1:8080/#token={tokens['responder']}\n"
+            f"  (the responder token; all tokens in {var}/tokens.txt; API docs http://127.0.0.1:8000/docs;"
+            f" logs in {var}). Ctrl-C stops everything.",
             flush=True,
         )
         while not stopping:

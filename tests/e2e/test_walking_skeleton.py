@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import pytest
+from helpers.hub import ADMIN, RESPONDER, TOKENS
 from helpers.processes import Processes, free_port, get_json, wait_until
 
 from artemis_sim.scene import PatientRecord, Scene, SceneVictim
@@ -43,6 +44,7 @@ def test_a_robots_victims_arrive_through_zenoh_at_the_hub(processes: Processes, 
             "ARTEMIS_ZENOH__LISTEN": endpoint,
             "ARTEMIS_TRIAGE_URL": f"http://127.0.0.1:{triage}",
             "ARTEMIS_TRIAGE_RETRY_S": "0.5",
+            "ARTEMIS_TOKENS": TOKENS,
         },
     )
     processes.start("web", "artemis-web", ["--port", str(web), "--hub-url", f"http://127.0.0.1:{hub}"], {})
@@ -65,18 +67,19 @@ def test_a_robots_victims_arrive_through_zenoh_at_the_hub(processes: Processes, 
     )
 
     def both_victims_judged() -> list[dict[str, object]] | None:
-        victims: list[dict[str, object]] = get_json(f"http://127.0.0.1:{web}/api/v1/victims")
+        victims: list[dict[str, object]] = get_json(
+            f"http://127.0.0.1:{web}/api/v1/victims", token=RESPONDER
+        )["items"]
         return victims if len(victims) == 2 and all(v["triage_error"] for v in victims) else None
 
     victims = wait_until(both_victims_judged, 60, "two victims with a triage outcome via the web relay")
-    by_encounter = {v["observations"][0]["encounter_id"]: v for v in victims}  # type: ignore[index]
-    with_vitals, without = by_encounter["r1-v1"], by_encounter["r1-v2"]
+    with_vitals, without = sorted(victims, key=lambda v: float(str(v["x_m"])))
     assert (with_vitals["x_m"], with_vitals["y_m"]) == (4, 1)
     assert with_vitals["state"] == "unassessed" and with_vitals["acuity"] is None
     assert "model not loaded" in str(with_vitals["triage_error"])  # the hub asked the real triage-api
-    assert without["triage_error"] == "no triage inputs in the report"
+    assert without["triage_error"] == "no triage inputs yet"
     assert robot.wait(timeout=30) == 0  # it exits only once the hub acknowledged every message
-    (robot_row,) = get_json(f"http://127.0.0.1:{hub}/api/v1/robots")
+    (robot_row,) = get_json(f"http://127.0.0.1:{hub}/api/v1/robots", token=RESPONDER)
     assert robot_row["robot_id"] == "r1" and robot_row["mode"] == "done"
-    stats = get_json(f"http://127.0.0.1:{hub}/healthz")["ingest"]
+    stats = get_json(f"http://127.0.0.1:{hub}/api/v1/hub/stats", token=ADMIN)["ingest"]
     assert stats["rejected"] == 0 and stats["stored"] >= 8

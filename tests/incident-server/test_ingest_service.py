@@ -2,16 +2,17 @@
 
 from collections.abc import Callable
 
+from helpers.hub import JPEG, detection, report, vitals
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session, sessionmaker
 
 from artemis_hub.database.core import transaction
+from artemis_hub.event.models import Event
 from artemis_hub.ingest.service import store_batch
+from artemis_hub.observation.models import DetectionRecord, VitalsRecord
 from artemis_hub.robot.models import Robot, RobotMessageRecord
 from artemis_hub.victim.models import Victim, VictimState
-from artemis_shared.messages import PersonDetection, Pose2D, RobotStatus, SitePoint, VictimReport
-
-POSE = Pose2D(x_m=0, y_m=0, yaw_rad=0)
+from artemis_shared.messages import RobotMessage, RobotStatus, Snapshot
 
 
 def _count(factory: sessionmaker[Session], model: type) -> int:
@@ -19,24 +20,25 @@ def _count(factory: sessionmaker[Session], model: type) -> int:
         return int(session.scalar(select(func.count()).select_from(model)) or 0)
 
 
+def _store(factory: sessionmaker[Session], messages: list[RobotMessage]) -> list[RobotMessage]:
+    with transaction(factory) as session:
+        return store_batch(session, "inc", messages)
+
+
 def test_duplicates_in_and_across_batches_are_stored_once(
     session_factory: sessionmaker[Session], status_factory: Callable[..., RobotStatus]
 ) -> None:
-    messages = [status_factory(seq) for seq in range(5)]
-    with transaction(session_factory) as session:
-        assert len(store_batch(session, "inc", [*messages, messages[0], messages[3]])) == 5
-    with transaction(session_factory) as session:
-        assert store_batch(session, "inc", messages) == []
+    messages: list[RobotMessage] = [status_factory(seq) for seq in range(5)]
+    assert len(_store(session_factory, [*messages, messages[0], messages[3]])) == 5
+    assert _store(session_factory, messages) == []
     assert _count(session_factory, RobotMessageRecord) == 5
 
 
 def test_a_late_status_never_rolls_the_robot_back(
     session_factory: sessionmaker[Session], status_factory: Callable[..., RobotStatus]
 ) -> None:
-    with transaction(session_factory) as session:
-        store_batch(session, "inc", [status_factory(7, battery_pct=40.0)])
-    with transaction(session_factory) as session:
-        store_batch(session, "inc", [status_factory(3, battery_pct=90.0)])
+    _store(session_factory, [status_factory(7, battery_pct=40.0)])
+    _store(session_factory, [status_factory(3, battery_pct=90.0)])
     with session_factory() as session:
         robot = session.scalars(select(Robot)).one()
         assert (robot.status_seq, robot.battery_pct, robot.x_m) == (7, 40.0, 7.0)
@@ -46,30 +48,62 @@ def test_a_late_status_never_rolls_the_robot_back(
 def test_messages_for_another_incident_are_not_stored(
     session_factory: sessionmaker[Session], status_factory: Callable[..., RobotStatus]
 ) -> None:
-    with transaction(session_factory) as session:
-        assert store_batch(session, "inc", [status_factory(1, incident_id="other")]) == []
+    assert _store(session_factory, [status_factory(1, incident_id="other")]) == []
     assert _count(session_factory, RobotMessageRecord) == 0
 
 
-def test_detection_then_report_make_one_victim_that_needs_triage(
+def test_out_of_order_encounter_messages_make_one_victim_located_by_its_report(
     session_factory: sessionmaker[Session],
 ) -> None:
-    ids = {"incident_id": "inc", "robot_id": "r1", "encounter_id": "r1-e1"}
-    detection = PersonDetection(
-        **ids,
-        seq=1,
-        detector="scripted",
-        bearing_rad=0,
-        robot_pose=POSE,
-        position=SitePoint(x_m=5, y_m=5),
-        confidence=1,
-    )
-    report = VictimReport(**ids, seq=2, location=SitePoint(x_m=5.5, y_m=4.5), age_years=30)
-    with transaction(session_factory) as session:
-        store_batch(session, "inc", [report, detection])  # out of order on purpose
+    messages: list[RobotMessage] = [
+        report("r1", "e1", 3, 5.5, 4.5, age_years=30),
+        vitals("r1", "e1", 2, spo2_pct=88),
+        detection("r1", "e1", 1, 5.0, 5.0),
+    ]
+    _store(session_factory, messages)
     with session_factory() as session:
         victim = session.scalars(select(Victim)).one()
-        assert (victim.x_m, victim.y_m) == (5.5, 4.5)  # the report's location wins
-        assert victim.state == VictimState.UNASSESSED
-        assert victim.needs_triage
+        assert (victim.x_m, victim.y_m) == (5.5, 4.5)  # the report's estimate beats the first sighting
+        assert (victim.state, victim.needs_triage) == (VictimState.UNASSESSED, True)
         assert len(victim.observations) == 1
+
+
+def test_a_report_alone_carries_its_lost_parts(session_factory: sessionmaker[Session]) -> None:
+    sighting = detection("r1", "e1", 1, 2, 2, snapshot=Snapshot(jpeg=JPEG))
+    reading = vitals("r1", "e1", 2, heart_rate_bpm=120)
+    _store(session_factory, [report("r1", "e1", 3, 2, 2, detection=sighting, vitals=[reading])])
+    assert _count(session_factory, DetectionRecord) == _count(session_factory, VitalsRecord) == 1
+    assert _store(session_factory, [sighting, reading]) == []  # the late originals are duplicates
+    with session_factory() as session:
+        assert session.scalars(select(DetectionRecord)).one().snapshot_jpeg == JPEG
+
+
+def test_every_change_is_streamed_with_increasing_sequence(
+    session_factory: sessionmaker[Session], status_factory: Callable[..., RobotStatus]
+) -> None:
+    _store(session_factory, [status_factory(1), detection("r1", "e1", 2, 1, 1)])
+    _store(session_factory, [vitals("r1", "e1", 3, heart_rate_bpm=99)])
+    with session_factory() as session:
+        events = list(session.scalars(select(Event).order_by(Event.id)))
+    assert [e.kind for e in events] == ["victim", "robot", "victim"]
+    assert events[2].payload["id"] == events[0].payload["id"]
+    assert [e.id for e in events] == sorted({e.id for e in events})
+
+
+def test_two_robots_reporting_one_person_make_one_victim(session_factory: sessionmaker[Session]) -> None:
+    _store(session_factory, [detection("r1", "a", 1, 10.0, 10.0)])
+    _store(session_factory, [detection("r2", "b", 1, 11.0, 10.5), detection("r2", "c", 2, 20.0, 20.0)])
+    with session_factory() as session:
+        live = session.scalars(
+            select(Victim).where(Victim.merged_into_id.is_(None)).order_by(Victim.id)
+        ).all()
+        assert len(live) == 2
+        merged = live[0]
+        assert {o.robot_id for o in merged.observations} == {"r1", "r2"}
+        assert (merged.x_m, merged.y_m) == (10.5, 10.25)
+
+
+def test_the_same_robot_never_merges_its_own_encounters(session_factory: sessionmaker[Session]) -> None:
+    _store(session_factory, [detection("r1", "a", 1, 10.0, 10.0), detection("r1", "b", 2, 10.5, 10.0)])
+    with session_factory() as session:
+        assert len(session.scalars(select(Victim).where(Victim.merged_into_id.is_(None))).all()) == 2

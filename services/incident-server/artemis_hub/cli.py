@@ -4,6 +4,7 @@ import argparse
 import logging
 
 import uvicorn
+from pydantic import ValidationError
 
 from artemis_hub.config import HubSettings
 from artemis_hub.main import create_app
@@ -19,6 +20,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--database-url", help="SQLAlchemy URL (DATABASE_URL, default sqlite:///var/hub.db)")
     args = parser.parse_args(argv)
     overrides = {k: v for k, v in vars(args).items() if v is not None}
-    settings = HubSettings(**overrides)
+    try:
+        settings = HubSettings(**overrides)
+    except ValidationError as exc:
+        problems = "; ".join(
+            f"{'.'.join(map(str, e['loc'])) or 'settings'}: {e['msg']}" for e in exc.errors()
+        )
+        raise SystemExit(
+            f"artemis-hub: bad settings: {problems} (tokens: ARTEMIS_TOKENS='role:name:token,…')"
+        ) from None
     logging.basicConfig(level=logging.INFO, format="%(asctime)s hub %(levelname)s %(name)s: %(message)s")
     uvicorn.run(create_app(settings), host=settings.host, port=settings.port, log_level="info")

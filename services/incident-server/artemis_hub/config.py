@@ -1,11 +1,17 @@
 """Hub settings, read from ARTEMIS_* environment variables (and a .env file)."""
 
+from datetime import timedelta
 from pathlib import Path
 
-from pydantic import AliasChoices, Field
+from pydantic import AliasChoices, Field, SecretStr, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
+from artemis_hub.auth.models import Principal
+from artemis_hub.auth.service import parse_tokens
+from artemis_hub.ingest.service import MergePolicy
 from artemis_shared.zenoh_session import ZenohSettings
+
+_ID = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"
 
 
 class HubSettings(BaseSettings):
@@ -15,19 +21,42 @@ class HubSettings(BaseSettings):
 
     host: str = "127.0.0.1"
     port: int = 8000
-    incident_id: str = Field(default="demo", pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
-    hub_id: str = Field(default="hub-1", pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+    incident_id: str = Field(default="demo", pattern=_ID)
+    incident_name: str = "Demo incident"
+    hub_id: str = Field(default="hub-1", pattern=_ID)
     database_url: str = Field(
         default="sqlite:///var/hub.db",
         validation_alias=AliasChoices("DATABASE_URL", "ARTEMIS_DATABASE_URL"),
         description="sqlite:///path or postgresql+psycopg://user@host/db",
     )
+    tokens: SecretStr = Field(description="role:name:token entries, comma separated; required, no default")
     triage_url: str = "http://127.0.0.1:8001"
     triage_timeout_s: float = 2.0
-    triage_retry_s: float = Field(default=5.0, description="how often unassessed victims are retried")
+    triage_retry_s: float = Field(
+        default=5.0, gt=0, description="how often victims without an acuity are retried"
+    )
     ingest_batch_max: int = Field(default=500, ge=1, description="messages per database commit at most")
     ingest_batch_wait_s: float = Field(default=0.05, ge=0, description="how long a batch may gather")
+    merge_radius_m: float = Field(
+        default=2.0, ge=0, description="two robots' reports this close are one person"
+    )
+    merge_window_s: float = Field(
+        default=900.0, ge=0, description="…if reported within this time of each other"
+    )
+    stream_poll_s: float = Field(default=0.5, gt=0, description="websocket poll for other hubs' events")
     zenoh: ZenohSettings = Field(default_factory=lambda: ZenohSettings(listen=["tcp/127.0.0.1:7447"]))
+
+    @field_validator("tokens")
+    @classmethod
+    def _tokens_are_strong(cls, value: SecretStr) -> SecretStr:
+        parse_tokens(value.get_secret_value())
+        return value
+
+    def principals(self) -> dict[str, Principal]:
+        return parse_tokens(self.tokens.get_secret_value())
+
+    def merge_policy(self) -> MergePolicy:
+        return MergePolicy(radius_m=self.merge_radius_m, window=timedelta(seconds=self.merge_window_s))
 
     def sqlite_path(self) -> Path | None:
         prefix = "sqlite:///"

@@ -15,7 +15,7 @@ class Assessment(Base):
     id: Mapped[int] = mapped_column(primary_key=True)
     victim_id: Mapped[int] = mapped_column(ForeignKey("victim.id"), index=True)
     created_at: Mapped[datetime] = mapped_column(UtcDateTime())
-    source: Mapped[str] = mapped_column(String(16))  # "model" or "responder"
+    source: Mapped[str] = mapped_column(String(16))  # "model", "responder-confirm", "responder-override"
     acuity: Mapped[int] = mapped_column(Integer)
     mci_category: Mapped[str] = mapped_column(String(16))
     probabilities: Mapped[dict[str, float] | None] = mapped_column(JSON)
@@ -24,3 +24,5 @@ class Assessment(Base):
     model_version: Mapped[str | None] = mapped_column(String(100))
     model_sha256: Mapped[str | None] = mapped_column(String(64))
     request: Mapped[dict[str, Any] | None] = mapped_column(JSON)  # what the model was asked
+    actor: Mapped[str | None] = mapped_column(String(100))  # the responder, for "responder" rows
+    reason: Mapped[str | None] = mapped_column(String(1000))

@@ -11,7 +11,7 @@ import queue
 import threading
 import time
 from collections import defaultdict
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -19,7 +19,7 @@ from pydantic import ValidationError
 from sqlalchemy.orm import Session, sessionmaker
 
 from artemis_hub.database.core import transaction
-from artemis_hub.ingest.service import store_batch
+from artemis_hub.ingest.service import MergePolicy, store_batch
 from artemis_shared.keys import all_robots, decode_message, hub_ack_key
 from artemis_shared.messages import HubAck, RobotMessage
 
@@ -53,7 +53,8 @@ class IngestWorker:
         *,
         batch_max: int,
         batch_wait_s: float,
-        on_stored: Any = None,
+        policy: MergePolicy,
+        on_stored: Callable[[Sequence[RobotMessage]], None] | None = None,
         queue_max: int = 50_000,
     ) -> None:
         self._zenoh = session
@@ -63,6 +64,7 @@ class IngestWorker:
         self._batch_max = batch_max
         self._batch_wait_s = batch_wait_s
         self._on_stored = on_stored
+        self._policy = policy
         self._queue: queue.Queue[tuple[str, bytes]] = queue.Queue(maxsize=queue_max)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="ingest-writer", daemon=True)
@@ -133,7 +135,7 @@ class IngestWorker:
 
     def _commit(self, messages: Sequence[RobotMessage]) -> None:
         with transaction(self._factory) as session:
-            fresh = store_batch(session, self._incident_id, messages)
+            fresh = store_batch(session, self._incident_id, messages, self._policy)
         with self.stats.lock:
             self.stats.batches += 1
             self.stats.stored += len(fresh)

@@ -4,7 +4,7 @@ from datetime import datetime
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict
-from sqlalchemy import JSON, BigInteger, Float, String, UniqueConstraint
+from sqlalchemy import JSON, BigInteger, Float, Index, Integer, String, UniqueConstraint
 from sqlalchemy.orm import Mapped, mapped_column
 
 from artemis_hub.database.core import Base, UtcDateTime
@@ -44,6 +44,31 @@ class RobotMessageRecord(Base):
     payload: Mapped[dict[str, Any]] = mapped_column(JSON)
 
 
+class TrackPoint(Base):
+    """One dead-reckoned pose: together, the robot's path, which responders may take as clear ground."""
+
+    __tablename__ = "track_point"
+
+    id: Mapped[int] = mapped_column(BigInteger().with_variant(Integer, "sqlite"), primary_key=True)
+    incident_id: Mapped[str] = mapped_column(String(64))
+    robot_id: Mapped[str] = mapped_column(String(64))
+    t: Mapped[datetime] = mapped_column(UtcDateTime())
+    x_m: Mapped[float] = mapped_column(Float)
+    y_m: Mapped[float] = mapped_column(Float)
+    yaw_rad: Mapped[float] = mapped_column(Float)
+
+    __table_args__ = (Index("ix_track_point_robot_t", "incident_id", "robot_id", "t"),)
+
+
+class TrackPointRead(BaseModel):
+    model_config = ConfigDict(from_attributes=True)
+
+    t: datetime
+    x_m: float
+    y_m: float
+    yaw_rad: float
+
+
 class RobotRead(BaseModel):
     model_config = ConfigDict(from_attributes=True)
 
@@ -56,3 +81,4 @@ class RobotRead(BaseModel):
     battery_pct: float | None
     mode: str | None
     last_error: str | None
+    status_age_s: float | None = None

@@ -2,6 +2,7 @@
 
 import logging
 import threading
+from collections.abc import Callable
 
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -13,8 +14,14 @@ log = logging.getLogger(__name__)
 
 class TriageWorker:
     def __init__(
-        self, factory: sessionmaker[Session], client: TriageClient, incident_id: str, retry_s: float
+        self,
+        factory: sessionmaker[Session],
+        client: TriageClient,
+        incident_id: str,
+        retry_s: float,
+        on_change: Callable[[], None] | None = None,
     ) -> None:
+        self._on_change = on_change
         self._factory = factory
         self._client = client
         self._incident_id = incident_id
@@ -40,6 +47,8 @@ class TriageWorker:
         while not self._stop.is_set():
             try:
                 triage_pending(self._factory, self._client, self._incident_id)
+                if self._on_change is not None:
+                    self._on_change()
             except Exception:
                 log.exception("triage pass failed; retrying in %.1f s", self._retry_s)
             self._wake.wait(timeout=self._retry_s)

@@ -1,24 +1,30 @@
-"""Victims: one row per person, however many robots reported them."""
+"""Victims: one row per person, however many robots reported them, and the merges between them."""
 
 from datetime import datetime
 from enum import StrEnum
-from typing import Any
+from typing import Any, Generic, TypeVar
 
-from pydantic import BaseModel, ConfigDict
-from sqlalchemy import JSON, Float, ForeignKey, Integer, String, UniqueConstraint
+from pydantic import BaseModel, Field
+from sqlalchemy import JSON, Float, ForeignKey, Integer, String
 from sqlalchemy.orm import Mapped, mapped_column, relationship
 
 from artemis_hub.database.core import Base, UtcDateTime
+from artemis_hub.observation.models import Observation
+from artemis_shared.triage import MciCategory
 
 
 class VictimState(StrEnum):
-    UNASSESSED = "unassessed"  # no acuity yet (e.g. triage-api has no model loaded)
-    AWAITING_TRIAGE = "awaiting_triage"  # triage-api unreachable; retried
+    UNASSESSED = "unassessed"  # no acuity yet (no inputs, or triage-api has no model)
+    AWAITING_TRIAGE = "awaiting_triage"  # triage-api unreachable: retried until it answers
     TRIAGED = "triaged"
     REACHED = "reached"
     TREATED = "treated"
     TRANSPORTED = "transported"
     DECEASED = "deceased"
+
+
+RESPONDER_STATES = (VictimState.REACHED, VictimState.TREATED, VictimState.TRANSPORTED, VictimState.DECEASED)
+PRE_TRIAGE_STATES = (VictimState.UNASSESSED, VictimState.AWAITING_TRIAGE)
 
 
 class Victim(Base):
@@ -33,40 +39,100 @@ class Victim(Base):
     y_m: Mapped[float | None] = mapped_column(Float)
     acuity: Mapped[int | None] = mapped_column(Integer)
     mci_category: Mapped[str | None] = mapped_column(String(16))
-    report: Mapped[dict[str, Any] | None] = mapped_column(JSON)  # latest VictimReport as sent
+    acuity_source: Mapped[str | None] = mapped_column(String(16))  # "model" or "responder"
     needs_triage: Mapped[bool] = mapped_column(default=False)
-    report_version: Mapped[int] = mapped_column(Integer, default=0)  # bumps on every new report
+    inputs_version: Mapped[int] = mapped_column(Integer, default=0)  # bumps when triage inputs change
     triage_error: Mapped[str | None] = mapped_column(String(500))
+    merged_into_id: Mapped[int | None] = mapped_column(ForeignKey("victim.id"), index=True)
 
-    observations: Mapped[list["Observation"]] = relationship(back_populates="victim")
+    observations: Mapped[list[Observation]] = relationship(back_populates="victim", order_by=Observation.id)
 
 
-class Observation(Base):
-    """One robot's encounter with a person; several observations may be one victim."""
+class Merge(Base):
+    """Victim ``absorbed`` was folded into ``survivor``; ``observation_ids`` say what moved, for an undo."""
 
-    __tablename__ = "observation"
-    __table_args__ = (UniqueConstraint("incident_id", "robot_id", "encounter_id"),)
+    __tablename__ = "victim_merge"
 
     id: Mapped[int] = mapped_column(primary_key=True)
     incident_id: Mapped[str] = mapped_column(String(64))
-    robot_id: Mapped[str] = mapped_column(String(64))
-    encounter_id: Mapped[str] = mapped_column(String(64))
-    victim_id: Mapped[int] = mapped_column(ForeignKey("victim.id"), index=True)
-    first_seen_at: Mapped[datetime] = mapped_column(UtcDateTime())
+    survivor_id: Mapped[int] = mapped_column(ForeignKey("victim.id"))
+    absorbed_id: Mapped[int] = mapped_column(ForeignKey("victim.id"))
+    observation_ids: Mapped[list[int]] = mapped_column(JSON)
+    reason: Mapped[str] = mapped_column(String(200))
+    actor: Mapped[str] = mapped_column(String(100))
+    at: Mapped[datetime] = mapped_column(UtcDateTime())
+    undone_at: Mapped[datetime | None] = mapped_column(UtcDateTime())
+    undone_by: Mapped[str | None] = mapped_column(String(100))
 
-    victim: Mapped[Victim] = relationship(back_populates="observations")
+
+# --- API schemas ------------------------------------------------------------------------------
 
 
 class ObservationRead(BaseModel):
-    model_config = ConfigDict(from_attributes=True)
-
+    id: int
     robot_id: str
     encounter_id: str
     first_seen_at: datetime
+    last_seen_at: datetime
+    x_m: float | None
+    y_m: float | None
 
 
-class VictimRead(BaseModel):
-    model_config = ConfigDict(from_attributes=True)
+class VitalsRead(BaseModel):
+    id: int
+    observation_id: int
+    created_at: datetime
+    sensor: str
+    heart_rate_bpm: float | None
+    resp_rate_per_min: float | None
+    spo2_pct: float | None
+    systolic_bp_mmhg: float | None
+    diastolic_bp_mmhg: float | None
+    temperature_c: float | None
+    measurements: dict[str, Any]
+
+
+class TranscriptRead(BaseModel):
+    id: int
+    observation_id: int
+    created_at: datetime
+    question_id: str
+    question: str
+    recognised_text: str | None
+    stt_engine: str
+    stt_confidence: float | None
+    responded: bool
+
+
+class DetectionRead(BaseModel):
+    id: int
+    observation_id: int
+    created_at: datetime
+    detector: str
+    confidence: float
+    bearing_rad: float
+    range_m: float | None
+    x_m: float | None
+    y_m: float | None
+    snapshot_url: str | None
+
+
+class AssessmentRead(BaseModel):
+    id: int
+    created_at: datetime
+    source: str
+    acuity: int
+    mci_category: str
+    probabilities: dict[str, float] | None
+    rules_fired: list[str]
+    model_name: str | None
+    model_version: str | None
+    actor: str | None
+    reason: str | None
+
+
+class VictimSummary(BaseModel):
+    """What the list, the map and the stream show of a victim."""
 
     id: int
     incident_id: str
@@ -76,7 +142,65 @@ class VictimRead(BaseModel):
     x_m: float | None
     y_m: float | None
     acuity: int | None
-    mci_category: str | None
+    mci_category: MciCategory | None
+    acuity_source: str | None
     triage_error: str | None
+    robots: list[str]
+    complaint: str | None
+    complaint_category: str | None
+    mental_status: str | None
+    snapshot_url: str | None
+    merged_into_id: int | None
+
+
+class VictimDetail(VictimSummary):
     observations: list[ObservationRead]
-    report: dict[str, Any] | None
+    vitals: list[VitalsRead]
+    transcripts: list[TranscriptRead]
+    detections: list[DetectionRead]
+    assessments: list[AssessmentRead]
+    age_years: float | None
+    pain_0_10: int | None
+    follows_commands: bool | None
+    ambulatory: bool | None
+    injury: bool | None
+
+
+T = TypeVar("T")
+
+
+class Page(BaseModel, Generic[T]):
+    items: list[T]
+    total: int
+    limit: int
+    offset: int
+
+
+# --- responder actions -----------------------------------------------------------------------
+
+Reason = Field(min_length=3, max_length=1000, description="why: kept in the assessment history")
+
+
+class AcuityConfirm(BaseModel):
+    reason: str | None = Field(default=None, max_length=1000)
+
+
+class AcuityOverride(BaseModel):
+    acuity: int = Field(ge=1, le=5)
+    mci_category: MciCategory
+    reason: str = Reason
+
+
+class StateChange(BaseModel):
+    state: VictimState = Field(description="reached, treated, transported or deceased")
+
+
+class MergeRequest(BaseModel):
+    other_victim_id: int = Field(description="the victim to fold into this one")
+    reason: str = Reason
+
+
+class SplitRequest(BaseModel):
+    merge_id: int | None = Field(default=None, description="undo this merge")
+    observation_id: int | None = Field(default=None, description="or move one observation to a new victim")
+    reason: str = Reason

@@ -1,90 +1,229 @@
-"""Victims from robot observations, and the triage state each one is in."""
+"""Victims: views of them, their triage inputs, and the changes responders make."""
 
-from datetime import datetime
+import math
+from datetime import timedelta
+from typing import Any
 
-from sqlalchemy import nulls_last, select
+from sqlalchemy import func, nulls_last, select
 from sqlalchemy.orm import Session, selectinload
 
-from artemis_hub.victim.models import Observation, Victim, VictimState
-from artemis_shared.messages import PersonDetection, SitePoint, VictimReport
+from artemis_hub.assessment.models import Assessment
+from artemis_hub.event.models import EventKind
+from artemis_hub.event.service import emit
+from artemis_hub.observation.models import DetectionRecord, Observation, TranscriptRecord, VitalsRecord
+from artemis_hub.observation.service import latest_vitals
+from artemis_hub.victim.models import (
+    PRE_TRIAGE_STATES,
+    AssessmentRead,
+    DetectionRead,
+    ObservationRead,
+    TranscriptRead,
+    Victim,
+    VictimDetail,
+    VictimState,
+    VictimSummary,
+    VitalsRead,
+)
+from artemis_shared.timeutil import utc_now
+from artemis_shared.triage import TriageRequest
+
+_REPORT_INPUTS = ("age_years", "pain_0_10", "mental_status", "injury", "ambulatory")
 
 
-def victim_for_encounter(
-    session: Session, incident_id: str, robot_id: str, encounter_id: str, seen_at: datetime
-) -> Victim:
-    observation = session.scalar(
-        select(Observation).where(
-            Observation.incident_id == incident_id,
-            Observation.robot_id == robot_id,
-            Observation.encounter_id == encounter_id,
-        )
-    )
-    if observation is not None:
-        return observation.victim
-    victim = Victim(
-        incident_id=incident_id,
-        state=VictimState.UNASSESSED,
-        found_at=seen_at,
-        updated_at=seen_at,
-        report_version=0,
-        needs_triage=False,
-    )
-    session.add(victim)
-    session.flush()
-    session.add(
-        Observation(
-            incident_id=incident_id,
-            robot_id=robot_id,
-            encounter_id=encounter_id,
-            victim_id=victim.id,
-            first_seen_at=seen_at,
-        )
-    )
-    return victim
+def load(session: Session, victim_id: int) -> Victim | None:
+    return session.get(Victim, victim_id, options=[selectinload(Victim.observations)])
 
 
-def _place(victim: Victim, point: SitePoint | None, at: datetime) -> None:
-    if point is not None:
-        victim.x_m, victim.y_m = point.x_m, point.y_m
-    victim.updated_at = max(victim.updated_at, at)
+def refresh_position(victim: Victim) -> None:
+    """A victim's position is the mean of its observations' positions (two robots, one person)."""
+    placed = [o for o in victim.observations if o.x_m is not None and o.y_m is not None]
+    if placed:
+        victim.x_m = sum(o.x_m for o in placed if o.x_m is not None) / len(placed)
+        victim.y_m = sum(o.y_m for o in placed if o.y_m is not None) / len(placed)
 
 
-def apply_detection(session: Session, detection: PersonDetection) -> Victim:
-    victim = victim_for_encounter(
-        session, detection.incident_id, detection.robot_id, detection.encounter_id, detection.created_at
-    )
-    if victim.report is None:  # a report's location is better than a first sighting's
-        _place(victim, detection.position, detection.created_at)
-    return victim
-
-
-def apply_report(session: Session, report: VictimReport) -> Victim:
-    victim = victim_for_encounter(
-        session, report.incident_id, report.robot_id, report.encounter_id, report.created_at
-    )
-    victim.report = report.model_dump(mode="json")
-    _place(victim, report.location, report.created_at)
+def inputs_changed(victim: Victim) -> None:
     victim.needs_triage = True
-    victim.report_version += 1
-    return victim
+    victim.inputs_version += 1
+    victim.updated_at = max(victim.updated_at, utc_now())
 
 
-def list_victims(session: Session, incident_id: str, limit: int, offset: int) -> list[Victim]:
+def latest_report_fields(victim: Victim) -> dict[str, Any]:
+    """Each interview field from the newest report that has it."""
+    reports = sorted((o.report for o in victim.observations if o.report), key=lambda r: str(r["created_at"]))
+    fields: dict[str, Any] = {}
+    for report in reports:
+        fields |= {k: report[k] for k in _REPORT_INPUTS if report.get(k) is not None}
+        complaint = report.get("complaint") or {}
+        if complaint.get("text"):
+            fields["chief_complaint"] = complaint["text"]
+            fields["complaint_category"] = complaint.get("category")
+    return fields
+
+
+def triage_request(session: Session, victim: Victim) -> TriageRequest | None:
+    fields = {name: value for name, (_t, value) in latest_vitals(session, _obs_ids(victim)).items()}
+    fields |= {k: v for k, v in latest_report_fields(victim).items() if k != "complaint_category"}
+    return TriageRequest(**fields) if fields else None
+
+
+def _obs_ids(victim: Victim) -> list[int]:
+    return [o.id for o in victim.observations]
+
+
+def _snapshot_url(session: Session, victim: Victim) -> str | None:
+    detection_id = session.scalar(
+        select(DetectionRecord.id)
+        .where(
+            DetectionRecord.observation_id.in_(_obs_ids(victim)), DetectionRecord.snapshot_jpeg.is_not(None)
+        )
+        .order_by(DetectionRecord.created_at.desc())
+        .limit(1)
+    )
+    return f"/api/v1/detections/{detection_id}/snapshot.jpg" if detection_id else None
+
+
+def summary(session: Session, victim: Victim) -> VictimSummary:
+    report = latest_report_fields(victim)
+    return VictimSummary(
+        id=victim.id,
+        incident_id=victim.incident_id,
+        state=VictimState(victim.state),
+        found_at=victim.found_at,
+        updated_at=victim.updated_at,
+        x_m=victim.x_m,
+        y_m=victim.y_m,
+        acuity=victim.acuity,
+        mci_category=victim.mci_category,
+        acuity_source=victim.acuity_source,
+        triage_error=victim.triage_error,
+        robots=sorted({o.robot_id for o in victim.observations}),
+        complaint=report.get("chief_complaint"),
+        complaint_category=report.get("complaint_category"),
+        mental_status=report.get("mental_status"),
+        snapshot_url=_snapshot_url(session, victim),
+        merged_into_id=victim.merged_into_id,
+    )
+
+
+def detail(session: Session, victim: Victim) -> VictimDetail:
+    ids = _obs_ids(victim)
+    report = latest_report_fields(victim)
+
+    def rows(model: Any) -> list[Any]:
+        return list(
+            session.scalars(select(model).where(model.observation_id.in_(ids)).order_by(model.created_at))
+        )
+
+    detections = [
+        DetectionRead(
+            **_columns(d, DetectionRead),
+            snapshot_url=(f"/api/v1/detections/{d.id}/snapshot.jpg" if d.snapshot_jpeg else None),
+        )
+        for d in rows(DetectionRecord)
+    ]
+    assessments = session.scalars(
+        select(Assessment)
+        .where(Assessment.victim_id == victim.id)
+        .order_by(Assessment.created_at, Assessment.id)
+    )
+    return VictimDetail(
+        **summary(session, victim).model_dump(),
+        observations=[ObservationRead(**_columns(o, ObservationRead)) for o in victim.observations],
+        vitals=[VitalsRead(**_columns(v, VitalsRead)) for v in rows(VitalsRecord)],
+        transcripts=[TranscriptRead(**_columns(t, TranscriptRead)) for t in rows(TranscriptRecord)],
+        detections=detections,
+        assessments=[AssessmentRead(**_columns(a, AssessmentRead)) for a in assessments],
+        age_years=report.get("age_years"),
+        pain_0_10=report.get("pain_0_10"),
+        follows_commands=_follows_commands(victim),
+        ambulatory=report.get("ambulatory"),
+        injury=report.get("injury"),
+    )
+
+
+def _follows_commands(victim: Victim) -> bool | None:
+    values = [o.report.get("follows_commands") for o in victim.observations if o.report]
+    known = [v for v in values if v is not None]
+    return known[-1] if known else None
+
+
+def _columns(row: Any, schema: type[Any]) -> dict[str, Any]:
+    return {
+        name: getattr(row, name)
+        for name in schema.model_fields
+        if hasattr(row, name) and name != "snapshot_url"
+    }
+
+
+def list_victims(
+    session: Session, incident_id: str, *, states: list[VictimState] | None, limit: int, offset: int
+) -> tuple[list[Victim], int]:
+    """Most urgent first (no acuity last), then the earliest found; merged-away victims are hidden."""
+    where = [Victim.incident_id == incident_id, Victim.merged_into_id.is_(None)]
+    if states:
+        where.append(Victim.state.in_([s.value for s in states]))
+    total = int(session.scalar(select(func.count()).select_from(Victim).where(*where)) or 0)
     query = (
         select(Victim)
-        .where(Victim.incident_id == incident_id)
+        .where(*where)
         .options(selectinload(Victim.observations))
         .order_by(nulls_last(Victim.acuity.asc()), Victim.found_at, Victim.id)
         .limit(limit)
         .offset(offset)
     )
-    return list(session.scalars(query))
-
-
-def get_victim(session: Session, victim_id: int) -> Victim | None:
-    return session.get(Victim, victim_id, options=[selectinload(Victim.observations)])
+    return list(session.scalars(query)), total
 
 
 def victims_needing_triage(session: Session, incident_id: str, limit: int = 50) -> list[Victim]:
-    query = select(Victim).where(Victim.incident_id == incident_id, Victim.needs_triage).limit(limit)
+    query = (
+        select(Victim)
+        .where(Victim.incident_id == incident_id, Victim.needs_triage, Victim.merged_into_id.is_(None))
+        .options(selectinload(Victim.observations))
+        .limit(limit)
+    )
     return list(session.scalars(query))
+
+
+def emit_victim(session: Session, victim: Victim) -> None:
+    emit(session, victim.incident_id, EventKind.VICTIM, summary(session, victim).model_dump(mode="json"))
+
+
+def nearby_candidates(
+    session: Session, victim: Victim, radius_m: float, window: timedelta
+) -> list[tuple[float, Victim]]:
+    """Other live victims within radius_m, seen within the window, that no robot of ours has seen."""
+    if victim.x_m is None or victim.y_m is None:
+        return []
+    ours = {o.robot_id for o in victim.observations}
+    others = session.scalars(
+        select(Victim)
+        .where(
+            Victim.incident_id == victim.incident_id,
+            Victim.id != victim.id,
+            Victim.merged_into_id.is_(None),
+            Victim.x_m.is_not(None),
+            Victim.updated_at >= victim.updated_at - window,
+        )
+        .options(selectinload(Victim.observations))
+    )
+    found = []
+    for other in others:
+        distance = math.dist((victim.x_m, victim.y_m), (other.x_m or 0.0, other.y_m or 0.0))
+        if distance <= radius_m and not ours & {o.robot_id for o in other.observations}:
+            found.append((distance, other))
+    return sorted(found, key=lambda pair: pair[0])
+
+
+def set_responder_state(victim: Victim, state: VictimState) -> None:
+    if state in PRE_TRIAGE_STATES or state == VictimState.TRIAGED:
+        raise ValueError(f"state {state.value!r} is set by triage, not by a responder")
+    victim.state = state
+    victim.updated_at = utc_now()
+
+
+def reobserve(session: Session, observation: Observation) -> Victim:
+    victim = observation.victim
+    session.refresh(victim, attribute_names=["observations"])
+    refresh_position(victim)
+    return victim

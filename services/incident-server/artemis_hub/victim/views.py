@@ -1,30 +1,166 @@
-"""REST: victims, most urgent first."""
+"""REST: victims, most urgent first, and what responders do about them."""
 
 from typing import Annotated
 
-from fastapi import APIRouter, HTTPException, Query
+from fastapi import APIRouter, HTTPException, Query, Response
+from sqlalchemy.orm import Session, sessionmaker
 
-from artemis_hub.deps import SessionDep, SettingsDep
-from artemis_hub.victim.models import VictimRead
-from artemis_hub.victim.service import get_victim, list_victims
+from artemis_hub.assessment import service as assessments
+from artemis_hub.auth.models import Principal
+from artemis_hub.config import HubSettings
+from artemis_hub.database.core import transaction
+from artemis_hub.deps import Actor, FactoryDep, Reader, SessionDep, SettingsDep
+from artemis_hub.fhir.service import bundle, victim_resources
+from artemis_hub.observation.models import DetectionRecord
+from artemis_hub.victim import merge as merges
+from artemis_hub.victim.models import (
+    AcuityConfirm,
+    AcuityOverride,
+    Merge,
+    MergeRequest,
+    Page,
+    SplitRequest,
+    StateChange,
+    Victim,
+    VictimDetail,
+    VictimState,
+    VictimSummary,
+)
+from artemis_hub.victim.service import detail, emit_victim, list_victims, load, set_responder_state, summary
+from artemis_shared.timeutil import utc_now
 
-router = APIRouter(prefix="/victims", tags=["victims"])
+router = APIRouter(tags=["victims"])
 
 
-@router.get("", response_model=list[VictimRead])
+def _victim(session: Session, victim_id: int, incident_id: str) -> Victim:
+    victim = load(session, victim_id)
+    if victim is None or victim.incident_id != incident_id:
+        raise HTTPException(404, f"no victim {victim_id}")
+    return victim
+
+
+@router.get("/victims", response_model=Page[VictimSummary])
 def read_victims(
     session: SessionDep,
     settings: SettingsDep,
+    _who: Reader,
+    state: Annotated[list[VictimState] | None, Query(description="only these states")] = None,
     limit: Annotated[int, Query(ge=1, le=500)] = 100,
     offset: Annotated[int, Query(ge=0)] = 0,
-) -> list[VictimRead]:
-    victims = list_victims(session, settings.incident_id, limit, offset)
-    return [VictimRead.model_validate(v) for v in victims]
+) -> Page[VictimSummary]:
+    victims, total = list_victims(session, settings.incident_id, states=state, limit=limit, offset=offset)
+    return Page(items=[summary(session, v) for v in victims], total=total, limit=limit, offset=offset)
 
 
-@router.get("/{victim_id}", response_model=VictimRead)
-def read_victim(victim_id: int, session: SessionDep) -> VictimRead:
-    victim = get_victim(session, victim_id)
-    if victim is None:
-        raise HTTPException(status_code=404, detail=f"no victim {victim_id}")
-    return VictimRead.model_validate(victim)
+@router.get("/victims/{victim_id}", response_model=VictimDetail)
+def read_victim(victim_id: int, session: SessionDep, settings: SettingsDep, _who: Reader) -> VictimDetail:
+    return detail(session, _victim(session, victim_id, settings.incident_id))
+
+
+@router.get("/victims/{victim_id}/fhir")
+def read_victim_fhir(
+    victim_id: int, session: SessionDep, settings: SettingsDep, _who: Reader
+) -> dict[str, object]:
+    """FHIR R4 Bundle (collection): Patient, vital-signs Observations, triage Observation + Flag, Location."""
+    victim = detail(session, _victim(session, victim_id, settings.incident_id))
+    return bundle(victim_resources(victim), f"victim-{victim_id}", utc_now().isoformat())
+
+
+@router.get(
+    "/detections/{detection_id}/snapshot.jpg",
+    response_class=Response,
+    responses={200: {"content": {"image/jpeg": {}}}},
+)
+def read_snapshot(detection_id: int, session: SessionDep, _who: Reader) -> Response:
+    record = session.get(DetectionRecord, detection_id)
+    if record is None or record.snapshot_jpeg is None:
+        raise HTTPException(404, f"no snapshot for detection {detection_id}")
+    return Response(
+        record.snapshot_jpeg, media_type="image/jpeg", headers={"Cache-Control": "private, max-age=3600"}
+    )
+
+
+def _act(
+    factory: sessionmaker[Session],
+    settings: HubSettings,
+    victim_id: int,
+    who: Principal,
+    action: str,
+    body: AcuityConfirm | AcuityOverride | StateChange | MergeRequest | SplitRequest,
+) -> VictimDetail:
+    try:
+        with transaction(factory) as session:
+            victim = _victim(session, victim_id, settings.incident_id)
+            _apply_action(session, victim, who, action, body)
+            emit_victim(session, victim)
+    except (ValueError, merges.MergeError) as exc:
+        raise HTTPException(409, str(exc)) from exc
+    with factory() as session:
+        return detail(session, _victim(session, victim_id, settings.incident_id))
+
+
+def _apply_action(session: Session, victim: Victim, who: Principal, action: str, body: object) -> None:
+    match action, body:
+        case "confirm", AcuityConfirm(reason=reason):
+            assessments.confirm(session, victim, actor=who.name, reason=reason)
+        case "override", AcuityOverride(acuity=acuity, mci_category=category, reason=reason):
+            assessments.override(
+                session, victim, acuity=acuity, category=category, actor=who.name, reason=reason
+            )
+        case "state", StateChange(state=state):
+            set_responder_state(victim, state)
+        case "merge", MergeRequest(other_victim_id=other_id, reason=reason):
+            other = _victim(session, other_id, victim.incident_id)
+            merges.merge(session, victim, other, reason=f"{who.name}: {reason}", actor=who.name)
+        case "split", SplitRequest(merge_id=merge_id, observation_id=observation_id):
+            _split(session, victim, who, merge_id, observation_id)
+
+
+def _split(
+    session: Session, victim: Victim, who: Principal, merge_id: int | None, observation_id: int | None
+) -> None:
+    if (merge_id is None) == (observation_id is None):
+        raise ValueError("give exactly one of merge_id or observation_id")
+    if merge_id is not None:
+        record = session.get(Merge, merge_id)
+        if record is None or record.survivor_id != victim.id:
+            raise ValueError(f"merge {merge_id} did not fold anyone into victim {victim.id}")
+        merges.undo_merge(session, record, actor=who.name)
+    else:
+        assert observation_id is not None
+        merges.split_observation(session, victim, observation_id, actor=who.name)
+
+
+@router.post("/victims/{victim_id}/confirm", response_model=VictimDetail)
+def confirm_acuity(
+    victim_id: int, body: AcuityConfirm, factory: FactoryDep, settings: SettingsDep, who: Actor
+) -> VictimDetail:
+    return _act(factory, settings, victim_id, who, "confirm", body)
+
+
+@router.post("/victims/{victim_id}/override", response_model=VictimDetail)
+def override_acuity(
+    victim_id: int, body: AcuityOverride, factory: FactoryDep, settings: SettingsDep, who: Actor
+) -> VictimDetail:
+    return _act(factory, settings, victim_id, who, "override", body)
+
+
+@router.post("/victims/{victim_id}/state", response_model=VictimDetail)
+def change_state(
+    victim_id: int, body: StateChange, factory: FactoryDep, settings: SettingsDep, who: Actor
+) -> VictimDetail:
+    return _act(factory, settings, victim_id, who, "state", body)
+
+
+@router.post("/victims/{victim_id}/merge", response_model=VictimDetail)
+def merge_victims(
+    victim_id: int, body: MergeRequest, factory: FactoryDep, settings: SettingsDep, who: Actor
+) -> VictimDetail:
+    return _act(factory, settings, victim_id, who, "merge", body)
+
+
+@router.post("/victims/{victim_id}/split", response_model=VictimDetail)
+def split_victim(
+    victim_id: int, body: SplitRequest, factory: FactoryDep, settings: SettingsDep, who: Actor
+) -> VictimDetail:
+    return _act(factory, settings, victim_id, who, "split", body)

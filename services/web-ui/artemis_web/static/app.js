@@ -1,6 +1,13 @@
 // Walking-skeleton view: the victim list from the hub, refreshed every 2 s.
 // Issue #8 replaces this with the live map and websocket client.
 const statusEl = document.getElementById("status");
+// The responder token arrives once in the address (#token=…) and is kept on this tablet only.
+const fromHash = new URLSearchParams(location.hash.slice(1)).get("token");
+if (fromHash) {
+  localStorage.setItem("artemis-token", fromHash);
+  history.replaceState(null, "", location.pathname);
+}
+const token = localStorage.getItem("artemis-token");
 const body = document.getElementById("victims");
 
 function cell(text, className) {
@@ -19,16 +26,16 @@ function row(victim) {
     cell(victim.state.replace("_", " ")),
     cell(where),
     cell(new Date(victim.found_at).toLocaleTimeString()),
-    cell(victim.observations.map((o) => o.robot_id).join(", ")),
+    cell(victim.robots.join(", ")),
   );
   return tr;
 }
 
 async function refresh() {
   try {
-    const response = await fetch("/api/v1/victims");
+    const response = await fetch("/api/v1/victims", { headers: { Authorization: `Bearer ${token}` } });
     if (!response.ok) throw new Error(`hub answered ${response.status}`);
-    const victims = await response.json();
+    const victims = (await response.json()).items;
     body.replaceChildren(...victims.map(row));
     statusEl.textContent = `live · ${victims.length} victims`;
   } catch (error) {

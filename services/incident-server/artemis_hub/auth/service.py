@@ -1,0 +1,51 @@
+"""Token checks. Tokens come only from configuration; there is no default token, ever."""
+
+import hmac
+
+from artemis_hub.auth.models import Principal, Role
+
+# Obvious placeholders people paste from examples: refused even if long enough.
+_PLACEHOLDERS = {"changeme", "change-me", "secret", "token", "password", "example", "test", "admin"}
+MIN_TOKEN_LENGTH = 16
+
+
+def parse_tokens(spec: str) -> dict[str, Principal]:
+    """Parse 'role:name:token' entries separated by commas or newlines; ValueError on anything weak."""
+    tokens: dict[str, Principal] = {}
+    for entry in (e.strip() for e in spec.replace("\n", ",").split(",")):
+        if not entry:
+            continue
+        role, name, token = _split(entry)
+        if token in tokens:
+            raise ValueError(f"token of {name!r} is used twice")
+        tokens[token] = Principal(name=name, role=role)
+    if not tokens:
+        raise ValueError("no tokens configured: set ARTEMIS_TOKENS='role:name:token,…' (no defaults exist)")
+    return tokens
+
+
+def _split(entry: str) -> tuple[Role, str, str]:
+    parts = entry.split(":", 2)
+    if len(parts) != 3:
+        raise ValueError("each token entry must be role:name:token")
+    role_text, name, token = parts
+    try:
+        role = Role(role_text)
+    except ValueError:
+        raise ValueError(
+            f"unknown role {role_text!r}: use one of {', '.join(r.value for r in Role)}"
+        ) from None
+    if len(token) < MIN_TOKEN_LENGTH or token.lower() in _PLACEHOLDERS:
+        raise ValueError(f"token of {name!r} is too weak: at least {MIN_TOKEN_LENGTH} random characters")
+    return role, name, token
+
+
+def identify(tokens: dict[str, Principal], presented: str | None) -> Principal | None:
+    """Constant-time comparison against every configured token."""
+    if not presented:
+        return None
+    match = None
+    for token, principal in tokens.items():
+        if hmac.compare_digest(token.encode(), presented.encode()):
+            match = principal
+    return match

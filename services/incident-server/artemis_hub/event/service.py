@@ -1,0 +1,63 @@
+"""Write and read the change stream, and the audit log.
+
+Events are written inside the transaction that made the change, so a change and its event commit
+together or not at all. On PostgreSQL a transaction-scoped advisory lock makes event ids commit in
+order, so a client that has seen id N has seen every event before it (several hubs, one database).
+"""
+
+from typing import Any
+
+from sqlalchemy import func, select, text
+from sqlalchemy.orm import Session
+
+from artemis_hub.event.models import AuditEntry, Event, EventKind
+from artemis_shared.timeutil import utc_now
+
+_EVENT_ORDER_LOCK = 7_447_001  # any constant: the key of the advisory lock that orders event ids
+
+
+def emit(session: Session, incident_id: str, kind: EventKind, payload: dict[str, Any]) -> None:
+    # Sessions here live for one transaction, so the flag in session.info means "this transaction".
+    if session.get_bind().dialect.name == "postgresql" and not session.info.get("event_lock"):
+        session.execute(text("SELECT pg_advisory_xact_lock(:key)"), {"key": _EVENT_ORDER_LOCK})
+        session.info["event_lock"] = True
+    session.add(Event(incident_id=incident_id, at=utc_now(), kind=kind, payload=payload))
+
+
+def events_after(session: Session, incident_id: str, after_id: int, limit: int = 500) -> list[Event]:
+    query = (
+        select(Event)
+        .where(Event.incident_id == incident_id, Event.id > after_id)
+        .order_by(Event.id)
+        .limit(limit)
+    )
+    return list(session.scalars(query))
+
+
+def last_event_id(session: Session, incident_id: str) -> int:
+    return int(session.scalar(select(func.max(Event.id)).where(Event.incident_id == incident_id)) or 0)
+
+
+def audit(
+    session: Session,
+    *,
+    actor: str,
+    role: str,
+    action: str,
+    method: str,
+    path: str,
+    status_code: int,
+    victim_id: int | None = None,
+) -> None:
+    session.add(
+        AuditEntry(
+            at=utc_now(),
+            actor=actor,
+            role=role,
+            action=action,
+            method=method,
+            path=path[:500],
+            status_code=status_code,
+            victim_id=victim_id,
+        )
+    )

@@ -1,0 +1,43 @@
+"""Incidents and what is known of their site (extent and rubble, in the local metric frame)."""
+
+from datetime import datetime
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+from sqlalchemy import JSON, String
+from sqlalchemy.orm import Mapped, mapped_column
+
+from artemis_hub.database.core import Base, UtcDateTime
+
+
+class Incident(Base):
+    __tablename__ = "incident"
+
+    id: Mapped[str] = mapped_column(String(64), primary_key=True)
+    name: Mapped[str] = mapped_column(String(200))
+    created_at: Mapped[datetime] = mapped_column(UtcDateTime())
+    site: Mapped[dict[str, Any] | None] = mapped_column(JSON)
+
+
+class Obstacle(BaseModel):
+    x_min_m: float
+    y_min_m: float
+    x_max_m: float
+    y_max_m: float
+
+
+class SiteMap(BaseModel):
+    """Known ground: the frame's extent and rubble boxes (from a survey, a scene file or a drone)."""
+
+    width_m: float = Field(gt=0, le=100_000)
+    height_m: float = Field(gt=0, le=100_000)
+    obstacles: list[Obstacle] = Field(default_factory=list, max_length=10_000)
+
+
+class IncidentRead(BaseModel):
+    model_config = ConfigDict(from_attributes=True)
+
+    id: str
+    name: str
+    created_at: datetime
+    site: SiteMap | None

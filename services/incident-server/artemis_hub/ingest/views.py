@@ -1,0 +1,41 @@
+"""HTTP ingest for robots without a Zenoh link (the same store-once path, acknowledged in the reply)."""
+
+from typing import Annotated
+
+from fastapi import APIRouter, Body, HTTPException, Request
+
+from artemis_hub.auth.models import Role
+from artemis_hub.database.core import transaction
+from artemis_hub.deps import Admin, FactoryDep, Ingester, SettingsDep
+from artemis_hub.ingest.service import store_batch
+from artemis_shared.messages import AnyRobotMessage, HubAck
+
+router = APIRouter(tags=["ingest"])
+MAX_HTTP_BATCH = 1000
+
+
+@router.post("/ingest", response_model=HubAck, responses={413: {"description": "more than 1000 messages"}})
+def ingest(
+    messages: Annotated[list[AnyRobotMessage], Body(max_length=MAX_HTTP_BATCH)],
+    request: Request,
+    factory: FactoryDep,
+    settings: SettingsDep,
+    who: Ingester,
+) -> HubAck:
+    """Store messages of one robot; the reply is sent only after the commit, so it is the ack."""
+    robot_ids = {m.robot_id for m in messages}
+    if len(robot_ids) > 1:
+        raise HTTPException(422, "one robot's messages per request")
+    if who.role == Role.ROBOT and robot_ids - {who.name}:
+        raise HTTPException(403, f"robot token {who.name!r} may only send its own messages")
+    with transaction(factory) as session:
+        store_batch(session, settings.incident_id, messages, settings.merge_policy())
+    request.app.state.change_signal.notify_threadsafe()
+    own = [m.seq for m in messages if m.incident_id == settings.incident_id]
+    return HubAck(robot_id=next(iter(robot_ids), who.name), seqs=sorted(set(own)), hub_id=settings.hub_id)
+
+
+@router.get("/hub/stats")
+def hub_stats(request: Request, _who: Admin) -> dict[str, object]:
+    ingest_worker = getattr(request.app.state, "ingest", None)
+    return {"ingest": ingest_worker.stats.snapshot() if ingest_worker else None}

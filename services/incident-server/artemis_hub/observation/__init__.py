@@ -1,0 +1,1 @@
+"""What robots observed of a person: detections, vitals, interview transcripts, reports."""

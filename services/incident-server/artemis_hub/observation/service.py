@@ -1,0 +1,150 @@
+"""Record what a robot observed and attach it to the right victim."""
+
+from datetime import datetime
+from typing import Any
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from artemis_hub.observation.models import DetectionRecord, Observation, TranscriptRecord, VitalsRecord
+from artemis_hub.victim.models import Victim, VictimState
+from artemis_shared.messages import PersonDetection, SitePoint, Transcript, VictimReport, VitalsReading
+
+_VITALS = (
+    "heart_rate_bpm",
+    "resp_rate_per_min",
+    "spo2_pct",
+    "systolic_bp_mmhg",
+    "diastolic_bp_mmhg",
+    "temperature_c",
+)
+EncounterMessage = PersonDetection | VitalsReading | Transcript | VictimReport
+
+
+def observation_for(session: Session, message: EncounterMessage) -> Observation:
+    """The observation of this robot's encounter; a new victim if the encounter is new."""
+    observation = session.scalar(
+        select(Observation).where(
+            Observation.incident_id == message.incident_id,
+            Observation.robot_id == message.robot_id,
+            Observation.encounter_id == message.encounter_id,
+        )
+    )
+    if observation is None:
+        observation = _new_observation(session, message)
+    observation.last_seen_at = max(observation.last_seen_at, message.created_at)
+    return observation
+
+
+def _new_observation(session: Session, message: EncounterMessage) -> Observation:
+    at = message.created_at
+    victim = Victim(
+        incident_id=message.incident_id,
+        state=VictimState.UNASSESSED,
+        found_at=at,
+        updated_at=at,
+        needs_triage=False,
+        inputs_version=0,
+    )
+    session.add(victim)
+    session.flush()
+    observation = Observation(
+        incident_id=message.incident_id,
+        robot_id=message.robot_id,
+        encounter_id=message.encounter_id,
+        victim_id=victim.id,
+        first_seen_at=at,
+        last_seen_at=at,
+        report_seq=-1,
+    )
+    session.add(observation)
+    session.flush()
+    return observation
+
+
+def _place(observation: Observation, point: SitePoint | None, source: str) -> bool:
+    """Set the observation's position; a report's estimate is never replaced by a first sighting's."""
+    if point is None or (source == "detection" and observation.position_source == "report"):
+        return False
+    observation.x_m, observation.y_m, observation.position_source = point.x_m, point.y_m, source
+    return True
+
+
+def record_detection(session: Session, observation: Observation, detection: PersonDetection) -> bool:
+    snapshot = detection.snapshot.jpeg if detection.snapshot else None
+    session.add(
+        DetectionRecord(
+            observation_id=observation.id,
+            message_id=detection.message_id,
+            created_at=detection.created_at,
+            detector=detection.detector,
+            confidence=detection.confidence,
+            bearing_rad=detection.bearing_rad,
+            range_m=detection.range_m,
+            x_m=detection.position.x_m if detection.position else None,
+            y_m=detection.position.y_m if detection.position else None,
+            snapshot_jpeg=snapshot,
+            landmarks=[lm.model_dump() for lm in detection.landmarks] if detection.landmarks else None,
+        )
+    )
+    return _place(observation, detection.position, "detection")
+
+
+def record_vitals(session: Session, observation: Observation, reading: VitalsReading) -> None:
+    values: dict[str, float | None] = {}
+    details: dict[str, Any] = {}
+    for name in _VITALS:
+        measurement = getattr(reading, name)
+        values[name] = measurement.value if measurement is not None else None
+        if measurement is not None:
+            details[name] = measurement.model_dump(mode="json")
+    session.add(
+        VitalsRecord(
+            observation_id=observation.id,
+            message_id=reading.message_id,
+            created_at=reading.created_at,
+            sensor=reading.sensor,
+            measurements=details,
+            **values,
+        )
+    )
+
+
+def record_transcript(session: Session, observation: Observation, transcript: Transcript) -> None:
+    session.add(
+        TranscriptRecord(
+            observation_id=observation.id,
+            message_id=transcript.message_id,
+            created_at=transcript.created_at,
+            question_id=transcript.question_id,
+            question=transcript.question,
+            recognised_text=transcript.recognised_text,
+            stt_engine=transcript.stt_engine,
+            stt_confidence=transcript.stt_confidence,
+            responded=transcript.responded,
+        )
+    )
+
+
+def record_report(session: Session, observation: Observation, report: VictimReport) -> bool:
+    """Keep the newest report (by seq); its bundled parts are stored by the ingest like any message."""
+    if report.seq > observation.report_seq:
+        observation.report = report.model_dump(mode="json", exclude={"detection", "vitals", "transcripts"})
+        observation.report_seq = report.seq
+    return _place(observation, report.location, "report")
+
+
+def latest_vitals(session: Session, observation_ids: list[int]) -> dict[str, tuple[datetime, float]]:
+    """The newest value of each vital across observations."""
+    rows = session.scalars(
+        select(VitalsRecord)
+        .where(VitalsRecord.observation_id.in_(observation_ids))
+        .order_by(VitalsRecord.created_at)
+    )
+    latest: dict[str, tuple[datetime, float]] = {}
+    for row in rows:
+        for name in _VITALS:
+            value = getattr(row, name)
+            if value is not None:
+                latest[name] = (row.created_at, value)
+    return latest

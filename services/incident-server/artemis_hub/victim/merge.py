@@ -1,0 +1,154 @@
+"""One person, two robots: folding victims together, and undoing it when a responder says so.
+
+A merge only moves observations (and the acuity history stays with each victim id), so an undo puts
+back exactly what was moved.
+"""
+
+from datetime import timedelta
+
+from sqlalchemy import or_, select
+from sqlalchemy.orm import Session
+
+from artemis_hub.event.models import EventKind
+from artemis_hub.event.service import emit
+from artemis_hub.observation.models import Observation
+from artemis_hub.victim.models import Merge, Victim
+from artemis_hub.victim.service import emit_victim, inputs_changed, nearby_candidates, refresh_position
+from artemis_shared.timeutil import utc_now
+
+
+class MergeError(ValueError):
+    pass
+
+
+def _kept_apart(session: Session, a: int, b: int) -> bool:
+    """A responder undid a merge of these two: never merge them automatically again."""
+    undone = session.scalar(
+        select(Merge.id).where(
+            Merge.undone_at.is_not(None),
+            or_(
+                (Merge.survivor_id == a) & (Merge.absorbed_id == b),
+                (Merge.survivor_id == b) & (Merge.absorbed_id == a),
+            ),
+        )
+    )
+    return undone is not None
+
+
+def auto_merge(session: Session, victim: Victim, radius_m: float, window: timedelta) -> Victim:
+    """Fold victim into the nearest earlier report of the same person by another robot, if any."""
+    for distance, other in nearby_candidates(session, victim, radius_m, window):
+        if _kept_apart(session, victim.id, other.id):
+            continue
+        survivor, absorbed = sorted((victim, other), key=lambda v: (v.found_at, v.id))
+        merge(
+            session, survivor, absorbed, reason=f"auto: {distance:.1f} m apart, different robots", actor="hub"
+        )
+        return survivor
+    return victim
+
+
+def merge(session: Session, survivor: Victim, absorbed: Victim, *, reason: str, actor: str) -> Merge:
+    if (
+        survivor.id == absorbed.id
+        or absorbed.merged_into_id is not None
+        or survivor.merged_into_id is not None
+    ):
+        raise MergeError("both victims must be distinct and not already merged away")
+    moved = [o.id for o in absorbed.observations]
+    for observation in list(absorbed.observations):
+        observation.victim_id = survivor.id
+    session.flush()
+    session.expire(survivor, ["observations"])
+    session.expire(absorbed, ["observations"])
+    absorbed.merged_into_id = survivor.id
+    survivor.found_at = min(survivor.found_at, absorbed.found_at)
+    record = Merge(
+        incident_id=survivor.incident_id,
+        survivor_id=survivor.id,
+        absorbed_id=absorbed.id,
+        observation_ids=moved,
+        reason=reason,
+        actor=actor,
+        at=utc_now(),
+    )
+    session.add(record)
+    _after_change(session, survivor, absorbed)
+    emit(
+        session,
+        survivor.incident_id,
+        EventKind.MERGE,
+        {"survivor_id": survivor.id, "absorbed_id": absorbed.id, "reason": reason, "undone": False},
+    )
+    return record
+
+
+def undo_merge(session: Session, record: Merge, *, actor: str) -> tuple[Victim, Victim]:
+    if record.undone_at is not None:
+        raise MergeError(f"merge {record.id} was already undone")
+    survivor, absorbed = (
+        session.get_one(Victim, record.survivor_id),
+        session.get_one(Victim, record.absorbed_id),
+    )
+    for observation in session.scalars(select(Observation).where(Observation.id.in_(record.observation_ids))):
+        observation.victim_id = absorbed.id
+    session.flush()
+    session.expire(survivor, ["observations"])
+    session.expire(absorbed, ["observations"])
+    absorbed.merged_into_id = None
+    record.undone_at, record.undone_by = utc_now(), actor
+    _after_change(session, survivor, absorbed)
+    emit(
+        session,
+        survivor.incident_id,
+        EventKind.MERGE,
+        {"survivor_id": survivor.id, "absorbed_id": absorbed.id, "reason": record.reason, "undone": True},
+    )
+    return survivor, absorbed
+
+
+def split_observation(session: Session, victim: Victim, observation_id: int, *, actor: str) -> Victim:
+    """Move one observation of a victim to a new victim (two people, reported as one)."""
+    observation = next((o for o in victim.observations if o.id == observation_id), None)
+    if observation is None:
+        raise MergeError(f"observation {observation_id} is not part of victim {victim.id}")
+    if len(victim.observations) < 2:
+        raise MergeError("a victim with one observation cannot be split")
+    now = utc_now()
+    twin = Victim(
+        incident_id=victim.incident_id,
+        state=victim.state,
+        found_at=observation.first_seen_at,
+        updated_at=now,
+        needs_triage=True,
+        inputs_version=0,
+    )
+    session.add(twin)
+    session.flush()
+    observation.victim_id = twin.id
+    session.flush()
+    session.expire(victim, ["observations"])
+    record = Merge(
+        incident_id=victim.incident_id,
+        survivor_id=victim.id,
+        absorbed_id=twin.id,
+        observation_ids=[observation_id],
+        reason=f"split by {actor}",
+        actor=actor,
+        at=now,
+        undone_at=now,
+        undone_by=actor,
+    )
+    session.add(record)  # recorded as an undone merge, so the pair is never auto-merged again
+    _after_change(session, victim, twin)
+    return twin
+
+
+def _after_change(session: Session, *victims: Victim) -> None:
+    for victim in victims:
+        session.refresh(victim, attribute_names=["observations"])
+        refresh_position(victim)
+        if victim.merged_into_id is None:
+            inputs_changed(victim)  # the inputs are now the union of other observations: triage again
+        victim.updated_at = utc_now()
+        emit_victim(session, victim)
