@@ -16,7 +16,10 @@ from artemis_shared.triage import MAX_BATCH_ITEMS
 OVERSIZE_BATCH = f"a batch holds at most {MAX_BATCH_ITEMS} items"
 
 
-def _field(loc: tuple[int | str, ...]) -> str:
+def _field(error: dict[str, Any]) -> str:
+    loc = tuple(error.get("loc", ()))
+    if error.get("type") == "json_invalid":  # its loc holds a character position, not a field
+        return "body"
     path = loc[1:] if loc and loc[0] == "body" else loc
     return ".".join(str(part) for part in path) or "body"
 
@@ -35,7 +38,7 @@ async def validation_error(_: Request, exc: Exception) -> JSONResponse:
             "type": e.get("type"),
             "loc": list(e.get("loc", ())),
             "msg": e.get("msg"),
-            "field": _field(e.get("loc", ())),
+            "field": _field(e),
         }
         for e in errors
     ]

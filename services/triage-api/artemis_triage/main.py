@@ -21,7 +21,7 @@ age and complaint. The model's answer is only ever made more urgent by the safet
 
 def create_app(settings: TriageSettings | None = None) -> FastAPI:
     settings = settings or TriageSettings()
-    disable_created_metrics()  # the *_created series only double the exposition's size
+    disable_created_metrics()  # type: ignore[no-untyped-call]  # *_created series only double the size
     app = FastAPI(title="ARTEMIS triage-api", version="0.2.0", description=DESCRIPTION)
     app.state.settings = settings
     app.state.model = load_model(settings.model_dir)

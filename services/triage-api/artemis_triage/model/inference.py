@@ -1,8 +1,10 @@
 """The ONNX model in memory: one onnxruntime session, created once, on one intra-op thread.
 
-One thread because a triage request is a few dozen multiply-adds: threading costs more than it
-saves (stack-notes: one intra-op thread is as fast as two), and the second core stays free for the
-HTTP server.
+One thread because a triage request is a few thousand multiply-adds: threading costs more than
+it saves (stack-notes: one intra-op thread is as fast as two), and the second core stays free for
+the HTTP server. The graph already holds the calibration and outputs probabilities; the level is
+chosen from them by ``features.decide`` with ``model.json``'s thresholds, the same function that
+chose them in training.
 """
 
 from dataclasses import dataclass
@@ -13,11 +15,14 @@ import numpy as np
 import numpy.typing as npt
 import onnxruntime as ort
 
+from artemis_triage import features
 from artemis_triage.model.metadata import LEVELS, ModelMetadata
+
+PROBABILITY_TOLERANCE = 1e-3  # float32 rounding; TriageResponse allows the same
 
 
 class InferenceError(RuntimeError):
-    """The model ran but returned something unusable (wrong shape, NaN)."""
+    """The model does not fit its metadata, or returned something unusable (wrong shape, NaN)."""
 
 
 def open_session(model_file: Path) -> ort.InferenceSession:
@@ -29,44 +34,48 @@ def open_session(model_file: Path) -> ort.InferenceSession:
     return ort.InferenceSession(str(model_file), sess_options=options, providers=["CPUExecutionProvider"])
 
 
-def _softmax(logits: npt.NDArray[Any]) -> npt.NDArray[Any]:
-    shifted = np.exp(logits - logits.max(axis=1, keepdims=True))
-    probabilities: npt.NDArray[np.float64] = shifted / shifted.sum(axis=1, keepdims=True)
-    return probabilities
+def _check_signature(session: ort.InferenceSession, metadata: ModelMetadata) -> None:
+    inputs = {i.name: i for i in session.get_inputs()}
+    outputs = {o.name for o in session.get_outputs()}
+    declared = metadata.onnx
+    if set(inputs) != {declared.input} or declared.output not in outputs:
+        raise InferenceError(
+            f"the graph's inputs {sorted(inputs)} / outputs {sorted(outputs)} are not model.json's"
+        )
+    if declared.n_features != len(metadata.feature_names):
+        raise InferenceError(
+            f"model.json: n_features {declared.n_features} != {len(metadata.feature_names)} names"
+        )
+    width = inputs[declared.input].shape[-1]  # an int, or a name when the graph leaves it free
+    if isinstance(width, int) and width != declared.n_features:
+        raise InferenceError(f"the graph takes {width} features; model.json lists {declared.n_features}")
 
 
 @dataclass(frozen=True)
 class OnnxModel:
     session: ort.InferenceSession
     metadata: ModelMetadata
-    input_name: str
 
     @classmethod
     def load(cls, model_file: Path, metadata: ModelMetadata) -> "OnnxModel":
         session = open_session(model_file)
-        inputs = session.get_inputs()
-        if len(inputs) != 1:
-            raise InferenceError(f"the model has {len(inputs)} inputs; one feature matrix is expected")
-        width = inputs[0].shape[-1]
-        if isinstance(width, int) and width != len(metadata.feature_names):
-            raise InferenceError(
-                f"the model takes {width} features, model.json lists {len(metadata.feature_names)}"
-            )
-        return cls(session, metadata, inputs[0].name)
+        _check_signature(session, metadata)
+        return cls(session, metadata)
 
-    def probabilities(self, matrix: npt.NDArray[Any]) -> npt.NDArray[Any]:
-        """(n, 5) float64 probabilities of levels 1..5, each row summing to 1."""
-        (output, *_) = self.session.run(None, {self.input_name: matrix})
+    def probabilities(self, matrix: npt.NDArray[np.float32]) -> npt.NDArray[np.float64]:
+        """(n, 5) probabilities of levels 1..5, each row summing to 1."""
+        (output,) = self.session.run([self.metadata.onnx.output], {self.metadata.onnx.input: matrix})
         scores = np.asarray(output, dtype=np.float64)
         if scores.shape != (matrix.shape[0], len(LEVELS)) or not np.isfinite(scores).all():
-            raise InferenceError(
-                f"the model returned {scores.shape} scores (finite: {np.isfinite(scores).all()})"
-            )
-        if self.metadata.output == "logits":
-            return _softmax(scores)
-        normalised: npt.NDArray[np.float64] = scores / scores.sum(axis=1, keepdims=True)
+            raise InferenceError(f"the model returned scores of shape {scores.shape}, or non-finite ones")
+        totals = scores.sum(axis=1, keepdims=True)
+        if (scores < 0).any() or (np.abs(totals - 1.0) > PROBABILITY_TOLERANCE).any():
+            raise InferenceError("the model's output rows are not probability distributions")
+        normalised: npt.NDArray[np.float64] = scores / totals
         return normalised
 
-    def levels(self, probabilities: npt.NDArray[Any]) -> npt.NDArray[Any]:
-        """The model's own level per row (before the safety rules): the most probable one."""
-        return np.asarray(probabilities.argmax(axis=1) + LEVELS[0], dtype=np.int64)
+    def levels(self, probabilities: npt.NDArray[Any]) -> npt.NDArray[np.int64]:
+        """The model's own level per row, before the safety rules."""
+        decision = self.metadata.decision.model_dump()
+        levels: npt.NDArray[np.int64] = features.decide(probabilities, decision)
+        return levels

@@ -98,7 +98,7 @@ def _open(model_dir: Path) -> OnnxModel:
         raise MetadataError(f"{', '.join(missing)} missing in {model_dir}")
     metadata = read_metadata(metadata_file)
     actual = sha256_of(model_file)
-    if actual != metadata.sha256:
+    if actual != metadata.sha256:  # a half-copied, retrained or swapped file
         raise MetadataError(
             f"{MODEL_FILE} sha256 {actual} does not match {METADATA_FILE} ({metadata.sha256})"
         )
