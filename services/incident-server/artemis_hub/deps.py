@@ -3,7 +3,7 @@
 from collections.abc import Callable, Iterator
 from typing import Annotated
 
-from fastapi import Depends, HTTPException, Request
+from fastapi import Depends, HTTPException, Path, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -53,3 +53,7 @@ Reader = Annotated[Principal, Depends(_require(READERS))]
 Actor = Annotated[Principal, Depends(_require(ACTORS))]
 Ingester = Annotated[Principal, Depends(_require(INGESTERS))]
 Admin = Annotated[Principal, Depends(_require(ADMINS))]
+
+# Row ids are 32-bit everywhere (SQLite and PostgreSQL INTEGER): larger numbers cannot name a row.
+MAX_ID = 2**31 - 1
+RowId = Annotated[int, Path(ge=1, le=MAX_ID)]

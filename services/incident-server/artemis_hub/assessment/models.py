@@ -15,7 +15,7 @@ class Assessment(Base):
     id: Mapped[int] = mapped_column(primary_key=True)
     victim_id: Mapped[int] = mapped_column(ForeignKey("victim.id"), index=True)
     created_at: Mapped[datetime] = mapped_column(UtcDateTime())
-    source: Mapped[str] = mapped_column(String(16))  # "model", "responder-confirm", "responder-override"
+    source: Mapped[str] = mapped_column(String(32))  # "model", "responder-confirm", "responder-override"
     acuity: Mapped[int] = mapped_column(Integer)
     mci_category: Mapped[str] = mapped_column(String(16))
     probabilities: Mapped[dict[str, float] | None] = mapped_column(JSON)

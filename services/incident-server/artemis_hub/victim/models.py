@@ -196,11 +196,13 @@ class StateChange(BaseModel):
 
 
 class MergeRequest(BaseModel):
-    other_victim_id: int = Field(description="the victim to fold into this one")
+    other_victim_id: int = Field(ge=1, le=2**31 - 1, description="the victim to fold into this one")
     reason: str = Reason
 
 
 class SplitRequest(BaseModel):
-    merge_id: int | None = Field(default=None, description="undo this merge")
-    observation_id: int | None = Field(default=None, description="or move one observation to a new victim")
+    merge_id: int | None = Field(default=None, ge=1, le=2**31 - 1, description="undo this merge")
+    observation_id: int | None = Field(
+        default=None, ge=1, le=2**31 - 1, description="or move one observation to a new victim"
+    )
     reason: str = Reason

@@ -9,7 +9,7 @@ from artemis_hub.assessment import service as assessments
 from artemis_hub.auth.models import Principal
 from artemis_hub.config import HubSettings
 from artemis_hub.database.core import transaction
-from artemis_hub.deps import Actor, FactoryDep, Reader, SessionDep, SettingsDep
+from artemis_hub.deps import Actor, FactoryDep, Reader, RowId, SessionDep, SettingsDep
 from artemis_hub.fhir.service import bundle, victim_resources
 from artemis_hub.observation.models import DetectionRecord
 from artemis_hub.victim import merge as merges
@@ -53,13 +53,13 @@ def read_victims(
 
 
 @router.get("/victims/{victim_id}", response_model=VictimDetail)
-def read_victim(victim_id: int, session: SessionDep, settings: SettingsDep, _who: Reader) -> VictimDetail:
+def read_victim(victim_id: RowId, session: SessionDep, settings: SettingsDep, _who: Reader) -> VictimDetail:
     return detail(session, _victim(session, victim_id, settings.incident_id))
 
 
 @router.get("/victims/{victim_id}/fhir")
 def read_victim_fhir(
-    victim_id: int, session: SessionDep, settings: SettingsDep, _who: Reader
+    victim_id: RowId, session: SessionDep, settings: SettingsDep, _who: Reader
 ) -> dict[str, object]:
     """FHIR R4 Bundle (collection): Patient, vital-signs Observations, triage Observation + Flag, Location."""
     victim = detail(session, _victim(session, victim_id, settings.incident_id))
@@ -71,7 +71,7 @@ def read_victim_fhir(
     response_class=Response,
     responses={200: {"content": {"image/jpeg": {}}}},
 )
-def read_snapshot(detection_id: int, session: SessionDep, _who: Reader) -> Response:
+def read_snapshot(detection_id: RowId, session: SessionDep, _who: Reader) -> Response:
     record = session.get(DetectionRecord, detection_id)
     if record is None or record.snapshot_jpeg is None:
         raise HTTPException(404, f"no snapshot for detection {detection_id}")
@@ -83,7 +83,7 @@ def read_snapshot(detection_id: int, session: SessionDep, _who: Reader) -> Respo
 def _act(
     factory: sessionmaker[Session],
     settings: HubSettings,
-    victim_id: int,
+    victim_id: RowId,
     who: Principal,
     action: str,
     body: AcuityConfirm | AcuityOverride | StateChange | MergeRequest | SplitRequest,
@@ -133,34 +133,34 @@ def _split(
 
 @router.post("/victims/{victim_id}/confirm", response_model=VictimDetail)
 def confirm_acuity(
-    victim_id: int, body: AcuityConfirm, factory: FactoryDep, settings: SettingsDep, who: Actor
+    victim_id: RowId, body: AcuityConfirm, factory: FactoryDep, settings: SettingsDep, who: Actor
 ) -> VictimDetail:
     return _act(factory, settings, victim_id, who, "confirm", body)
 
 
 @router.post("/victims/{victim_id}/override", response_model=VictimDetail)
 def override_acuity(
-    victim_id: int, body: AcuityOverride, factory: FactoryDep, settings: SettingsDep, who: Actor
+    victim_id: RowId, body: AcuityOverride, factory: FactoryDep, settings: SettingsDep, who: Actor
 ) -> VictimDetail:
     return _act(factory, settings, victim_id, who, "override", body)
 
 
 @router.post("/victims/{victim_id}/state", response_model=VictimDetail)
 def change_state(
-    victim_id: int, body: StateChange, factory: FactoryDep, settings: SettingsDep, who: Actor
+    victim_id: RowId, body: StateChange, factory: FactoryDep, settings: SettingsDep, who: Actor
 ) -> VictimDetail:
     return _act(factory, settings, victim_id, who, "state", body)
 
 
 @router.post("/victims/{victim_id}/merge", response_model=VictimDetail)
 def merge_victims(
-    victim_id: int, body: MergeRequest, factory: FactoryDep, settings: SettingsDep, who: Actor
+    victim_id: RowId, body: MergeRequest, factory: FactoryDep, settings: SettingsDep, who: Actor
 ) -> VictimDetail:
     return _act(factory, settings, victim_id, who, "merge", body)
 
 
 @router.post("/victims/{victim_id}/split", response_model=VictimDetail)
 def split_victim(
-    victim_id: int, body: SplitRequest, factory: FactoryDep, settings: SettingsDep, who: Actor
+    victim_id: RowId, body: SplitRequest, factory: FactoryDep, settings: SettingsDep, who: Actor
 ) -> VictimDetail:
     return _act(factory, settings, victim_id, who, "split", body)

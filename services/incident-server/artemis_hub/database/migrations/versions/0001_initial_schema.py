@@ -137,7 +137,7 @@ def upgrade() -> None:
         sa.Column("id", sa.Integer(), nullable=False),
         sa.Column("victim_id", sa.Integer(), nullable=False),
         sa.Column("created_at", artemis_hub.database.core.UtcDateTime(timezone=True), nullable=False),
-        sa.Column("source", sa.String(length=16), nullable=False),
+        sa.Column("source", sa.String(length=32), nullable=False),
         sa.Column("acuity", sa.Integer(), nullable=False),
         sa.Column("mci_category", sa.String(length=16), nullable=False),
         sa.Column("probabilities", sa.JSON(), nullable=True),

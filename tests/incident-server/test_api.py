@@ -1,0 +1,230 @@
+"""The hub's REST API on both databases: roles, responder actions, history, audit, FHIR, route."""
+
+from collections.abc import Iterator
+from typing import Any
+
+import pytest
+from fastapi.testclient import TestClient
+from helpers.hub import ADMIN, EMS, JPEG, RESPONDER, ROBOT, TOKENS, bearer, detection, report, vitals
+from helpers.processes import free_port
+from sqlalchemy import select
+
+from artemis_hub.config import HubSettings
+from artemis_hub.event.models import AuditEntry
+from artemis_hub.main import create_app
+from artemis_hub.victim.models import Merge
+from artemis_shared.messages import RobotMessage, Snapshot
+from artemis_shared.zenoh_session import ZenohSettings
+
+
+@pytest.fixture
+def client(database_url: str) -> Iterator[TestClient]:
+    settings = HubSettings(
+        database_url=database_url,
+        tokens=TOKENS,
+        incident_id="inc",
+        triage_url=f"http://127.0.0.1:{free_port()}",  # nothing listens: victims wait for triage
+        zenoh=ZenohSettings(listen=[f"tcp/127.0.0.1:{free_port()}"]),
+    )
+    with TestClient(create_app(settings)) as test_client:  # the lifespan runs: ingest and triage workers too
+        yield test_client
+
+
+def ingest(client: TestClient, *messages: RobotMessage, token: str = ADMIN) -> Any:
+    body = "[" + ",".join(m.model_dump_json() for m in messages) + "]"
+    response = client.post(
+        "/api/v1/ingest", content=body, headers=bearer(token) | {"content-type": "application/json"}
+    )
+    assert response.status_code == 200, response.text
+    return response.json()
+
+
+def seed(client: TestClient) -> list[dict[str, Any]]:
+    ingest(
+        client,
+        detection("r1", "a", 1, 5, 5, snapshot=Snapshot(jpeg=JPEG)),
+        vitals("r1", "a", 2, heart_rate_bpm=130),
+        report("r1", "a", 3, 5, 5, complaint="chest pain", age_years=60),
+        detection("r1", "b", 4, 30, 30),
+        report("r1", "b", 5, 30, 30),
+        detection("r1", "c", 6, 15, 2),
+        token=ROBOT,
+    )
+    victims: list[dict[str, Any]] = client.get("/api/v1/victims", headers=bearer(RESPONDER)).json()["items"]
+    return victims
+
+
+PATIENT_ROUTES = [
+    "/api/v1/victims",
+    "/api/v1/victims/1",
+    "/api/v1/victims/1/fhir",
+    "/api/v1/robots",
+    "/api/v1/incidents/inc/fhir",
+    "/api/v1/events",
+    "/api/v1/detections/1/snapshot.jpg",
+]
+
+
+@pytest.mark.parametrize("path", PATIENT_ROUTES)
+def test_no_patient_data_without_a_token_of_a_reading_role(client: TestClient, path: str) -> None:
+    assert client.get(path).status_code == 401
+    assert client.get(path, headers=bearer("not-a-configured-token-123")).status_code == 401
+    assert client.get(path, headers=bearer(ROBOT)).status_code == 403
+
+
+def test_roles_limit_what_each_token_may_do(client: TestClient) -> None:
+    seed(client)
+    override = {"acuity": 1, "mci_category": "immediate", "reason": "agonal breathing on arrival"}
+    assert client.post("/api/v1/victims/1/override", json=override, headers=bearer(EMS)).status_code == 403
+    assert client.post("/api/v1/victims/1/override", json=override, headers=bearer(ROBOT)).status_code == 403
+    assert client.post("/api/v1/ingest", content="[]", headers=bearer(RESPONDER)).status_code == 403
+    site = {"width_m": 40, "height_m": 40, "obstacles": []}
+    assert client.put("/api/v1/incidents/inc/site", json=site, headers=bearer(RESPONDER)).status_code == 403
+    assert client.put("/api/v1/incidents/inc/site", json=site, headers=bearer(ADMIN)).status_code == 200
+    assert client.get("/api/v1/victims/1", headers=bearer(EMS)).status_code == 200
+
+
+def test_a_robot_token_may_not_speak_for_another_robot(client: TestClient) -> None:
+    body = "[" + detection("r2", "a", 1, 1, 1).model_dump_json() + "]"
+    response = client.post(
+        "/api/v1/ingest", content=body, headers=bearer(ROBOT) | {"content-type": "application/json"}
+    )
+    assert response.status_code == 403
+
+
+def test_victims_are_listed_most_urgent_first_then_by_time(client: TestClient) -> None:
+    first, second, third = seed(client)
+    assert [v["id"] for v in (first, second, third)] == [1, 2, 3]  # nobody triaged yet: time found
+    headers = bearer(RESPONDER)
+    client.post(
+        "/api/v1/victims/3/override",
+        json={"acuity": 1, "mci_category": "immediate", "reason": "no pulse"},
+        headers=headers,
+    )
+    client.post(
+        "/api/v1/victims/2/override",
+        json={"acuity": 3, "mci_category": "delayed", "reason": "stable"},
+        headers=headers,
+    )
+    listed = client.get("/api/v1/victims", headers=headers).json()
+    assert [v["id"] for v in listed["items"]] == [3, 2, 1] and listed["total"] == 3
+    page = client.get("/api/v1/victims?limit=1&offset=1", headers=headers).json()
+    assert [v["id"] for v in page["items"]] == [2]
+
+
+def test_an_override_needs_a_reason_and_lands_in_the_history(client: TestClient) -> None:
+    seed(client)
+    headers = bearer(RESPONDER)
+    refused = client.post(
+        "/api/v1/victims/1/override", json={"acuity": 2, "mci_category": "immediate"}, headers=headers
+    )
+    assert refused.status_code == 422 and "reason" in refused.text
+    done = client.post(
+        "/api/v1/victims/1/override",
+        json={"acuity": 2, "mci_category": "immediate", "reason": "pale, sweating"},
+        headers=headers,
+    )
+    assert done.status_code == 200
+    detail = done.json()
+    assert (detail["acuity"], detail["acuity_source"], detail["state"]) == (2, "responder", "triaged")
+    (row,) = detail["assessments"]
+    assert (row["source"], row["actor"], row["reason"]) == ("responder-override", "medic-1", "pale, sweating")
+    confirm = client.post("/api/v1/victims/1/confirm", json={}, headers=headers).json()
+    assert [a["source"] for a in confirm["assessments"]] == ["responder-override", "responder-confirm"]
+
+
+def test_responder_states_and_filters(client: TestClient) -> None:
+    seed(client)
+    headers = bearer(RESPONDER)
+    assert (
+        client.post("/api/v1/victims/2/state", json={"state": "reached"}, headers=headers).status_code == 200
+    )
+    assert (
+        client.post("/api/v1/victims/2/state", json={"state": "triaged"}, headers=headers).status_code == 409
+    )
+    reached = client.get("/api/v1/victims?state=reached", headers=headers).json()["items"]
+    assert [v["id"] for v in reached] == [2]
+
+
+def test_detail_shows_what_the_robot_learned(client: TestClient) -> None:
+    seed(client)
+    detail = client.get("/api/v1/victims/1", headers=bearer(RESPONDER)).json()
+    assert detail["complaint"] == "chest pain" and detail["age_years"] == 60
+    assert [v["heart_rate_bpm"] for v in detail["vitals"]] == [130]
+    snapshot = client.get(detail["snapshot_url"], headers=bearer(RESPONDER))
+    assert snapshot.headers["content-type"] == "image/jpeg" and snapshot.content == JPEG
+
+
+def _merge_ids(client: TestClient) -> list[int]:
+    with client.app.state.session_factory() as session:  # type: ignore[attr-defined]
+        return list(session.scalars(select(Merge.id).order_by(Merge.id)))
+
+
+def test_a_responder_merges_a_person_reported_twice_and_can_undo_it(client: TestClient) -> None:
+    seed(client)
+    headers = bearer(RESPONDER)
+    merged = client.post(
+        "/api/v1/victims/1/merge",
+        json={"other_victim_id": 3, "reason": "same person, moved"},
+        headers=headers,
+    )
+    assert merged.status_code == 200
+    assert {o["encounter_id"] for o in merged.json()["observations"]} == {"r1-a", "r1-c"}
+    assert client.get("/api/v1/victims", headers=headers).json()["total"] == 2
+    assert client.get("/api/v1/victims/3", headers=headers).json()["merged_into_id"] == 1
+    (merge_id,) = _merge_ids(client)
+    split = client.post(
+        "/api/v1/victims/1/split",
+        json={"merge_id": merge_id, "reason": "two people after all"},
+        headers=headers,
+    )
+    assert split.status_code == 200
+    assert client.get("/api/v1/victims", headers=headers).json()["total"] == 3
+    again = client.post(
+        "/api/v1/victims/1/split", json={"merge_id": merge_id, "reason": "twice"}, headers=headers
+    )
+    assert again.status_code == 409
+
+
+def test_an_automatic_merge_undone_by_a_responder_is_not_redone(client: TestClient) -> None:
+    seed(client)
+    headers = bearer(RESPONDER)
+    ingest(client, detection("r2", "x", 1, 5.5, 5.2))  # r2 sees victim 1: merged automatically
+    assert client.get("/api/v1/victims", headers=headers).json()["total"] == 3
+    detail = client.get("/api/v1/victims/1", headers=headers).json()
+    assert {o["robot_id"] for o in detail["observations"]} == {"r1", "r2"}
+    (merge_id,) = _merge_ids(client)
+    client.post(
+        "/api/v1/victims/1/split", json={"merge_id": merge_id, "reason": "two people"}, headers=headers
+    )
+    assert client.get("/api/v1/victims", headers=headers).json()["total"] == 4
+    ingest(client, vitals("r2", "x", 2, heart_rate_bpm=80), report("r2", "x", 3, 5.5, 5.2))
+    assert client.get("/api/v1/victims", headers=headers).json()["total"] == 4
+
+
+def test_reads_and_writes_are_audited(client: TestClient) -> None:
+    seed(client)
+    client.get("/api/v1/victims/1", headers=bearer(EMS))
+    client.get("/api/v1/victims/2")
+    with client.app.state.session_factory() as session:  # type: ignore[attr-defined]
+        entries = session.scalars(select(AuditEntry).order_by(AuditEntry.id)).all()
+    seen = [(e.actor, e.action, e.victim_id) for e in entries]
+    assert ("county-ems", "read", 1) in seen
+    assert ("anonymous", "denied", 2) in seen
+    assert ("r1", "write", None) in seen
+
+
+def test_route_visits_the_most_urgent_first(client: TestClient) -> None:
+    seed(client)
+    headers = bearer(RESPONDER)
+    client.post(
+        "/api/v1/victims/2/override",
+        json={"acuity": 1, "mci_category": "immediate", "reason": "bleeding"},
+        headers=headers,
+    )
+    route = client.get("/api/v1/incidents/inc/route?from=0,0", headers=headers).json()
+    assert [s["victim_id"] for s in route["stops"]] == [2, 3, 1] or [
+        s["victim_id"] for s in route["stops"]
+    ] == [2, 1, 3]
+    assert route["stops"][0]["victim_id"] == 2 and route["method"] == "exact"
+    assert client.get("/api/v1/incidents/inc/route?from=nowhere", headers=headers).status_code == 422

@@ -1,0 +1,134 @@
+"""EMS interop (FHIR R4 validated with fhir.resources R4B) and the websocket change stream."""
+
+from collections.abc import Iterator
+from typing import Any
+
+import pytest
+from fastapi.testclient import TestClient
+from fhir.resources.R4B.bundle import Bundle
+from helpers.hub import ADMIN, EMS, RESPONDER, TOKENS, bearer, detection, report
+from helpers.processes import free_port
+from starlette.websockets import WebSocketDisconnect
+
+from artemis_hub.config import HubSettings
+from artemis_hub.main import create_app
+from artemis_shared.messages import Measurement, RobotMessage, VitalsReading
+from artemis_shared.zenoh_session import ZenohSettings
+
+
+@pytest.fixture
+def client(tmp_path: Any) -> Iterator[TestClient]:
+    settings = HubSettings(
+        database_url=f"sqlite:///{tmp_path / 'hub.db'}",
+        tokens=TOKENS,
+        incident_id="inc",
+        triage_url=f"http://127.0.0.1:{free_port()}",
+        zenoh=ZenohSettings(listen=[f"tcp/127.0.0.1:{free_port()}"]),
+    )
+    with TestClient(create_app(settings)) as test_client:
+        yield test_client
+
+
+def ingest(client: TestClient, *messages: RobotMessage) -> None:
+    body = "[" + ",".join(m.model_dump_json() for m in messages) + "]"
+    response = client.post(
+        "/api/v1/ingest", content=body, headers=bearer(ADMIN) | {"content-type": "application/json"}
+    )
+    assert response.status_code == 200, response.text
+
+
+def _victim_with_vitals(client: TestClient) -> None:
+    reading = VitalsReading(
+        incident_id="inc",
+        robot_id="r1",
+        encounter_id="r1-a",
+        seq=2,
+        sensor="radar",
+        heart_rate_bpm=Measurement(value=128, quality=0.8),
+        resp_rate_per_min=Measurement(value=31),
+        spo2_pct=Measurement(absent_reason="error"),
+        systolic_bp_mmhg=Measurement(value=85),
+        diastolic_bp_mmhg=Measurement(value=50),
+        temperature_c=Measurement(value=35.2),
+    )
+    ingest(client, detection("r1", "a", 1, 4, 7), reading, report("r1", "a", 3, 4, 7, age_years=70))
+    client.post(
+        "/api/v1/victims/1/override",
+        headers=bearer(RESPONDER),
+        json={"acuity": 1, "mci_category": "immediate", "reason": "RR over 30"},
+    )
+
+
+def _resources(bundle: dict[str, Any]) -> dict[str, list[dict[str, Any]]]:
+    by_type: dict[str, list[dict[str, Any]]] = {}
+    for entry in bundle["entry"]:
+        by_type.setdefault(entry["resource"]["resourceType"], []).append(entry["resource"])
+    return by_type
+
+
+def test_victim_bundle_is_valid_fhir_r4_with_loinc_vitals_and_nemsis_colour(client: TestClient) -> None:
+    _victim_with_vitals(client)
+    bundle = client.get("/api/v1/victims/1/fhir", headers=bearer(EMS)).json()
+    Bundle.model_validate(bundle)  # raises on any invalid resource
+    resources = _resources(bundle)
+    vitals = {
+        r["code"]["coding"][0]["code"]: r
+        for r in resources["Observation"]
+        if r.get("category", [{}])[0].get("coding", [{}])[0].get("code") == "vital-signs"
+    }
+    assert vitals["8867-4"]["valueQuantity"] == {
+        "value": 128,
+        "unit": "/min",
+        "system": "http://unitsofmeasure.org",
+        "code": "/min",
+    }
+    assert vitals["59408-5"]["dataAbsentReason"]["coding"][0]["code"] == "error"
+    assert {c["code"]["coding"][0]["code"] for c in vitals["85354-9"]["component"]} == {"8480-6", "8462-4"}
+    (flag,) = resources["Flag"]
+    assert flag["code"]["coding"][0] == {
+        "system": "urn:nemsis:v3.5:eScene.08",
+        "code": "2708001",
+        "display": "Red - Immediate",
+    }
+    assert resources["Patient"][0]["id"] == "victim-1" and resources["Location"]
+
+
+def test_incident_bundle_holds_every_victim_and_validates(client: TestClient) -> None:
+    _victim_with_vitals(client)
+    ingest(client, detection("r1", "b", 4, 20, 20))
+    bundle = client.get("/api/v1/incidents/inc/fhir", headers=bearer(EMS)).json()
+    Bundle.model_validate(bundle)
+    assert len(_resources(bundle)["Patient"]) == 2
+
+
+def _receive_until(ws: Any, predicate: Any, limit: int = 50) -> dict[str, Any]:
+    for _ in range(limit):
+        message: dict[str, Any] = ws.receive_json()
+        if predicate(message):
+            return message
+    raise AssertionError("the expected event never came")
+
+
+def test_the_stream_pushes_changes_and_resumes_without_missing_any(client: TestClient) -> None:
+    with client.websocket_connect(f"/api/v1/stream?token={RESPONDER}") as ws:
+        hello = ws.receive_json()
+        assert hello["kind"] == "hello"
+        ingest(client, detection("r1", "a", 1, 3, 3))
+        first = _receive_until(ws, lambda m: m.get("kind") == "victim")
+        assert first["payload"]["x_m"] == 3 and first["seq"] > hello["last_seq"]
+    ingest(client, detection("r1", "b", 2, 9, 9))  # happens while the tablet is disconnected
+    client.post("/api/v1/victims/1/state", json={"state": "reached"}, headers=bearer(RESPONDER))
+    with client.websocket_connect(f"/api/v1/stream?after={first['seq']}&token={RESPONDER}") as ws:
+        ws.receive_json()  # hello
+        missed = [ws.receive_json(), ws.receive_json()]
+    assert [m["seq"] for m in missed] == sorted(m["seq"] for m in missed)
+    assert [(m["payload"]["id"], m["payload"]["state"]) for m in missed] == [
+        (2, "unassessed"),
+        (1, "reached"),
+    ]
+
+
+def test_the_stream_refuses_a_missing_or_robot_token(client: TestClient) -> None:
+    for query in ("", "?token=robot-r1-token-0123456789"):
+        with pytest.raises(WebSocketDisconnect), client.websocket_connect(f"/api/v1/stream{query}") as ws:
+            ws.receive_json()
