@@ -24,6 +24,7 @@ format: setup
 	$(VENV)/bin/ruff check --fix .
 
 test: lint
+	bash scripts/ensure-postgres.sh
 	$(VENV)/bin/pytest
 
 demo: setup
