@@ -1,0 +1,1 @@
+"""The spoken interview beside a victim: questions, answer parsing, the dialogue, responsiveness."""

@@ -1,0 +1,116 @@
+"""Turn recognised speech into answers: numbers, yes/no, and the chief complaint's category.
+
+Whisper writes numbers as digits ("I'm 67") or words ("about seven"), and yes/no in many forms
+("yeah", "I can't"). Each parser returns None when the text does not answer the question, which
+the dialogue treats as "ask again", never as a guessed value.
+"""
+
+import re
+from dataclasses import dataclass
+
+from artemis_shared import complaints
+
+_UNITS = {
+    "zero": 0, "oh": 0, "nil": 0, "none": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5,
+    "six": 6, "seven": 7, "eight": 8, "nine": 9, "ten": 10, "eleven": 11, "twelve": 12,
+    "thirteen": 13, "fourteen": 14, "fifteen": 15, "sixteen": 16, "seventeen": 17, "eighteen": 18,
+    "nineteen": 19,
+}  # fmt: skip
+_TENS = {
+    "twenty": 20, "thirty": 30, "forty": 40, "fifty": 50, "sixty": 60, "seventy": 70,
+    "eighty": 80, "ninety": 90,
+}  # fmt: skip
+_WORD = re.compile(r"[a-z]+|\d+(?:\.\d+)?")
+_NEGATIVE = re.compile(r"\b(no|nope|nah|not|never|cannot|can ?t|cant|couldn ?t|unable|don ?t)\b")
+_POSITIVE = re.compile(r"\b(yes|yeah|yep|yup|sure|okay|ok|alright|i can|i do|i will|correct|right)\b")
+
+
+def _words(text: str) -> list[str]:
+    return _WORD.findall(text.lower().replace("'", " "))
+
+
+def numbers_in(text: str) -> list[float]:
+    """Every number spoken in the text, in order: digits, and words up to 'one hundred and ...'."""
+    found: list[float] = []
+    pending: int | None = None  # a number being spelled out in words ("sixty" ... "seven")
+    for word in [*_words(text), "."]:
+        if word[0].isdigit() or word not in (*_UNITS, *_TENS, "hundred", "and"):
+            if pending is not None:
+                found.append(float(pending))
+            pending = None
+            if word[0].isdigit():
+                found.append(float(word))
+        elif word == "hundred":
+            pending = None if pending is None else pending * 100
+        elif word != "and":
+            pending = _extend(found, pending, _UNITS.get(word, _TENS.get(word, 0)))
+    return found
+
+
+def _extend(found: list[float], pending: int | None, value: int) -> int:
+    """Join "sixty" + "seven" and "one hundred" + "five"; any other pair is two numbers."""
+    if pending is not None and value < 10 and (pending % 100 == 0 or (pending >= 20 and pending % 10 == 0)):
+        return pending + value
+    if pending is not None and value >= 20 and pending % 100 == 0:
+        return pending + value  # "one hundred twenty"
+    if pending is not None:
+        found.append(float(pending))
+    return value
+
+
+def one_whole_number(text: str | None, low: float, high: float) -> int | None:
+    """The one whole number in [low, high] the text gives; None when it gives none or several.
+
+    Several different numbers ("six six seven") or a fraction ("6.7") is how the recogniser
+    garbles "sixty-seven": the dialogue asks again rather than guess a 6-year-old.
+    """
+    if text is None:
+        return None
+    candidates = {n for n in numbers_in(text) if low <= n <= high}
+    if len(candidates) != 1:
+        return None
+    (value,) = candidates
+    return int(value) if value == int(value) else None
+
+
+_OUT_OF_TEN = re.compile(r"\b(out of|of|over) (10|ten)\b")
+
+
+def pain_score(text: str | None) -> int | None:
+    """Pain on the 0-10 numeric rating scale; "no pain" is 0; "eight out of ten" is 8."""
+    if text is None:
+        return None
+    said = text.lower()
+    if re.search(r"\bno pain\b|\bdoesn ?t hurt\b|\bnot hurt", said):
+        return 0
+    return one_whole_number(_OUT_OF_TEN.sub(" ", said), 0, 10)
+
+
+def age_years(text: str | None) -> int | None:
+    return one_whole_number(text, 0, 125)
+
+
+def yes_no(text: str | None) -> bool | None:
+    """True for yes, False for no (negation wins: "yes, but I can't" is no), None otherwise."""
+    if text is None:
+        return None
+    spoken = " ".join(_words(text))
+    if _NEGATIVE.search(spoken):
+        return False
+    if _POSITIVE.search(spoken):
+        return True
+    return None
+
+
+@dataclass(frozen=True)
+class Complaint:
+    text: str
+    category: str  # a complaints category; never UNKNOWN here (that means "no answer")
+
+
+def complaint(text: str | None) -> Complaint | None:
+    """The chief complaint named in the text, through the shared mapper; None when none is named."""
+    category = complaints.primary(text)
+    if text is None or category == complaints.UNKNOWN:
+        return None
+    return Complaint(text=text.strip(), category=category)

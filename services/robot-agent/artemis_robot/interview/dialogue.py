@@ -1,0 +1,149 @@
+"""The interview as a state machine: what to say next, given what was heard so far.
+
+Pure logic, no audio: the runner speaks each ``Prompt``, listens, and feeds the ``Recognition``
+back with ``hear`` (and, for a command, what the camera saw with ``observe_command``).
+
+Rules:
+- a question is asked again when nothing was heard or the answer did not fit, up to its attempts;
+  then the interview moves on with no value (never a guessed one);
+- a complaint the mapper cannot place ("other") is asked once more, and kept if it stays unplaced;
+- a victim silent through every greeting is given the raise-arm command once (a person who cannot
+  speak may still obey), and the interview ends there;
+- past the time budget nothing more is asked.
+"""
+
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+
+from artemis_robot.interview import answers
+from artemis_robot.interview.script import RAISE_ARM, SCRIPT, AnswerKind, Question
+from artemis_robot.speech.recognition import Recognition
+from artemis_shared import complaints
+
+Answer = str | float | bool | answers.Complaint
+
+
+@dataclass(frozen=True)
+class Prompt:
+    question: Question
+    attempt: int  # 1 for the first asking
+    wording: str  # exactly what the robot says
+
+
+@dataclass(frozen=True)
+class Exchange:
+    prompt: Prompt
+    heard: Recognition
+
+
+@dataclass
+class InterviewOutcome:
+    answers: dict[str, Answer] = field(default_factory=dict)  # question_id -> parsed answer
+    exchanges: list[Exchange] = field(default_factory=list)
+    command_obeyed: bool | None = None  # None: no command given or the camera could not tell
+    timed_out: bool = False
+
+    @property
+    def spoke(self) -> bool:
+        return any(e.heard.spoke for e in self.exchanges)
+
+    def text_of(self, question_id: str) -> str | None:
+        heard = [e.heard.text for e in self.exchanges if e.prompt.question.question_id == question_id]
+        return next((t for t in reversed(heard) if t), None)
+
+
+def parse(kind: AnswerKind, text: str | None) -> Answer | None:
+    """The answer a text gives to a question of this kind, or None if it gives none."""
+    parsers: dict[AnswerKind, Callable[[str | None], Answer | None]] = {
+        AnswerKind.ACKNOWLEDGE: lambda t: t.strip() if t and t.strip() else None,
+        AnswerKind.COMPLAINT: answers.complaint,
+        AnswerKind.PAIN: answers.pain_score,
+        AnswerKind.AGE: answers.age_years,
+        AnswerKind.YES_NO: answers.yes_no,
+        AnswerKind.COMMAND: lambda _t: None,  # the camera answers a command, not the words
+    }
+    return parsers[kind](text)
+
+
+class Interview:
+    def __init__(self, script: tuple[Question, ...] = SCRIPT, max_duration_s: float = 150.0) -> None:
+        self._script = list(script)
+        self._index = 0
+        self._attempt = 1
+        self._last: Recognition | None = None
+        self._max_duration_s = max_duration_s
+        self.outcome = InterviewOutcome()
+
+    @property
+    def current(self) -> Question | None:
+        return self._script[self._index] if self._index < len(self._script) else None
+
+    def prompt(self, elapsed_s: float) -> Prompt | None:
+        """What to say now, or None when the interview is over."""
+        question = self.current
+        if question is None:
+            return None
+        if elapsed_s >= self._max_duration_s:
+            self.outcome.timed_out = True
+            return None
+        return Prompt(question, self._attempt, self._wording(question))
+
+    def _wording(self, question: Question) -> str:
+        if self._attempt == 1 or self._last is None:
+            return question.text
+        preface = question.reask_unclear if self._last.spoke else question.reask_silent
+        return f"{preface} {question.text}"
+
+    def hear(self, heard: Recognition) -> None:
+        """Record what was heard after the current prompt."""
+        question = self._require_current()
+        self.outcome.exchanges.append(
+            Exchange(Prompt(question, self._attempt, self._wording(question)), heard)
+        )
+        self._last = heard
+        if question.kind is AnswerKind.COMMAND:
+            return  # decided by observe_command
+        answer = parse(question.kind, heard.text)
+        if answer is not None and (self._settled(answer) or self._last_attempt(question)):
+            self.outcome.answers[question.question_id] = answer
+            self._advance()
+        elif self._last_attempt(question):
+            self._give_up(question)
+        else:
+            self._attempt += 1
+
+    def observe_command(self, obeyed: bool | None) -> None:
+        """What the camera saw after a command: True obeyed, False not, None could not tell."""
+        question = self._require_current()
+        if question.kind is not AnswerKind.COMMAND:
+            raise ValueError(f"observe_command: {question.question_id} is not a command")
+        self.outcome.command_obeyed = obeyed
+        if obeyed is False and not self._last_attempt(question):
+            self._attempt += 1
+        else:
+            self._advance()
+
+    def _settled(self, answer: Answer) -> bool:
+        return not (isinstance(answer, answers.Complaint) and answer.category == complaints.OTHER)
+
+    def _last_attempt(self, question: Question) -> bool:
+        return self._attempt >= question.attempts
+
+    def _give_up(self, question: Question) -> None:
+        if question.kind is AnswerKind.ACKNOWLEDGE and not self.outcome.spoke:
+            # Silent throughout: one command, to tell "cannot speak" from "does not respond".
+            self._script = [replace(RAISE_ARM, attempts=1)]
+            self._index, self._attempt, self._last = 0, 1, None
+            return
+        self._advance()
+
+    def _advance(self) -> None:
+        self._index += 1
+        self._attempt = 1
+        self._last = None
+
+    def _require_current(self) -> Question:
+        question = self.current
+        if question is None:
+            raise ValueError("the interview is already over")
+        return question

@@ -1,0 +1,62 @@
+"""Drive an Interview through a robot body: speak, wait out the speech, listen, recognise, watch."""
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from artemis_robot.backend.base import CameraFrame, RobotBackend
+from artemis_robot.interview.dialogue import Exchange, Interview, InterviewOutcome
+from artemis_robot.interview.responsiveness import arm_raised
+from artemis_robot.interview.script import AnswerKind
+from artemis_robot.speech.stt import SpeechRecognizer
+from artemis_shared.messages import Landmark
+
+PoseProbe = Callable[[CameraFrame], Sequence[Landmark] | None]  # BlazePose on one frame
+Clock = Callable[[], float]
+Sleep = Callable[[float], None]
+
+
+@dataclass(frozen=True)
+class Pacing:
+    """How the runner meets time: real seconds on a robot, scaled ones in a fast simulation."""
+
+    clock: Clock = time.monotonic
+    sleep: Sleep = time.sleep
+
+
+REAL_TIME = Pacing()
+
+
+def run_interview(
+    backend: RobotBackend,
+    recognizer: SpeechRecognizer,
+    interview: Interview,
+    *,
+    pose_probe: PoseProbe | None = None,
+    on_exchange: Callable[[Exchange], None] = lambda _e: None,
+    pacing: Pacing = REAL_TIME,
+) -> InterviewOutcome:
+    started = pacing.clock()
+    while (prompt := interview.prompt(pacing.clock() - started)) is not None:
+        command = prompt.question.kind is AnswerKind.COMMAND
+        before = _look(backend, pose_probe) if command else None
+        _say(backend, prompt.wording, pacing)
+        heard = recognizer.recognise(backend.listen(prompt.question.listen_s))
+        interview.hear(heard)
+        on_exchange(interview.outcome.exchanges[-1])
+        if command:
+            interview.observe_command(arm_raised(before, _look(backend, pose_probe)))
+    return interview.outcome
+
+
+def _say(backend: RobotBackend, text: str, pacing: Pacing) -> None:
+    """Speak and wait until the speech is over, so the microphone never records the robot itself."""
+    began = pacing.clock()
+    duration = backend.speak(text)
+    remaining = duration - (pacing.clock() - began)
+    if remaining > 0:
+        pacing.sleep(remaining)
+
+
+def _look(backend: RobotBackend, pose_probe: PoseProbe | None) -> Sequence[Landmark] | None:
+    return None if pose_probe is None else pose_probe(backend.camera())

@@ -1,0 +1,182 @@
+"""The robot at the victim's side: interview, vitals, responsiveness, and the VictimReport.
+
+``Assessment`` is the ``ArrivalHandler`` the search-and-approach loop calls on arrival. It
+publishes, in order: each Transcript as it is heard, the VitalsReading, then one self-contained
+VictimReport (detection with its snapshot, transcripts, vitals, complaint, mental status, START's
+"follows commands" and "walks", age, pain, location). Publishing goes through the outbox, so none
+of it is lost if the link is down.
+"""
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from artemis_robot.backend.base import RobotBackend
+from artemis_robot.interview import answers
+from artemis_robot.interview.dialogue import Exchange, Interview, InterviewOutcome
+from artemis_robot.interview.responsiveness import judge
+from artemis_robot.interview.runner import REAL_TIME, Pacing, PoseProbe, run_interview
+from artemis_robot.interview.script import CLOSING, CLOSING_SILENT, SCRIPT, Question
+from artemis_robot.mission.encounter import Encounter, NextSeq, Publish
+from artemis_robot.speech.stt import SpeechRecognizer
+from artemis_robot.vitals.sensor import VitalsSensor
+from artemis_shared import complaints
+from artemis_shared.messages import ChiefComplaint, MentalStatus, Transcript, VictimReport, VitalsReading
+
+
+@dataclass(frozen=True)
+class AssessmentResult:
+    report: VictimReport
+    outcome: InterviewOutcome
+
+
+class Assessment:
+    def __init__(
+        self,
+        incident_id: str,
+        recognizer: SpeechRecognizer,
+        vitals: VitalsSensor | None,
+        *,
+        pose_probe: PoseProbe | None = None,
+        script: tuple[Question, ...] = SCRIPT,
+        max_interview_s: float = 150.0,
+        pacing: Pacing = REAL_TIME,
+    ) -> None:
+        self._incident_id = incident_id
+        self._recognizer = recognizer
+        self._vitals = vitals
+        self._pose_probe = pose_probe
+        self._script = script
+        self._max_interview_s = max_interview_s
+        self._pacing = pacing
+        self.last: AssessmentResult | None = None
+
+    def handle(
+        self, backend: RobotBackend, encounter: Encounter, publish: Publish, next_seq: NextSeq
+    ) -> None:
+        envelope = _Envelope(self._incident_id, backend.robot_id, encounter.encounter_id, next_seq)
+        transcripts: list[Transcript] = []
+
+        def on_exchange(exchange: Exchange) -> None:
+            transcript = _transcript(envelope, exchange)
+            transcripts.append(transcript)
+            publish(transcript)
+
+        outcome = run_interview(
+            backend,
+            self._recognizer,
+            Interview(self._script, self._max_interview_s),
+            pose_probe=self._pose_probe,
+            on_exchange=on_exchange,
+            pacing=self._pacing,
+        )
+        readings = self._read_vitals(envelope, encounter)
+        for reading in readings:
+            publish(reading)
+        report = _report(envelope, encounter, outcome, transcripts, readings)
+        publish(report)
+        backend.speak(CLOSING if outcome.spoke else CLOSING_SILENT)
+        self.last = AssessmentResult(report, outcome)
+
+    def _read_vitals(self, envelope: "_Envelope", encounter: Encounter) -> list[VitalsReading]:
+        if self._vitals is None:
+            return []
+        signs = self._vitals.read(encounter)
+        if not signs:
+            return []
+        return [VitalsReading(**envelope.fields(), sensor=self._vitals.name, **signs)]
+
+
+@dataclass(frozen=True)
+class _Envelope:
+    incident_id: str
+    robot_id: str
+    encounter_id: str
+    next_seq: NextSeq
+
+    def fields(self) -> dict[str, Any]:
+        return {
+            "incident_id": self.incident_id,
+            "robot_id": self.robot_id,
+            "seq": self.next_seq(),
+            "encounter_id": self.encounter_id,
+        }
+
+
+def _transcript(envelope: _Envelope, exchange: Exchange) -> Transcript:
+    question = exchange.prompt.question
+    return Transcript(
+        **envelope.fields(),
+        question_id=question.question_id
+        if exchange.prompt.attempt == 1
+        else f"{question.question_id}.{exchange.prompt.attempt}",
+        question=exchange.prompt.wording,
+        recognised_text=exchange.heard.text,
+        stt_engine=exchange.heard.engine,
+        stt_confidence=exchange.heard.confidence,
+        responded=exchange.heard.spoke,
+    )
+
+
+def _complaint(outcome: InterviewOutcome) -> ChiefComplaint | None:
+    """The answer to "where does it hurt", else anything else the victim said that names one."""
+    answer = outcome.answers.get("complaint")
+    if isinstance(answer, answers.Complaint):
+        return _chief(answer, outcome, "complaint")
+    for exchange in outcome.exchanges:
+        found = answers.complaint(exchange.heard.text)
+        if found is not None and found.category != complaints.OTHER:
+            return ChiefComplaint(
+                text=found.text, category=found.category, confidence=exchange.heard.confidence
+            )
+    return None
+
+
+def _chief(answer: answers.Complaint, outcome: InterviewOutcome, question_id: str) -> ChiefComplaint:
+    confidence = next(
+        (
+            e.heard.confidence
+            for e in reversed(outcome.exchanges)
+            if e.prompt.question.question_id == question_id
+        ),
+        None,
+    )
+    return ChiefComplaint(text=answer.text, category=answer.category, confidence=confidence)
+
+
+def _number(outcome: InterviewOutcome, question_id: str) -> float | None:
+    value = outcome.answers.get(question_id)
+    return float(value) if isinstance(value, int | float) and not isinstance(value, bool) else None
+
+
+def _ambulatory(outcome: InterviewOutcome, mental_status: MentalStatus) -> bool | None:
+    """Self-reported: "Can you walk?" answered yes or no; an unresponsive person does not walk."""
+    if mental_status is MentalStatus.UNRESPONSIVE:
+        return False
+    walk = outcome.answers.get("walk")
+    return walk if isinstance(walk, bool) else None
+
+
+def _report(
+    envelope: _Envelope,
+    encounter: Encounter,
+    outcome: InterviewOutcome,
+    transcripts: Sequence[Transcript],
+    readings: Sequence[VitalsReading],
+) -> VictimReport:
+    status = judge(outcome.spoke, outcome.command_obeyed)
+    pain = _number(outcome, "pain")
+    return VictimReport(
+        **envelope.fields(),
+        location=encounter.victim_position,
+        location_uncertainty_m=encounter.location_uncertainty_m,
+        detection=encounter.detection,
+        vitals=list(readings),
+        transcripts=list(transcripts)[-50:],
+        complaint=_complaint(outcome),
+        mental_status=status.mental_status,
+        follows_commands=status.follows_commands,
+        ambulatory=_ambulatory(outcome, status.mental_status),
+        age_years=_number(outcome, "age"),
+        pain_0_10=None if pain is None else round(pain),
+    )

@@ -1,0 +1,1 @@
+"""Speech at the victim's side: audio helpers, espeak-ng synthesis, and offline recognition."""

@@ -1,0 +1,67 @@
+"""The vitals sensor interface, and the simulator's sensor that reads the victim's record.
+
+A real sensor (a contact-free radar/thermal head, a pulse oximeter the victim is asked to hold)
+implements ``VitalsSensor`` and nothing else changes. A sensor that cannot read gives no value and
+the reason (FHIR data-absent-reason), never a guess.
+"""
+
+import math
+import random
+from collections.abc import Callable, Mapping
+from typing import Protocol
+
+from artemis_robot.mission.encounter import Encounter
+from artemis_robot.vitals.noise import NoiseModel
+from artemis_shared.messages import AbsentReason, Measurement
+from artemis_sim.scene import PatientRecord, Scene
+
+VitalSigns = Mapping[str, Measurement]  # VitalsReading field name -> reading
+
+
+class VitalsSensor(Protocol):
+    name: str
+
+    def read(self, encounter: Encounter) -> VitalSigns:
+        """Measure the person of this encounter; a field per vital the sensor measures."""
+        ...
+
+
+TruthLookup = Callable[[Encounter], PatientRecord | None]
+
+
+class SimVitalsSensor:
+    """Reads the simulated victim's record through ``NoiseModel``; seeded, so runs repeat."""
+
+    name = "sim-noisy-record"
+
+    def __init__(self, truth: TruthLookup, noise: NoiseModel | None = None, seed: int = 0) -> None:
+        self._truth = truth
+        self._noise = noise or NoiseModel()
+        self._rng = random.Random(seed)
+
+    def read(self, encounter: Encounter) -> VitalSigns:
+        record = self._truth(encounter)
+        if record is None:  # no one the simulator knows is there: nothing to measure
+            return {v: Measurement(absent_reason=AbsentReason.UNKNOWN) for v in self._noise.per_vital}
+        if self._rng.random() < self._noise.sensor_failure_p:
+            return {v: Measurement(absent_reason=AbsentReason.ERROR) for v in self._noise.per_vital}
+        return {v: self._read_one(v, getattr(record, v)) for v in self._noise.per_vital}
+
+    def _read_one(self, vital: str, truth: float | None) -> Measurement:
+        if truth is None:  # the record never had it: the simulator cannot invent it
+            return Measurement(absent_reason=AbsentReason.UNKNOWN)
+        if self._rng.random() < self._noise.vital_failure_p:
+            return Measurement(absent_reason=AbsentReason.ERROR)
+        return Measurement(value=self._noise.read(vital, truth, self._rng))
+
+
+def nearest_record(scene: Scene, max_distance_m: float = 2.0) -> TruthLookup:
+    """Truth for the sim sensor: the record of the scene victim nearest the encounter's position."""
+
+    def lookup(encounter: Encounter) -> PatientRecord | None:
+        here = (encounter.victim_position.x_m, encounter.victim_position.y_m)
+        near = [(math.dist(here, (v.x_m, v.y_m)), v) for v in scene.victims]
+        near = [(d, v) for d, v in near if d <= max_distance_m]
+        return min(near, key=lambda dv: dv[0])[1].record if near else None
+
+    return lookup

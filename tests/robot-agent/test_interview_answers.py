@@ -1,0 +1,77 @@
+"""Parsing recognised speech into answers (pure)."""
+
+import pytest
+
+from artemis_robot.interview.answers import age_years, complaint, numbers_in, pain_score, yes_no
+
+
+@pytest.mark.parametrize(
+    ("text", "numbers"),
+    [
+        ("I'm 67 years old.", [67]),
+        ("sixty seven", [67]),
+        ("forty-five", [45]),
+        ("about seven out of ten", [7, 10]),
+        ("one hundred and five", [105]),
+        ("one hundred twenty three", [123]),
+        ("five six", [5, 6]),
+        ("seven and eight", [7, 8]),
+        ("I'm out here.", []),
+        ("", []),
+    ],
+)
+def test_numbers_in_digits_and_words(text: str, numbers: list[float]) -> None:
+    assert numbers_in(text) == numbers
+
+
+def test_pain_is_the_one_number_on_the_scale() -> None:
+    assert pain_score("The pain is 8.") == 8
+    assert pain_score("seven out of ten") == 7
+    assert pain_score("8 out of 10.") == 8
+    assert pain_score("It is a twelve") is None  # off the 0-10 scale: ask again, don't clamp
+    assert pain_score("five or six") is None  # two answers: ask again
+    assert pain_score("no pain") == 0
+    assert pain_score("it hurts a lot") is None
+    assert pain_score(None) is None
+
+
+def test_age_in_range() -> None:
+    assert age_years("I am 67 years old.") == 67
+    assert age_years("I'm twenty-two") == 22
+    assert age_years("I'm 67, 67 years old") == 67
+    assert age_years("I don't know.") is None
+    assert age_years("two hundred") is None
+
+
+def test_a_garbled_age_is_no_answer_rather_than_a_wrong_one() -> None:
+    assert age_years("I'm six six seven years old.") is None  # sixty-seven, misheard
+    assert age_years("I am 6.7 years old.") is None
+
+
+@pytest.mark.parametrize(
+    ("text", "answer"),
+    [
+        ("Yes, I can walk.", True),
+        ("Yeah.", True),
+        ("Okay", True),
+        ("No, I can't walk.", False),
+        ("I cannot", False),
+        ("I don't think so", False),
+        ("Yes, but I can't stand", False),  # negation wins
+        ("hmm", None),
+        (None, None),
+    ],
+)
+def test_yes_no(text: str | None, answer: bool | None) -> None:
+    assert yes_no(text) is answer
+
+
+def test_complaint_uses_the_shared_mapper() -> None:
+    found = complaint("My leg is broken and it hurts.")
+    assert found is not None and found.category == "limb_injury"
+    chest = complaint("I have chest pain and I can't breathe")
+    assert chest is not None and chest.category in {"chest_pain", "breathing_difficulty"}
+    assert complaint("nothing") is None  # "no complaint" is no answer, so the robot asks again
+    assert complaint(None) is None
+    other = complaint("the purple elephant")
+    assert other is not None and other.category == "other"

@@ -1,0 +1,122 @@
+"""The interview end to end on audio: espeak-ng replies generated here, the real Whisper recogniser,
+the real voice gate, the real Assessment handler publishing Transcripts, vitals and the report."""
+
+from typing import Any
+
+from artemis_robot.interview.runner import Pacing
+from artemis_robot.interview.script import HEAR_ME, RAISE_ARM, SCRIPT
+from artemis_robot.mission.assessment import Assessment
+from artemis_robot.mission.encounter import Encounter
+from artemis_robot.vitals.noise import NoiseModel
+from artemis_robot.vitals.sensor import SimVitalsSensor
+from artemis_shared.messages import (
+    MentalStatus,
+    PersonDetection,
+    Pose2D,
+    RobotMessage,
+    SitePoint,
+    Transcript,
+    VictimReport,
+    VitalsReading,
+)
+from artemis_sim.scene import PatientRecord, SceneVictim
+from artemis_sim.voice import VictimVoice
+
+RECORD = PatientRecord(
+    source="test", acuity=2, age_years=67, heart_rate_bpm=128, resp_rate_per_min=28, spo2_pct=91,
+    complaint="My leg is broken",
+)  # fmt: skip
+
+
+class Sink:
+    def __init__(self) -> None:
+        self.messages: list[RobotMessage] = []
+        self._seq = 0
+        self.encounter: Encounter | None = None
+
+    def publish(self, message: RobotMessage) -> None:
+        self.messages.append(message)
+
+    def next_seq(self) -> int:
+        self._seq += 1
+        return self._seq
+
+    def of(self, kind: type[RobotMessage]) -> list[Any]:
+        return [m for m in self.messages if isinstance(m, kind)]
+
+
+def encounter() -> Encounter:
+    pose = Pose2D(x_m=3.0, y_m=1.0, yaw_rad=0.0)
+    detection = PersonDetection(
+        incident_id="inc", robot_id="r1", seq=0, encounter_id="r1-e1", detector="scripted", bearing_rad=0.0,
+        robot_pose=pose, confidence=0.9,
+    )  # fmt: skip
+    return Encounter("r1-e1", detection, pose, SitePoint(x_m=4.0, y_m=1.0), 0.4)
+
+
+def victim(responsive: bool, walks: bool = False) -> SceneVictim:
+    return SceneVictim(
+        victim_id="v1", x_m=4, y_m=1, posture="lying", walks=walks, responsive=responsive, record=RECORD
+    )
+
+
+def assess(backend: Any, whisper: Any, pacing: Pacing, script: tuple[Any, ...] = SCRIPT) -> Sink:
+    sink = Sink()
+    sink.encounter = encounter()
+    vitals = SimVitalsSensor(lambda _e: RECORD, NoiseModel(vital_failure_p=0.0, sensor_failure_p=0.0))
+    handler = Assessment("inc", whisper, vitals, pose_probe=backend.pose_probe, script=script, pacing=pacing)
+    handler.handle(backend, sink.encounter, sink.publish, sink.next_seq)
+    return sink
+
+
+def test_a_talking_victim_is_interviewed_and_reported(
+    whisper: Any, talking_backend: Any, pacing: Pacing
+) -> None:
+    backend = talking_backend(VictimVoice(victim(responsive=True)).reply)
+    sink = assess(backend, whisper, pacing)
+    (report,) = sink.of(VictimReport)
+    assert report.complaint is not None and report.complaint.category == "limb_injury"
+    assert report.age_years == 67
+    assert report.pain_0_10 == 8  # the simulator's pain for acuity 2
+    assert report.mental_status is MentalStatus.ALERT and report.follows_commands is True
+    assert report.ambulatory is False
+    assert (
+        report.location == SitePoint(x_m=4.0, y_m=1.0)
+        and sink.encounter is not None
+        and report.detection == sink.encounter.detection
+    )
+    transcripts = sink.of(Transcript)
+    assert [t.question_id for t in transcripts] == [q.question_id for q in SCRIPT]  # each asked once
+    assert report.transcripts == transcripts and all(t.responded for t in transcripts)
+    assert all(t.stt_engine.startswith("faster-whisper") for t in transcripts)
+    (vitals,) = sink.of(VitalsReading)
+    assert report.vitals == [vitals] and vitals.heart_rate_bpm is not None
+    assert sink.messages[-1] is report  # the report comes last, after every part it contains
+    assert backend.said[-1].startswith("Thank you")
+
+
+def test_an_unresponsive_victim_is_asked_again_then_given_a_command(
+    whisper: Any, talking_backend: Any, pacing: Pacing
+) -> None:
+    backend = talking_backend(VictimVoice(victim(responsive=False)).reply, noise_rms=200.0, obeys=False)
+    sink = assess(backend, whisper, pacing)
+    (report,) = sink.of(VictimReport)
+    assert report.mental_status is MentalStatus.UNRESPONSIVE and report.follows_commands is False
+    assert report.ambulatory is False and report.complaint is None and report.age_years is None
+    asked = [t.question_id for t in sink.of(Transcript)]
+    assert asked == ["hear_me", "hear_me.2", "hear_me.3", "raise_arm"]
+    assert not any(t.responded for t in sink.of(Transcript))
+    assert whisper.engine_calls == 0  # silence in street noise never reached Whisper
+
+
+def test_a_victim_who_talks_but_does_not_obey_is_verbal(
+    whisper: Any, talking_backend: Any, replies: Any, pacing: Pacing
+) -> None:
+    backend = talking_backend(
+        replies([None, "Yes, I hear you.", "What?", "I don't understand."]), obeys=False
+    )
+    sink = assess(backend, whisper, pacing, script=(HEAR_ME, RAISE_ARM))
+    (report,) = sink.of(VictimReport)
+    asked = [(t.question_id, t.responded) for t in sink.of(Transcript)]
+    assert asked == [("hear_me", False), ("hear_me.2", True), ("raise_arm", True), ("raise_arm.2", True)]
+    assert report.mental_status is MentalStatus.VERBAL and report.follows_commands is False

@@ -1,0 +1,110 @@
+"""The interview state machine (pure): re-asking, giving up, silence, the command, the time budget."""
+
+import pytest
+
+from artemis_robot.interview.answers import Complaint
+from artemis_robot.interview.dialogue import Interview, Prompt
+from artemis_robot.interview.script import AGE, COMPLAINT, HEAR_ME, RAISE_ARM, SCRIPT, WALK
+from artemis_robot.speech.recognition import Recognition
+
+SILENCE = Recognition(None, None, "test")
+
+
+def said(text: str) -> Recognition:
+    return Recognition(text, 0.9, "test")
+
+
+def current(interview: Interview) -> Prompt:
+    prompt = interview.prompt(0.0)
+    assert prompt is not None
+    return prompt
+
+
+def test_a_cooperative_victim_is_asked_each_question_once() -> None:
+    interview = Interview(SCRIPT)
+    replies = {
+        "hear_me": "Yes, I can hear you.",
+        "complaint": "My leg is broken.",
+        "pain": "The pain is 8.",
+        "age": "I am 67 years old.",
+        "raise_arm": "Okay.",
+        "walk": "No, I can't walk.",
+    }
+    asked = []
+    while (prompt := interview.prompt(0.0)) is not None:
+        asked.append(prompt.question.question_id)
+        interview.hear(said(replies[prompt.question.question_id]))
+        if prompt.question.question_id == "raise_arm":
+            interview.observe_command(True)
+    assert asked == [q.question_id for q in SCRIPT]
+    answers = interview.outcome.answers
+    assert answers["complaint"] == Complaint("My leg is broken.", "limb_injury")
+    assert (answers["pain"], answers["age"], answers["walk"]) == (8, 67, False)
+    assert interview.outcome.command_obeyed is True and interview.outcome.spoke
+
+
+def test_silence_is_reasked_with_other_words_then_the_answer_is_kept() -> None:
+    interview = Interview((HEAR_ME, AGE))
+    interview.hear(said("yes"))
+    assert current(interview).wording == AGE.text
+    interview.hear(SILENCE)
+    second = current(interview)
+    assert second.attempt == 2 and second.wording.startswith(AGE.reask_silent)
+    interview.hear(said("I'm forty two"))
+    assert interview.outcome.answers["age"] == 42 and interview.prompt(0.0) is None
+
+
+def test_an_unclear_answer_is_reasked_then_given_up_without_a_guess() -> None:
+    interview = Interview((HEAR_ME, AGE, WALK))
+    interview.hear(said("yes"))
+    interview.hear(said("I'm out here."))
+    assert current(interview).wording.startswith(AGE.reask_unclear)
+    interview.hear(said("over there"))
+    assert current(interview).question is WALK  # moved on after AGE.attempts
+    assert "age" not in interview.outcome.answers
+
+
+def test_an_unplaced_complaint_is_asked_once_more_and_kept_if_it_stays_unplaced() -> None:
+    interview = Interview((COMPLAINT,))
+    interview.hear(said("the purple elephant"))
+    assert current(interview).attempt == 2
+    interview.hear(said("the purple elephant again"))
+    assert interview.outcome.answers["complaint"] == Complaint("the purple elephant again", "other")
+
+
+def test_a_victim_silent_through_every_greeting_gets_one_command_and_nothing_else() -> None:
+    interview = Interview(SCRIPT)
+    for attempt in range(1, HEAR_ME.attempts + 1):
+        prompt = current(interview)
+        assert (prompt.question, prompt.attempt) == (HEAR_ME, attempt)
+        interview.hear(SILENCE)
+    command = current(interview)
+    assert command.question.question_id == RAISE_ARM.question_id
+    interview.hear(SILENCE)
+    interview.observe_command(False)
+    assert interview.prompt(0.0) is None
+    assert not interview.outcome.spoke and interview.outcome.command_obeyed is False
+
+
+def test_a_command_not_obeyed_is_repeated_once() -> None:
+    interview = Interview((RAISE_ARM, WALK))
+    interview.hear(said("what"))
+    interview.observe_command(False)
+    again = current(interview)
+    assert again.question is RAISE_ARM and again.attempt == 2
+    interview.hear(said("I can't"))
+    interview.observe_command(False)
+    assert current(interview).question is WALK and interview.outcome.command_obeyed is False
+
+
+def test_nothing_more_is_asked_past_the_time_budget() -> None:
+    interview = Interview(SCRIPT, max_duration_s=30.0)
+    assert interview.prompt(29.9) is not None
+    assert interview.prompt(30.0) is None and interview.outcome.timed_out
+
+
+def test_hearing_after_the_end_is_an_error() -> None:
+    interview = Interview((WALK,))
+    interview.hear(said("yes"))
+    with pytest.raises(ValueError, match="already over"):
+        interview.hear(said("yes"))
