@@ -1,47 +1,164 @@
-// Walking-skeleton view: the victim list from the hub, refreshed every 2 s.
-// Issue #8 replaces this with the live map and websocket client.
-const statusEl = document.getElementById("status");
-// The responder token arrives once in the address (#token=…) and is kept on this tablet only.
-const fromHash = new URLSearchParams(location.hash.slice(1)).get("token");
-if (fromHash) {
-  localStorage.setItem("artemis-token", fromHash);
-  history.replaceState(null, "", location.pathname);
-}
-const token = localStorage.getItem("artemis-token");
-const body = document.getElementById("victims");
+// ARTEMIS responders' tablet app: wiring of login, live stream, list, map, detail and alerts.
+// Plain ES modules, no build step: it runs from these files on any tablet browser, offline.
 
-function cell(text, className) {
-  const td = document.createElement("td");
-  td.textContent = text;
-  if (className) td.className = className;
-  return td;
+import { ApiError, getJson, getToken, setToken, takeTokenFromAddress } from "./js/api.js";
+import { $ } from "./js/dom.js";
+import { clockTime } from "./js/format.js";
+import { Store } from "./js/store.js";
+import { Stream } from "./js/stream.js";
+import { VictimList } from "./js/list.js";
+import { SiteMap } from "./js/map.js";
+import { VictimDetail } from "./js/detail.js";
+import { Alerts } from "./js/alerts.js";
+import { RobotStrip } from "./js/robots.js";
+
+const PROBE_EVERY_MS = 15_000; // a dead Wi-Fi link can leave a websocket looking open for minutes
+
+takeTokenFromAddress();
+const token = getToken();
+if (token) startApp(token);
+else showLogin();
+
+function showLogin(error) {
+  $("#app").hidden = true;
+  $("#login").hidden = false;
+  const errorEl = $("#login-error");
+  errorEl.hidden = !error;
+  errorEl.textContent = error ?? "";
+  const input = $("#token-input");
+  $("#token-show").onchange = (e) => (input.type = e.target.checked ? "text" : "password");
+  $("#login-form").onsubmit = async (e) => {
+    e.preventDefault();
+    const candidate = input.value.trim();
+    $("#login-submit").disabled = true;
+    try {
+      await getJson("/victims?limit=1", candidate); // the hub says whether this token may read
+      setToken(candidate);
+      location.reload(); // a clean start with the new identity
+    } catch (err) {
+      errorEl.textContent = err instanceof ApiError && err.unauthorised ? "Token rejected by the incident server." : `Cannot check the token: ${err.message}`;
+      errorEl.hidden = false;
+    } finally {
+      $("#login-submit").disabled = false;
+    }
+  };
+  input.focus();
 }
 
-function row(victim) {
-  const tr = document.createElement("tr");
-  const where = victim.x_m === null ? "—" : `${victim.x_m.toFixed(1)}, ${victim.y_m.toFixed(1)}`;
-  tr.append(
-    cell(victim.id),
-    cell(victim.acuity ?? "—", victim.acuity ? `acuity-${victim.acuity}` : ""),
-    cell(victim.state.replace("_", " ")),
-    cell(where),
-    cell(new Date(victim.found_at).toLocaleTimeString()),
-    cell(victim.robots.join(", ")),
-  );
-  return tr;
+function signOut() {
+  setToken(null);
+  location.reload();
 }
 
-async function refresh() {
-  try {
-    const response = await fetch("/api/v1/victims", { headers: { Authorization: `Bearer ${token}` } });
-    if (!response.ok) throw new Error(`hub answered ${response.status}`);
-    const victims = (await response.json()).items;
-    body.replaceChildren(...victims.map(row));
-    statusEl.textContent = `live · ${victims.length} victims`;
-  } catch (error) {
-    statusEl.textContent = `offline: ${error.message}`;
+function startApp(token) {
+  $("#login").hidden = true;
+  $("#app").hidden = false;
+  const store = new Store();
+  const connection = $("#connection");
+  let stream = null;
+
+  const unauthorised = (message) => {
+    if (stream) stream.stop();
+    setToken(null);
+    showLogin(`Signed out: ${message}`);
+  };
+
+  const alerts = new Alerts($("#alerts"), $("#sound"), { onShow: (id) => openVictim(id) });
+  const list = new VictimList($("#board"), $("#filters"), $("#victims"), store, { onSelect: (id) => openVictim(id) });
+  const map = new SiteMap($("#map"), store, {
+    onSelectVictim: (id) => openVictim(id),
+    onRouteFrom: (x, y) => planRoute(x, y),
+  });
+  const detail = new VictimDetail($("#detail"), store, {
+    onClose: () => {
+      list.select(null);
+      map.select(null);
+    },
+    onShowOnMap: (v) => {
+      // Portrait: the detail is a full-screen sheet over the map; hide it, keep the selection.
+      if (matchMedia("(orientation: portrait)").matches) $("#detail").hidden = true;
+      map.centreOn(v.x_m, v.y_m);
+    },
+    onUnauthorised: unauthorised,
+  });
+  new RobotStrip($("#robots"), store);
+  $("#logout").onclick = () => signOut();
+
+  function openVictim(id) {
+    list.select(id);
+    map.select(id);
+    detail.open(id);
   }
-}
 
-refresh();
-setInterval(refresh, 2000);
+  async function planRoute(x, y) {
+    try {
+      const incident = store.incident;
+      if (!incident) throw new Error("no incident known yet");
+      const route = await getJson(`/incidents/${encodeURIComponent(incident.id)}/route?from=${x.toFixed(2)},${y.toFixed(2)}`);
+      map.showRoute(route, null);
+    } catch (error) {
+      map.showRoute(null, error.message);
+    }
+  }
+
+  store.subscribe((change) => {
+    if (change.alerts?.length) alerts.raise(change.alerts);
+    if (change.site) $("#incident-name").textContent = store.incident?.name ?? "";
+  });
+
+  const stale = $("#stale");
+  const setConnection = (state, text) => {
+    connection.dataset.state = state;
+    connection.textContent = text;
+    // Out-of-date data must look out of date, not only a small pill in the corner.
+    stale.hidden = state === "live" || state === "connecting";
+    const asOf = store.lastChangeAt ? ` Last change received ${clockTime(store.lastChangeAt)}.` : "";
+    stale.textContent = `Not live: the list and map may be out of date.${asOf} Reconnecting by itself.`;
+    document.body.classList.toggle("not-live", !stale.hidden);
+  };
+  let countdown = null;
+
+  stream = new Stream(token, {
+    onHello: async (_lastSeq, resumed) => {
+      try {
+        // A fresh start (or a hub with a new database) loads everything; a resume only re-reads the
+        // site map, which has no stream event. Events keep flowing into the store's buffer meanwhile.
+        if (resumed) await store.loadIncident().then(() => store.notify({ site: true }));
+        else await store.load();
+      } catch (error) {
+        if (error instanceof ApiError && error.unauthorised) return unauthorised(error.message);
+        setConnection("offline", `Load failed: ${error.message}`);
+        stream.lastSeq = null; // nothing was loaded: the next connection must load everything
+        stream.restart();
+      }
+    },
+    onEvent: (event) => store.apply(event),
+    onState: (state, info) => {
+      clearInterval(countdown);
+      if (state === "live") setConnection("live", "● LIVE");
+      else if (state === "connecting") setConnection("connecting", "Connecting…");
+      else if (state === "refused") unauthorised(info.reason || "token refused");
+      else {
+        const since = store.lastChangeAt ? ` · data as of ${clockTime(store.lastChangeAt)}` : "";
+        const tick = () => {
+          const s = Math.max(0, Math.ceil((info.retryAt - Date.now()) / 1000));
+          setConnection("offline", `OFFLINE · retry in ${s} s${since}`);
+        };
+        tick();
+        countdown = setInterval(tick, 500);
+      }
+    },
+  });
+  stream.start();
+
+  // Liveness probe, and fresh robot ages from the hub's clock.
+  setInterval(async () => {
+    if (connection.dataset.state !== "live") return;
+    try {
+      await getJson("/robots");
+    } catch (error) {
+      if (error instanceof ApiError && error.unauthorised) return unauthorised(error.message);
+      stream.restart();
+    }
+  }, PROBE_EVERY_MS);
+}

@@ -1,0 +1,418 @@
+// One victim: what the robots learned, the acuity and why, its history, and the responder actions.
+
+import { h } from "./dom.js";
+import { ApiError, blobUrl, getJson, postJson } from "./api.js";
+import { CATEGORIES, STATES, byUrgency, clockTime, pct, place, tagOf } from "./format.js";
+
+// START colour a responder most likely means for an ESI level; only a preselection, always editable.
+const DEFAULT_CATEGORY = { 1: "immediate", 2: "immediate", 3: "delayed", 4: "minor", 5: "minor" };
+const VITALS = [
+  ["heart_rate_bpm", "Heart rate", "bpm", 0],
+  ["resp_rate_per_min", "Resp. rate", "/min", 0],
+  ["spo2_pct", "SpO₂", "%", 0],
+  ["systolic_bp_mmhg", "Systolic BP", "mmHg", 0],
+  ["diastolic_bp_mmhg", "Diastolic BP", "mmHg", 0],
+  ["temperature_c", "Temperature", "°C", 1],
+];
+const SOURCES = { model: "Model", "responder-confirm": "Responder confirmed", "responder-override": "Responder override" };
+
+export class VictimDetail {
+  constructor(root, store, { onClose, onShowOnMap, onUnauthorised }) {
+    this.root = root;
+    this.store = store;
+    this.onClose = onClose;
+    this.onShowOnMap = onShowOnMap;
+    this.onUnauthorised = onUnauthorised;
+    this.victimId = null;
+    this.data = null;
+    this.snapshotUrl = null;
+    this.snapshotPath = null;
+    this.overrideOpen = false;
+    this.pendingDeceased = false;
+    this.message = null; // {text, error}
+    this.loadSerial = 0;
+    store.subscribe((change) => {
+      if (this.victimId !== null && change.victimIds?.includes(this.victimId)) this.reload();
+    });
+  }
+
+  async open(victimId) {
+    if (victimId !== this.victimId) {
+      this.overrideOpen = false;
+      this.pendingDeceased = false;
+      this.message = null;
+      this.data = null;
+    }
+    this.victimId = victimId;
+    this.root.hidden = false;
+    this.render();
+    await this.reload();
+  }
+
+  close() {
+    this.victimId = null;
+    this.root.hidden = true;
+    this.onClose();
+  }
+
+  async reload() {
+    const id = this.victimId;
+    const serial = ++this.loadSerial;
+    try {
+      const data = await getJson(`/victims/${id}`);
+      if (serial !== this.loadSerial || id !== this.victimId) return; // a newer load won
+      if (data.merged_into_id) {
+        this.message = { text: `Victim #${id} was merged into #${data.merged_into_id}.`, error: false };
+        return this.open(data.merged_into_id);
+      }
+      this.data = data;
+      await this.loadSnapshot(data.snapshot_url);
+    } catch (error) {
+      if (error instanceof ApiError && error.unauthorised) return this.onUnauthorised(error.message);
+      if (serial === this.loadSerial) this.message = { text: `Could not load victim #${id}: ${error.message}`, error: true };
+    }
+    if (serial === this.loadSerial) this.render();
+  }
+
+  async loadSnapshot(path) {
+    if (path === this.snapshotPath) return;
+    if (this.snapshotUrl) URL.revokeObjectURL(this.snapshotUrl);
+    this.snapshotUrl = null;
+    this.snapshotPath = path;
+    if (!path) return;
+    try {
+      this.snapshotUrl = await blobUrl(path);
+    } catch {
+      this.snapshotUrl = null; // the rest of the detail matters more than the photo
+    }
+  }
+
+  async act(path, body, done) {
+    try {
+      await postJson(`/victims/${this.victimId}/${path}`, body);
+      this.message = { text: done, error: false };
+      this.overrideOpen = false;
+      this.pendingDeceased = false;
+    } catch (error) {
+      const text = error instanceof ApiError && error.status === 403 ? "This token may only read: sign in with a responder token to act." : error.message;
+      this.message = { text: `Not saved: ${text}`, error: true };
+    }
+    await this.reload();
+  }
+
+  // ---- rendering ----------------------------------------------------------------------------
+
+  render() {
+    const v = this.data;
+    const header = h(
+      "div",
+      { class: "detail-head" },
+      h("h2", { id: "detail-title" }, v ? `Victim #${v.id}` : `Victim #${this.victimId}`),
+      h("button", { type: "button", class: "btn close", onclick: () => this.close(), "aria-label": "Close victim detail" }, "✕ Close"),
+    );
+    if (!v) {
+      this.root.replaceChildren(header, this.messageBox(), h("p", {}, "Loading…"));
+      return;
+    }
+    const scrollTop = this.root.querySelector(".detail-body")?.scrollTop ?? 0;
+    const body = h(
+      "div",
+      { class: "detail-body" },
+      this.messageBox(),
+      this.summarySection(v),
+      this.acuitySection(v),
+      this.stateSection(v),
+      this.interviewSection(v),
+      this.vitalsSection(v),
+      this.historySection(v),
+      this.duplicatesSection(v),
+    );
+    this.root.replaceChildren(header, body);
+    body.scrollTop = scrollTop;
+  }
+
+  messageBox() {
+    if (!this.message) return null;
+    return h("p", { class: `message${this.message.error ? " error" : ""}`, role: this.message.error ? "alert" : "status" }, this.message.text);
+  }
+
+  summarySection(v) {
+    const tag = tagOf(v);
+    const photo = this.snapshotUrl
+      ? h("img", { class: "snapshot", src: this.snapshotUrl, alt: `Robot snapshot of victim ${v.id}` })
+      : h("div", { class: "snapshot none" }, v.snapshot_url ? "Loading photo…" : "No photo");
+    return h(
+      "section",
+      { class: "summary" },
+      photo,
+      h(
+        "div",
+        { class: "summary-text" },
+        h("div", { class: `big-tag tag-${tag.colour}`, "data-testid": "detail-tag" }, h("span", { class: "big-esi" }, tag.short), h("span", {}, tag.label)),
+        h("p", {}, h("strong", {}, STATES[v.state])),
+        h("p", {}, place(v)),
+        h("p", {}, `Found ${clockTime(v.found_at)} · by ${v.robots.join(", ") || "—"}`),
+        v.x_m !== null ? h("button", { type: "button", class: "btn", onclick: () => this.onShowOnMap(v) }, "Show on map") : null,
+      ),
+    );
+  }
+
+  acuitySection(v) {
+    const latestModel = [...v.assessments].reverse().find((a) => a.source === "model");
+    const probs = latestModel?.probabilities;
+    const rules = latestModel?.rules_fired ?? [];
+    const actions = h(
+      "div",
+      { class: "actions" },
+      h(
+        "button",
+        {
+          type: "button",
+          class: "btn primary",
+          disabled: v.acuity === null,
+          onclick: () => this.act("confirm", { reason: null }, `Confirmed ESI ${v.acuity}.`),
+        },
+        v.acuity === null ? "Nothing to confirm" : `Confirm ESI ${v.acuity}`,
+      ),
+      h(
+        "button",
+        { type: "button", class: "btn", "aria-expanded": String(this.overrideOpen), onclick: () => ((this.overrideOpen = !this.overrideOpen), this.render()) },
+        this.overrideOpen ? "Cancel change" : "Change acuity…",
+      ),
+    );
+    return h(
+      "section",
+      { class: "acuity" },
+      h("h3", {}, "Acuity"),
+      h(
+        "p",
+        {},
+        v.acuity === null
+          ? `Not triaged yet${v.triage_error ? `: ${v.triage_error}` : ""}`
+          : `ESI ${v.acuity} · ${CATEGORIES[v.mci_category]?.label ?? v.mci_category} · set by ${v.acuity_source === "responder" ? "a responder" : "the model"}`,
+      ),
+      probs ? this.probabilityBars(probs, latestModel) : null,
+      rules.length ? h("div", { class: "rules" }, h("h4", {}, "Rules that fired"), h("ul", {}, rules.map((r) => h("li", {}, r)))) : null,
+      actions,
+      this.overrideOpen ? this.overrideForm(v) : null,
+    );
+  }
+
+  probabilityBars(probs, assessment) {
+    const rows = [1, 2, 3, 4, 5].map((level) => {
+      const p = probs[level] ?? probs[String(level)] ?? 0;
+      const bar = h("span", { class: "prob-bar" });
+      bar.style.width = `${Math.round(p * 100)}%`;
+      return h("div", { class: "prob-row" }, h("span", { class: "prob-level" }, `ESI ${level}`), h("span", { class: "prob-track" }, bar), h("span", { class: "prob-value" }, pct(p)));
+    });
+    return h("div", { class: "probs", "data-testid": "probabilities" }, h("h4", {}, `Model ${assessment.model_name ?? ""} ${assessment.model_version ?? ""}`), rows);
+  }
+
+  overrideForm(v) {
+    let acuity = v.acuity ?? 1;
+    let category = v.mci_category ?? DEFAULT_CATEGORY[acuity];
+    const reason = h("textarea", { id: "override-reason", rows: 2, minlength: 3, maxlength: 1000, required: true, placeholder: "Why? (required, kept in the history)" });
+    const error = h("p", { class: "message error", hidden: true, role: "alert" });
+    const levelButtons = [1, 2, 3, 4, 5].map((level) =>
+      h("button", { type: "button", class: "choice", "data-acuity": level, onclick: () => ((acuity = level), (category = DEFAULT_CATEGORY[level]), refresh()) }, `ESI ${level}`),
+    );
+    const categoryButtons = Object.entries(CATEGORIES).map(([key, c]) =>
+      h("button", { type: "button", class: `choice tag-${c.colour}`, "data-category": key, onclick: () => ((category = key), refresh()) }, c.label),
+    );
+    const refresh = () => {
+      for (const b of levelButtons) b.setAttribute("aria-pressed", String(Number(b.dataset.acuity) === acuity));
+      for (const b of categoryButtons) b.setAttribute("aria-pressed", String(b.dataset.category === category));
+    };
+    refresh();
+    const submit = () => {
+      const text = reason.value.trim();
+      if (text.length < 3) {
+        error.textContent = "A reason of at least 3 characters is required.";
+        error.hidden = false;
+        reason.focus();
+        return;
+      }
+      this.act("override", { acuity, mci_category: category, reason: text }, `Acuity set to ESI ${acuity} (${CATEGORIES[category].label}).`);
+    };
+    return h(
+      "div",
+      { class: "override-form" },
+      h("div", { class: "choices", role: "group", "aria-label": "ESI level" }, levelButtons),
+      h("div", { class: "choices", role: "group", "aria-label": "START category" }, categoryButtons),
+      h("label", { for: "override-reason" }, "Reason"),
+      reason,
+      error,
+      h("button", { type: "button", class: "btn primary", "data-testid": "override-submit", onclick: submit }, "Save new acuity"),
+    );
+  }
+
+  stateSection(v) {
+    const button = (state) => {
+      const current = v.state === state;
+      const confirming = state === "deceased" && this.pendingDeceased;
+      return h(
+        "button",
+        {
+          type: "button",
+          class: `btn state-btn${current ? " current" : ""}${confirming ? " danger" : ""}`,
+          "data-state": state,
+          disabled: current,
+          onclick: () => {
+            // Deceased hides the person from the route: one more deliberate tap.
+            if (state === "deceased" && !this.pendingDeceased) return ((this.pendingDeceased = true), this.render());
+            this.act("state", { state }, `Marked ${STATES[state].toLowerCase()}.`);
+          },
+        },
+        current ? `✓ ${STATES[state]}` : confirming ? "Tap again: deceased" : STATES[state],
+      );
+    };
+    return h("section", {}, h("h3", {}, "Responder status"), h("div", { class: "actions" }, ["reached", "treated", "transported", "deceased"].map(button)));
+  }
+
+  interviewSection(v) {
+    const facts = [
+      ["Complaint", v.complaint ? `${v.complaint}${v.complaint_category ? ` (${v.complaint_category})` : ""}` : "—"],
+      ["Mental status", v.mental_status ?? "—"],
+      ["Follows commands", yesNo(v.follows_commands)],
+      ["Walks", yesNo(v.ambulatory)],
+      ["Injury seen", yesNo(v.injury)],
+      ["Age", v.age_years === null ? "—" : `${Math.round(v.age_years)} years`],
+      ["Pain", v.pain_0_10 === null ? "—" : `${v.pain_0_10} / 10`],
+    ];
+    const transcript = v.transcripts.map((t) =>
+      h(
+        "li",
+        {},
+        h("span", { class: "q" }, `Robot: ${t.question}`),
+        h("span", { class: "a" }, t.responded ? `Victim: “${t.recognised_text ?? "(not understood)"}”` : "No response"),
+        h("span", { class: "meta" }, `${clockTime(t.created_at)} · ${t.stt_engine}${t.stt_confidence !== null ? ` · confidence ${pct(t.stt_confidence)}` : ""}`),
+      ),
+    );
+    return h(
+      "section",
+      {},
+      h("h3", {}, "What the robot learned"),
+      h("dl", { class: "facts" }, facts.flatMap(([k, val]) => [h("dt", {}, k), h("dd", {}, val)])),
+      h("h4", {}, "Interview"),
+      transcript.length ? h("ul", { class: "transcript" }, transcript) : h("p", {}, "No interview recorded."),
+    );
+  }
+
+  vitalsSection(v) {
+    if (!v.vitals.length) return h("section", {}, h("h3", {}, "Vitals"), h("p", {}, "No vitals recorded."));
+    const rows = [...v.vitals].reverse().map((r) =>
+      h(
+        "tr",
+        {},
+        h("td", {}, clockTime(r.created_at)),
+        VITALS.map(([key, , unit, digits]) => h("td", {}, vitalText(r, key, unit, digits))),
+        h("td", {}, r.sensor),
+      ),
+    );
+    return h(
+      "section",
+      {},
+      h("h3", {}, "Vitals"),
+      h(
+        "div",
+        { class: "table-wrap" },
+        h("table", { class: "vitals" }, h("thead", {}, h("tr", {}, h("th", {}, "Time"), VITALS.map(([, label]) => h("th", {}, label)), h("th", {}, "Sensor"))), h("tbody", {}, rows)),
+      ),
+    );
+  }
+
+  historySection(v) {
+    const items = [...v.assessments].reverse().map((a) =>
+      h(
+        "li",
+        { class: `history-item source-${a.source}`, "data-testid": "history-item" },
+        h("span", { class: "history-head" }, `${clockTime(a.created_at)} · ${SOURCES[a.source] ?? a.source} · ESI ${a.acuity} ${CATEGORIES[a.mci_category]?.label ?? a.mci_category}`),
+        a.actor ? h("span", {}, `by ${a.actor}`) : null,
+        a.reason ? h("span", { class: "history-reason" }, `Reason: ${a.reason}`) : null,
+        a.model_name ? h("span", { class: "meta" }, `model ${a.model_name} ${a.model_version ?? ""}`) : null,
+        a.rules_fired.length ? h("span", { class: "meta" }, `rules: ${a.rules_fired.join(", ")}`) : null,
+      ),
+    );
+    return h("section", {}, h("h3", {}, "Assessment history"), items.length ? h("ol", { class: "history" }, items) : h("p", {}, "No assessment yet."));
+  }
+
+  duplicatesSection(v) {
+    const reason = h("input", { type: "text", id: "dup-reason", maxlength: 200, placeholder: "Why? (required)", autocomplete: "off" });
+    const needReason = () => {
+      const text = reason.value.trim();
+      if (text.length >= 3) return text;
+      this.message = { text: "Merging or splitting needs a reason of at least 3 characters.", error: true };
+      this.render();
+      return null;
+    };
+    const others = this.store
+      .sortedVictims(byUrgency)
+      .filter((o) => o.id !== v.id)
+      .map((o) => ({ o, d: v.x_m !== null && o.x_m !== null ? Math.hypot(o.x_m - v.x_m, o.y_m - v.y_m) : Infinity }))
+      .sort((a, b) => a.d - b.d)
+      .slice(0, 20);
+    const select = h(
+      "select",
+      { id: "merge-other", "aria-label": "Victim reported twice" },
+      h("option", { value: "" }, "Choose the other report…"),
+      others.map(({ o, d }) => h("option", { value: o.id }, `#${o.id} · ${tagOf(o).label} · ${Number.isFinite(d) ? `${d.toFixed(1)} m away` : "position unknown"}`)),
+    );
+    const merge = h(
+      "button",
+      {
+        type: "button",
+        class: "btn",
+        onclick: () => {
+          const other = Number(select.value);
+          if (!other) return ((this.message = { text: "Choose the other report first.", error: true }), this.render());
+          const text = needReason();
+          if (text) this.act("merge", { other_victim_id: other, reason: text }, `Victim #${other} merged into #${v.id}.`);
+        },
+      },
+      "Merge into this victim",
+    );
+    const splits =
+      v.observations.length > 1
+        ? v.observations.map((o) =>
+            h(
+              "div",
+              { class: "observation" },
+              h("span", {}, `${o.robot_id} · ${o.encounter_id} · seen ${clockTime(o.first_seen_at)}`),
+              h(
+                "button",
+                {
+                  type: "button",
+                  class: "btn",
+                  onclick: () => {
+                    const text = needReason();
+                    if (text) this.act("split", { observation_id: o.id, reason: text }, `Report ${o.encounter_id} split off as a separate person.`);
+                  },
+                },
+                "Split off",
+              ),
+            ),
+          )
+        : [h("p", {}, "One report only: nothing to split.")];
+    return h(
+      "section",
+      {},
+      h("h3", {}, "Reported twice?"),
+      h("label", { for: "dup-reason" }, "Reason"),
+      reason,
+      h("div", { class: "merge-row" }, select, merge),
+      h("h4", {}, "Reports of this victim"),
+      splits,
+    );
+  }
+}
+
+function yesNo(value) {
+  return value === null || value === undefined ? "—" : value ? "yes" : "no";
+}
+
+function vitalText(reading, key, unit, digits) {
+  const value = reading[key];
+  if (value !== null && value !== undefined) return `${Number(value).toFixed(digits)} ${unit}`;
+  const absent = reading.measurements?.[key]?.absent_reason;
+  return absent ? `— (${absent.replaceAll("-", " ")})` : "—";
+}

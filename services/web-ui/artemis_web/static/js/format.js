@@ -1,0 +1,70 @@
+// Wording and colours shared by the list, the map and the detail view.
+
+// START colours (docs/triage-references.md): the tag colours responders already know.
+export const CATEGORIES = {
+  immediate: { label: "Immediate", colour: "red" },
+  delayed: { label: "Delayed", colour: "yellow" },
+  minor: { label: "Minor", colour: "green" },
+  expectant: { label: "Expectant", colour: "black" },
+};
+
+export const STATES = {
+  unassessed: "Unassessed",
+  awaiting_triage: "Awaiting triage",
+  triaged: "Triaged",
+  reached: "Reached",
+  treated: "Treated",
+  transported: "Transported",
+  deceased: "Deceased",
+};
+
+// Responder-driven states: the person has been reached and is no longer waiting for help.
+export const RESPONDER_STATES = ["reached", "treated", "transported", "deceased"];
+
+/** The tag a victim wears on the map and in the list: START colour class and what it says. */
+export function tagOf(victim) {
+  if (victim.state === "deceased") return { colour: "black", label: "Deceased", short: "✝" };
+  const category = CATEGORIES[victim.mci_category];
+  if (!category || victim.acuity === null || victim.acuity === undefined) {
+    return { colour: "none", label: "Not triaged", short: "?" };
+  }
+  return { colour: category.colour, label: category.label, short: String(victim.acuity) };
+}
+
+export function metres(value, digits = 1) {
+  return value === null || value === undefined ? "—" : `${Number(value).toFixed(digits)} m`;
+}
+
+export function place(victim) {
+  if (victim.x_m === null || victim.x_m === undefined) return "position unknown";
+  return `x ${victim.x_m.toFixed(1)} m, y ${victim.y_m.toFixed(1)} m`;
+}
+
+export function clockTime(iso) {
+  return new Date(iso).toLocaleTimeString([], { hour: "2-digit", minute: "2-digit", second: "2-digit" });
+}
+
+/** "45 s", "12 min", "2 h 5 min": ages readable at a glance. */
+export function duration(seconds) {
+  if (seconds === null || seconds === undefined || !Number.isFinite(seconds)) return "—";
+  const s = Math.max(0, Math.round(seconds));
+  if (s < 90) return `${s} s`;
+  const m = Math.round(s / 60);
+  if (m < 90) return `${m} min`;
+  return `${Math.floor(m / 60)} h ${m % 60} min`;
+}
+
+/** Most urgent first, untriaged last, then the earliest found: the hub's own order (#5). */
+export function byUrgency(a, b) {
+  const aa = a.acuity ?? 99;
+  const bb = b.acuity ?? 99;
+  if (aa !== bb) return aa - bb;
+  const ta = Date.parse(a.found_at);
+  const tb = Date.parse(b.found_at);
+  if (ta !== tb) return ta - tb;
+  return a.id - b.id;
+}
+
+export function pct(p) {
+  return `${Math.round(p * 100)}%`;
+}

@@ -1,0 +1,390 @@
+// The site map in the incident's local metric frame (x to the right, y up, metres), drawn in SVG.
+//
+// World things (site outline, rubble, tracks, the route) live in one group whose transform is the
+// view; their strokes do not scale. Markers (victims, robots) are drawn in screen pixels so they
+// stay finger-sized at any zoom. Pan and zoom work with one finger, two fingers, a mouse wheel,
+// and with the big +/− buttons, because pinching in gloves is unreliable.
+
+import { h, s } from "./dom.js";
+import { tagOf, duration, RESPONDER_STATES } from "./format.js";
+import { hubNow } from "./api.js";
+
+export const SILENT_AFTER_S = 10; // a robot reports every second; ten missed reports is "silent"
+const TRACK_COLOURS = ["#0047b3", "#6a1b9a", "#006d77", "#5d4037"]; // none of them a START colour
+const TAP_SLOP_PX = 8;
+const MIN_PPM = 0.2;
+const MAX_PPM = 400;
+
+export class SiteMap {
+  constructor(root, store, { onSelectVictim, onRouteFrom }) {
+    this.root = root;
+    this.store = store;
+    this.onSelectVictim = onSelectVictim;
+    this.onRouteFrom = onRouteFrom;
+    this.view = { cx: 0, cy: 0, ppm: 10 };
+    this.userMoved = false; // until the responder pans or zooms, the map keeps everything in view
+    this.selectedId = null;
+    this.route = null;
+    this.picking = false;
+    this.pointers = new Map();
+    this.gesture = null;
+
+    this.world = s("g", { class: "world" });
+    this.markers = s("g", { class: "markers" });
+    this.svg = s("svg", { class: "map-svg", role: "img", "aria-label": "Site map" }, this.world, this.markers);
+    this.scaleBar = h("div", { class: "scale-bar", "aria-label": "scale" }, h("div", { class: "scale-line" }), h("span", { class: "scale-text" }));
+    this.banner = h("div", { class: "map-banner", hidden: true });
+    this.routeInfo = h("div", { class: "route-info", hidden: true });
+    const tool = (label, title, onclick, extra = {}) =>
+      h("button", { type: "button", class: "map-tool", title, "aria-label": title, onclick, ...extra }, label);
+    this.routeButton = tool("Route", "Plan the responder route", () => this.toggleRoutePicking(), { class: "map-tool wide", "data-testid": "route-button" });
+    this.toolbar = h(
+      "div",
+      { class: "map-toolbar" },
+      tool("+", "Zoom in", () => this.zoomBy(1.6)),
+      tool("−", "Zoom out", () => this.zoomBy(1 / 1.6)),
+      tool("Fit", "Show the whole site", () => this.fit(true), { class: "map-tool wide" }),
+      this.routeButton,
+    );
+    this.legend = h(
+      "div",
+      { class: "map-legend" },
+      h("span", { class: "legend-track" }, "robot path (clear ground)"),
+      h("span", { class: "legend-rubble" }, "rubble"),
+    );
+    root.replaceChildren(this.svg, this.toolbar, this.scaleBar, this.banner, this.routeInfo, this.legend);
+
+    this.bindGestures();
+    new ResizeObserver(() => this.layout()).observe(root);
+    store.subscribe((change) => {
+      if (change.site || change.tracks) this.drawWorld();
+      if (change.victims || change.robots || change.site) this.drawMarkers();
+      if (!this.userMoved && (change.site || change.victims || change.robots)) this.fit(false);
+    });
+    // Robots turn grey when silent even if no event arrives: re-judge their age every second.
+    setInterval(() => this.drawMarkers(), 1000);
+  }
+
+  // ---- view -------------------------------------------------------------------------------
+
+  size() {
+    return { w: this.root.clientWidth || 1, h: this.root.clientHeight || 1 };
+  }
+
+  toScreen(x, y) {
+    const { w, h: hgt } = this.size();
+    return [(x - this.view.cx) * this.view.ppm + w / 2, -(y - this.view.cy) * this.view.ppm + hgt / 2];
+  }
+
+  toWorld(px, py) {
+    const { w, h: hgt } = this.size();
+    return [(px - w / 2) / this.view.ppm + this.view.cx, -(py - hgt / 2) / this.view.ppm + this.view.cy];
+  }
+
+  layout() {
+    const { w, h: hgt } = this.size();
+    this.svg.setAttribute("viewBox", `0 0 ${w} ${hgt}`);
+    if (!this.userMoved) this.fit(false);
+    else this.applyView();
+  }
+
+  applyView() {
+    const { w, h: hgt } = this.size();
+    const { cx, cy, ppm } = this.view;
+    this.world.setAttribute("transform", `matrix(${ppm} 0 0 ${-ppm} ${w / 2 - cx * ppm} ${hgt / 2 + cy * ppm})`);
+    this.placeMarkers();
+    this.drawScaleBar();
+  }
+
+  bounds() {
+    const site = this.store.incident?.site;
+    const xs = [];
+    const ys = [];
+    if (site) xs.push(0, site.width_m), ys.push(0, site.height_m);
+    for (const v of this.store.victims.values()) if (v.x_m !== null) xs.push(v.x_m), ys.push(v.y_m);
+    for (const r of this.store.robots.values()) if (r.x_m !== null) xs.push(r.x_m), ys.push(r.y_m);
+    if (xs.length === 0) return { x0: -10, y0: -10, x1: 10, y1: 10 };
+    return { x0: Math.min(...xs), y0: Math.min(...ys), x1: Math.max(...xs), y1: Math.max(...ys) };
+  }
+
+  fit(byUser) {
+    if (byUser) this.userMoved = false;
+    const { x0, y0, x1, y1 } = this.bounds();
+    const { w, h: hgt } = this.size();
+    // Leave room for the markers' radius, and 80 px on the right for the toolbar.
+    const ppm = clamp(Math.min((w - 150) / Math.max(x1 - x0, 4), (hgt - 100) / Math.max(y1 - y0, 4)), MIN_PPM, MAX_PPM);
+    this.view = { cx: (x0 + x1) / 2 + 35 / ppm, cy: (y0 + y1) / 2, ppm };
+    this.applyView();
+  }
+
+  zoomBy(factor, px, py) {
+    const { w, h: hgt } = this.size();
+    const [ax, ay] = [px ?? w / 2, py ?? hgt / 2];
+    const [wx, wy] = this.toWorld(ax, ay);
+    this.view.ppm = clamp(this.view.ppm * factor, MIN_PPM, MAX_PPM);
+    // Keep the world point under the finger (or the centre) where it was.
+    this.view.cx = wx - (ax - w / 2) / this.view.ppm;
+    this.view.cy = wy + (ay - hgt / 2) / this.view.ppm;
+    this.userMoved = true;
+    this.applyView();
+  }
+
+  centreOn(x, y) {
+    this.view.cx = x;
+    this.view.cy = y;
+    this.view.ppm = Math.max(this.view.ppm, 15);
+    this.userMoved = true;
+    this.applyView();
+  }
+
+  select(victimId) {
+    this.selectedId = victimId;
+    this.drawMarkers();
+  }
+
+  // ---- gestures ---------------------------------------------------------------------------
+
+  bindGestures() {
+    const svg = this.svg;
+    const local = (e) => {
+      const r = svg.getBoundingClientRect();
+      return [e.clientX - r.left, e.clientY - r.top];
+    };
+    svg.addEventListener("pointerdown", (e) => {
+      svg.setPointerCapture(e.pointerId);
+      this.pointers.set(e.pointerId, local(e));
+      const target = e.target.closest?.("[data-victim-id]");
+      this.gesture = {
+        start: local(e),
+        moved: false,
+        victimId: this.pointers.size === 1 && target ? Number(target.dataset.victimId) : null,
+        pinch: this.pointers.size === 2 ? this.pinchState() : null,
+      };
+    });
+    svg.addEventListener("pointermove", (e) => {
+      if (!this.pointers.has(e.pointerId) || !this.gesture) return;
+      const [x, y] = local(e);
+      const [px, py] = this.pointers.get(e.pointerId);
+      this.pointers.set(e.pointerId, [x, y]);
+      if (Math.hypot(x - this.gesture.start[0], y - this.gesture.start[1]) > TAP_SLOP_PX) this.gesture.moved = true;
+      if (this.pointers.size === 1 && this.gesture.moved) {
+        this.view.cx -= (x - px) / this.view.ppm;
+        this.view.cy += (y - py) / this.view.ppm;
+        this.userMoved = true;
+        this.applyView();
+      } else if (this.pointers.size === 2) {
+        const now = this.pinchState();
+        const before = this.gesture.pinch ?? now;
+        this.gesture.pinch = now;
+        this.gesture.moved = true;
+        this.view.cx -= (now.mx - before.mx) / this.view.ppm;
+        this.view.cy += (now.my - before.my) / this.view.ppm;
+        this.zoomBy(now.d / Math.max(before.d, 1), now.mx, now.my);
+      }
+    });
+    const end = (e) => {
+      if (!this.pointers.has(e.pointerId)) return;
+      this.pointers.delete(e.pointerId);
+      const g = this.gesture;
+      if (this.pointers.size === 0) this.gesture = null;
+      if (!g || g.moved || e.type === "pointercancel") return;
+      if (g.victimId !== null && !this.picking) this.onSelectVictim(g.victimId);
+      else if (this.picking) {
+        const [wx, wy] = this.toWorld(...local(e));
+        this.stopPicking();
+        this.onRouteFrom(wx, wy);
+      }
+    };
+    svg.addEventListener("pointerup", end);
+    svg.addEventListener("pointercancel", end);
+    svg.addEventListener(
+      "wheel",
+      (e) => {
+        e.preventDefault();
+        const [x, y] = local(e);
+        this.zoomBy(Math.exp(-e.deltaY / 300), x, y);
+      },
+      { passive: false },
+    );
+  }
+
+  pinchState() {
+    const [[ax, ay], [bx, by]] = [...this.pointers.values()];
+    return { d: Math.hypot(ax - bx, ay - by), mx: (ax + bx) / 2, my: (ay + by) / 2 };
+  }
+
+  // ---- the responder route ----------------------------------------------------------------
+
+  toggleRoutePicking() {
+    if (this.picking) return this.stopPicking();
+    this.picking = true;
+    this.routeButton.classList.add("active");
+    this.banner.replaceChildren(
+      h("span", {}, "Tap your position on the map"),
+      h("button", { type: "button", class: "btn", onclick: () => (this.stopPicking(), this.onRouteFrom(0, 0)) }, "From site origin"),
+      h("button", { type: "button", class: "btn", onclick: () => this.stopPicking() }, "Cancel"),
+    );
+    this.banner.hidden = false;
+  }
+
+  stopPicking() {
+    this.picking = false;
+    this.routeButton.classList.remove("active");
+    this.banner.hidden = true;
+  }
+
+  showRoute(route, error) {
+    this.route = error ? null : route;
+    if (error) {
+      this.routeInfo.replaceChildren(h("span", {}, `Route failed: ${error}`), this.clearRouteButton());
+    } else if (route.stops.length === 0) {
+      this.routeInfo.replaceChildren(h("span", {}, "Route: nobody is waiting"), this.clearRouteButton());
+    } else {
+      const order = route.stops.map((st) => `#${st.victim_id}`).join(" → ");
+      this.routeInfo.replaceChildren(
+        h("span", { "data-testid": "route-summary" }, `Route: ${route.stops.length} stops, ${route.total_m.toFixed(0)} m (${route.method}) · ${order}`),
+        this.clearRouteButton(),
+      );
+    }
+    this.routeInfo.hidden = false;
+    this.drawWorld();
+    this.drawMarkers();
+  }
+
+  clearRouteButton() {
+    return h("button", { type: "button", class: "btn", onclick: () => this.clearRoute() }, "Clear");
+  }
+
+  clearRoute() {
+    this.route = null;
+    this.routeInfo.hidden = true;
+    this.drawWorld();
+    this.drawMarkers();
+  }
+
+  // ---- drawing ----------------------------------------------------------------------------
+
+  drawWorld() {
+    const parts = [];
+    const site = this.store.incident?.site;
+    if (site) {
+      parts.push(s("rect", { class: "site-outline", x: 0, y: 0, width: site.width_m, height: site.height_m, "vector-effect": "non-scaling-stroke" }));
+      for (const o of site.obstacles) {
+        parts.push(
+          s("rect", {
+            class: "rubble",
+            x: o.x_min_m,
+            y: o.y_min_m,
+            width: o.x_max_m - o.x_min_m,
+            height: o.y_max_m - o.y_min_m,
+            "vector-effect": "non-scaling-stroke",
+          }),
+        );
+      }
+    }
+    [...this.store.tracks.keys()].sort().forEach((robotId, i) => {
+      const points = this.store.tracks.get(robotId);
+      if (points.length < 2) return;
+      parts.push(
+        s("polyline", {
+          class: "track",
+          "data-robot": robotId,
+          stroke: TRACK_COLOURS[i % TRACK_COLOURS.length],
+          points: points.map((p) => `${p.x_m},${p.y_m}`).join(" "),
+          "vector-effect": "non-scaling-stroke",
+        }),
+      );
+    });
+    if (this.route && this.route.stops.length) {
+      const pts = [[this.route.start_x_m, this.route.start_y_m], ...this.route.stops.map((st) => [st.x_m, st.y_m])];
+      parts.push(s("polyline", { class: "route", points: pts.map(([x, y]) => `${x},${y}`).join(" "), "vector-effect": "non-scaling-stroke" }));
+    }
+    this.world.replaceChildren(...parts);
+  }
+
+  drawMarkers() {
+    const nodes = [];
+    if (this.route) {
+      nodes.push(this.marker(this.route.start_x_m, this.route.start_y_m, s("g", { class: "route-start" }, s("rect", { x: -26, y: -16, width: 52, height: 32, rx: 6 }), s("text", { y: 7 }, "YOU"))));
+    }
+    const now = hubNow();
+    [...this.store.robots.values()].forEach((robot) => {
+      if (robot.x_m === null) return;
+      const age = (now - Date.parse(robot.last_seen_at)) / 1000;
+      const silent = age > SILENT_AFTER_S;
+      const heading = (-(robot.yaw_rad ?? 0) * 180) / Math.PI; // y is flipped on screen
+      nodes.push(
+        this.marker(
+          robot.x_m,
+          robot.y_m,
+          s(
+            "g",
+            { class: `robot${silent ? " silent" : ""}`, "data-robot-id": robot.robot_id },
+            s("g", { transform: `rotate(${heading})` }, s("path", { d: "M 30 0 L -14 -18 L -6 0 L -14 18 Z" })),
+            s("text", { class: "robot-label", y: 40 }, `${robot.robot_id} · ${silent ? "silent " : ""}${duration(age)}`),
+          ),
+        ),
+      );
+    });
+    const stopOrder = new Map((this.route?.stops ?? []).map((st, i) => [st.victim_id, i + 1]));
+    const victims = [...this.store.victims.values()].filter((v) => v.x_m !== null);
+    // Most urgent drawn last, so it is on top where markers overlap.
+    victims.sort((a, b) => (b.acuity ?? 99) - (a.acuity ?? 99));
+    for (const v of victims) {
+      const tag = tagOf(v);
+      const done = RESPONDER_STATES.includes(v.state) && v.state !== "deceased";
+      const selected = v.id === this.selectedId;
+      const order = stopOrder.get(v.id);
+      nodes.push(
+        this.marker(
+          v.x_m,
+          v.y_m,
+          s(
+            "g",
+            {
+              class: `victim tag-${tag.colour}${done ? " done" : ""}${selected ? " selected" : ""}`,
+              "data-victim-id": v.id,
+              role: "button",
+              tabindex: 0,
+              "aria-label": `Victim ${v.id}, ${tag.label}${v.acuity ? `, ESI ${v.acuity}` : ""}`,
+              onkeydown: (e) => (e.key === "Enter" || e.key === " ") && this.onSelectVictim(v.id),
+            },
+            selected ? s("circle", { class: "select-ring", r: 31 }) : null,
+            s("circle", { class: "halo", r: 25 }),
+            s("circle", { class: "body", r: 22 }),
+            s("text", { class: "esi", y: 9 }, tag.short),
+            order ? s("g", { class: "stop-badge", transform: "translate(22,-22)" }, s("circle", { r: 13 }), s("text", { y: 6 }, String(order))) : null,
+          ),
+        ),
+      );
+    }
+    this.markers.replaceChildren(...nodes);
+    this.placeMarkers();
+  }
+
+  marker(x, y, node) {
+    node.dataset.x = x;
+    node.dataset.y = y;
+    return node;
+  }
+
+  placeMarkers() {
+    for (const node of this.markers.children) {
+      const [sx, sy] = this.toScreen(Number(node.dataset.x), Number(node.dataset.y));
+      node.setAttribute("transform", `translate(${sx.toFixed(1)},${sy.toFixed(1)})`);
+    }
+  }
+
+  drawScaleBar() {
+    // The longest 1-2-5 length that fits in 160 px.
+    const target = 160 / this.view.ppm;
+    const power = 10 ** Math.floor(Math.log10(target));
+    const length = [5, 2, 1].map((m) => m * power).find((l) => l <= target) ?? power;
+    this.scaleBar.querySelector(".scale-line").style.width = `${length * this.view.ppm}px`;
+    this.scaleBar.querySelector(".scale-text").textContent = length >= 1 ? `${length} m` : `${Math.round(length * 100)} cm`;
+  }
+}
+
+function clamp(v, lo, hi) {
+  return Math.min(hi, Math.max(lo, v));
+}

@@ -1,0 +1,121 @@
+// What the tablet knows: victims, robots, their tracks and the site, kept current by stream events.
+
+import { allVictims, getJson } from "./api.js";
+import { RESPONDER_STATES } from "./format.js";
+
+const TRACK_PAGE = 20_000; // the hub's largest page of track points
+
+export class Store {
+  constructor() {
+    this.victims = new Map();
+    this.robots = new Map();
+    this.tracks = new Map(); // robot_id -> [{t, x_m, y_m, yaw_rad}], oldest first
+    this.incident = null;
+    this.lastChangeAt = null; // hub time of the last event applied (shown while offline)
+    this.listeners = [];
+    this.loading = false;
+    this.buffer = []; // events that arrive while the REST state loads, applied after it
+  }
+
+  subscribe(listener) {
+    this.listeners.push(listener);
+  }
+
+  notify(change) {
+    for (const listener of this.listeners) listener(change);
+  }
+
+  /** Fresh state from REST. Events arriving meanwhile are buffered and applied on top, in order. */
+  async load() {
+    this.loading = true;
+    try {
+      const [victims, robots] = await Promise.all([allVictims(), getJson("/robots")]);
+      const tracks = await Promise.all(robots.map((r) => fetchTrack(r.robot_id)));
+      this.victims = new Map(victims.map((v) => [v.id, v]));
+      this.robots = new Map(robots.map((r) => [r.robot_id, r]));
+      this.tracks = new Map(robots.map((r, i) => [r.robot_id, tracks[i]]));
+      await this.loadIncident();
+    } finally {
+      this.loading = false;
+    }
+    const buffered = this.buffer.splice(0);
+    for (const event of buffered) this.apply(event, { quiet: true });
+    this.notify({ victims: true, robots: true, tracks: true, site: true, alerts: [] });
+  }
+
+  /** The site map has no stream event: it is read on every (re)connect. */
+  async loadIncident() {
+    const incidents = await getJson("/incidents");
+    this.incident = pickIncident(incidents, [...this.victims.values(), ...this.robots.values()]);
+  }
+
+  apply(event, { quiet = false } = {}) {
+    if (this.loading) {
+      this.buffer.push(event);
+      return;
+    }
+    this.lastChangeAt = event.at;
+    const change = { alerts: [] };
+    const payload = event.payload;
+    switch (event.kind) {
+      case "victim": {
+        const before = this.victims.get(payload.id);
+        if (payload.merged_into_id !== null && payload.merged_into_id !== undefined) {
+          this.victims.delete(payload.id);
+        } else {
+          this.victims.set(payload.id, payload);
+          if (!quiet && isNewLevelOne(before, payload)) change.alerts.push(payload);
+        }
+        change.victims = true;
+        change.victimIds = [payload.id];
+        break;
+      }
+      case "robot":
+        this.robots.set(payload.robot_id, payload);
+        change.robots = true;
+        break;
+      case "track": {
+        const points = this.tracks.get(payload.robot_id) ?? [];
+        points.push(...payload.points);
+        this.tracks.set(payload.robot_id, points);
+        change.tracks = true;
+        break;
+      }
+      case "merge":
+        change.victims = true; // both victims' own events follow; this only asks the detail to refresh
+        change.victimIds = [payload.survivor_id, payload.absorbed_id];
+        break;
+      default:
+        return; // a kind this version does not know: ignore rather than break
+    }
+    this.notify(change);
+  }
+
+  sortedVictims(compare) {
+    return [...this.victims.values()].sort(compare);
+  }
+}
+
+function isNewLevelOne(before, after) {
+  if (after.acuity !== 1 || RESPONDER_STATES.includes(after.state)) return false;
+  return !before || before.acuity !== 1;
+}
+
+async function fetchTrack(robotId) {
+  const points = [];
+  let since = null;
+  for (;;) {
+    const query = new URLSearchParams({ limit: String(TRACK_PAGE) });
+    if (since) query.set("since", since);
+    const page = await getJson(`/robots/${encodeURIComponent(robotId)}/track?${query}`);
+    points.push(...page);
+    if (page.length < TRACK_PAGE) return points;
+    since = page[page.length - 1].t;
+  }
+}
+
+/** The hub serves one incident; its victims and robots name it. With none yet, the newest incident. */
+function pickIncident(incidents, things) {
+  const named = things.find((t) => t.incident_id)?.incident_id;
+  return incidents.find((i) => i.id === named) ?? incidents[incidents.length - 1] ?? null;
+}

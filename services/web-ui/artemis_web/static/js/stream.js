@@ -1,0 +1,96 @@
+// The hub's change stream over a websocket, resumed from the last processed sequence number.
+//
+// Protocol (hub #5): connect to /api/v1/stream?after=<seq>&token=<token>; the hub says
+// {"kind":"hello","last_seq":N}, then sends every event with seq > after, in order. Reconnecting
+// with the last seq we applied therefore loses nothing, however long we were away.
+
+const MIN_DELAY_MS = 500;
+const MAX_DELAY_MS = 10_000;
+const POLICY_VIOLATION = 1008; // the hub refused the token
+
+export class Stream {
+  /**
+   * @param {object} handlers
+   *   onHello(lastSeq, resumed) - called on every (re)connect, before any event of it
+   *   onEvent(event)            - one change; lastSeq advances only after it returns
+   *   onState(state, detail)    - "connecting" | "live" | "offline" | "refused"
+   */
+  constructor(token, handlers) {
+    this.token = token;
+    this.handlers = handlers;
+    this.lastSeq = null; // null: never connected, so the hub starts us at "now" and we load REST
+    this.socket = null;
+    this.failures = 0;
+    this.timer = null;
+    this.stopped = false;
+    this.retryAt = null;
+  }
+
+  start() {
+    this.stopped = false;
+    this.connect();
+  }
+
+  stop() {
+    this.stopped = true;
+    clearTimeout(this.timer);
+    if (this.socket) this.socket.close(1000, "signed out");
+    this.socket = null;
+  }
+
+  /** Drop the connection and reconnect now (e.g. a REST probe says the old socket is dead). */
+  restart() {
+    if (this.stopped) return;
+    clearTimeout(this.timer);
+    if (this.socket) {
+      const old = this.socket;
+      this.socket = null;
+      old.close(4000, "restart");
+    }
+    this.connect();
+  }
+
+  connect() {
+    this.handlers.onState("connecting", { attempt: this.failures + 1 });
+    const scheme = location.protocol === "https:" ? "wss" : "ws";
+    const params = new URLSearchParams({ token: this.token });
+    const resumed = this.lastSeq !== null;
+    if (resumed) params.set("after", String(this.lastSeq));
+    const socket = new WebSocket(`${scheme}://${location.host}/api/v1/stream?${params}`);
+    this.socket = socket;
+    let helloSeen = false;
+
+    socket.onmessage = (message) => {
+      if (socket !== this.socket) return;
+      const event = JSON.parse(message.data);
+      if (event.kind === "hello") {
+        helloSeen = true;
+        this.failures = 0;
+        // A hub whose log is shorter than what we processed was reset (a new database): start over.
+        const reset = resumed && event.last_seq < this.lastSeq;
+        if (!resumed || reset) this.lastSeq = event.last_seq;
+        this.handlers.onHello(event.last_seq, resumed && !reset);
+        this.handlers.onState("live", {});
+        return;
+      }
+      if (typeof event.seq !== "number" || event.seq <= this.lastSeq) return; // a duplicate
+      this.handlers.onEvent(event);
+      this.lastSeq = event.seq;
+    };
+
+    socket.onclose = (close) => {
+      if (socket !== this.socket || this.stopped) return;
+      this.socket = null;
+      if (close.code === POLICY_VIOLATION) {
+        this.handlers.onState("refused", { reason: close.reason });
+        return;
+      }
+      if (!helloSeen) this.failures += 1;
+      // Exponential back-off with jitter, so a hub restart is not met by every tablet at once.
+      const delay = Math.min(MAX_DELAY_MS, MIN_DELAY_MS * 2 ** Math.min(this.failures, 6)) * (0.75 + Math.random() / 2);
+      this.retryAt = Date.now() + delay;
+      this.handlers.onState("offline", { reason: close.reason || `connection lost (${close.code})`, retryAt: this.retryAt });
+      this.timer = setTimeout(() => this.connect(), delay);
+    };
+  }
+}

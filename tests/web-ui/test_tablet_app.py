@@ -1,0 +1,240 @@
+"""The responders' tablet app in real headless Chromium against the real incident server (issue #8).
+
+One hub and one web relay serve the whole module; the tests run in file order and build on each
+other's data (a live victim, an override), which is how a shift on one tablet goes too.
+"""
+
+import re
+from dataclasses import dataclass
+from typing import Any
+
+import pytest
+from helpers.hub import RESPONDER
+from helpers.processes import wait_until
+
+pytestmark = [pytest.mark.browser, pytest.mark.e2e, pytest.mark.timeout(90)]
+
+LANDSCAPE = (1280, 800)
+PORTRAIT = (800, 1280)
+LIVE = "● LIVE"
+
+
+@dataclass
+class Seeded:
+    a: int  # heart rate 128: the model (stand-in) says ESI 3
+    b: int  # responder: ESI 1
+    c: int  # responder: ESI 2
+    d: int  # untriaged, found before e
+    e: int  # untriaged
+
+
+@pytest.fixture(scope="module")
+def seeded(site: Any) -> Seeded:
+    response = site.http.put(
+        "/api/v1/incidents/inc/site", json=site.SITE, headers={"Authorization": f"Bearer {site.ADMIN}"}
+    )
+    assert response.status_code == 200, response.text
+    site.track("r1", [(1, 1), (4, 2), (5, 3), (11, 3), (12, 12), (14, 15), (20, 12), (24, 8)], ago_s=5)
+    site.status("r1", 24, 8, 0.6)
+    site.track("r2", [(28, 2), (20, 3), (19, 4)], ago_s=120)
+    site.status("r2", 19, 4, 3.14, ago_s=60)  # silent for a minute: must show grey
+    a = site.victim("r1", "alice", 4, 3, ago_s=300, complaint="my chest hurts", heart_rate=128, snapshot=True)
+    b = site.victim("r1", "bob", 12, 15, ago_s=290, complaint="my leg is trapped")
+    c = site.victim("r1", "carol", 25, 8, ago_s=280, complaint="I cannot breathe well")
+    d = site.victim("r2", "dave", 20, 4, ago_s=270)
+    e = site.victim("r1", "erin", 3, 17, ago_s=260, complaint="headache")
+    site.override(b, 1, "immediate", "crushed leg, heavy bleeding")
+    site.override(c, 2, "immediate", "laboured breathing on scene")
+    wait_until(lambda: site.victim_detail(a)["acuity"] == 3, 20, "the model's acuity for victim a")
+    return Seeded(a, b, c, d, e)
+
+
+def open_app(page: Any, site: Any, *, login: bool = False) -> None:
+    if login:
+        page.goto(site.web_url + "/")
+        page.locator("#login").wait_for(state="visible")
+        page.fill("#token-input", RESPONDER)
+        page.click("#login-submit")
+    else:
+        page.goto(f"{site.web_url}/#token={RESPONDER}")
+    page.locator("#connection", has_text=LIVE).wait_for()
+    page.locator(".victim-row").first.wait_for()
+
+
+def list_ids(page: Any) -> list[int]:
+    return [int(x) for x in page.locator(".victim-row").evaluate_all("rs => rs.map(r => r.dataset.victimId)")]
+
+
+def small_targets(page: Any) -> list[str]:
+    """Visible controls smaller than 44 x 44 CSS px (gloved fingers)."""
+    result: list[str] = page.evaluate(
+        """() => [...document.querySelectorAll('button, select, input, textarea, [role=button]')]
+            .filter(el => el.getClientRects().length && getComputedStyle(el).visibility !== 'hidden')
+            .map(el => [el, el.getBoundingClientRect()])
+            .filter(([el, r]) => r.width > 0 && (r.width < 44 || r.height < 44))
+            .map(([el, r]) => `${el.tagName}#${el.id} "${(el.textContent || '').trim().slice(0, 20)}"
+                ${Math.round(r.width)}x${Math.round(r.height)}`)"""
+    )
+    return result
+
+
+def test_login_then_the_list_is_most_urgent_first(
+    site: Any, seeded: Seeded, new_page: Any, shoot: Any
+) -> None:
+    page = new_page(*LANDSCAPE)
+    page.goto(site.web_url + "/")
+    page.fill("#token-input", "not-a-token-of-this-incident")
+    page.click("#login-submit")
+    page.locator("#login-error", has_text="rejected").wait_for()
+    shoot(page, "01-login-rejected-1280x800")
+
+    open_app(page, site, login=True)
+    site.status("r1", 24, 8, 0.6)
+    expected = [seeded.b, seeded.c, seeded.a, seeded.d, seeded.e]
+    hub_order = [v["id"] for v in site.victims()]
+    assert hub_order == expected
+    wait_until(lambda: list_ids(page) == expected, 5, "the list in the hub's order")
+    assert page.locator('[data-testid="count-red"] .count-n').inner_text() == "2"
+    assert page.locator('[data-testid="count-yellow"] .count-n').inner_text() == "1"
+    assert page.locator('[data-testid="count-none"] .count-n').inner_text() == "2"
+    # The map: one marker per victim with the ESI number on it, coloured by START category.
+    marker = page.locator(f'.victim[data-victim-id="{seeded.b}"]')
+    assert "tag-red" in (marker.get_attribute("class") or "") and marker.locator(".esi").text_content() == "1"
+    assert page.locator(".rubble").count() == 3
+    assert page.locator(".track").count() == 2
+    page.locator('.robot-chip[data-robot-id="r2"][data-silent="true"]').wait_for()
+    page.locator('.robot-chip[data-robot-id="r1"][data-silent="false"]').wait_for()
+    assert "silent" in (page.locator('.robot[data-robot-id="r2"]').get_attribute("class") or "")
+
+    page.click('[data-filter="unassessed"]')
+    wait_until(lambda: list_ids(page) == [seeded.d, seeded.e], 5, "the unassessed filter")
+    page.click('[data-filter="all"]')
+
+    page.click("[data-testid=route-button]")
+    page.click("text=From site origin")
+    page.locator("[data-testid=route-summary]").wait_for()
+    assert page.locator(".route").count() == 1
+    assert small_targets(page) == []
+    shoot(page, "02-list-map-route-1280x800")
+    # A reload keeps the token (localStorage), the address no longer shows it.
+    page.reload()
+    page.locator("#connection", has_text=LIVE).wait_for()
+    assert "token" not in page.url
+
+
+def test_a_live_update_arrives_over_the_websocket(
+    site: Any, seeded: Seeded, new_page: Any, shoot: Any
+) -> None:
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    page.evaluate("window.__sameDocument = true")  # gone if the page reloaded
+    robot = page.locator('.robot[data-robot-id="r1"]')
+    x_before = robot.get_attribute("data-x")
+
+    new = site.victim("r1", "frank", 8, 12, complaint="I am bleeding from my head")
+    site.override(new, 1, "immediate", "arterial bleeding")
+    site.status("r1", 9, 12, 1.2)
+
+    # Same acuity as b, found later: right after b.
+    wait_until(lambda: list_ids(page)[:2] == [seeded.b, new], 5, "the new ESI 1 victim in the list")
+    page.locator("[data-testid=alert]", has_text=f"victim #{new}").wait_for()
+    wait_until(lambda: robot.get_attribute("data-x") == "9", 5, "the robot marker to move")
+    assert x_before != "9"
+    assert page.evaluate("window.__sameDocument") is True
+    assert page.locator('[data-testid="count-red"] .count-n').inner_text() == "3"
+    shoot(page, "03-live-level1-alert-1280x800")
+    page.locator("[data-testid=alert] >> text=Acknowledge").click()
+    assert page.locator("[data-testid=alert]").count() == 0
+
+
+def test_an_override_with_its_reason_appears_in_the_history(
+    site: Any, seeded: Seeded, new_page: Any, shoot: Any
+) -> None:
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    page.click(f'.victim-row[data-victim-id="{seeded.a}"]')
+    detail = page.locator("#detail")
+    detail.locator("[data-testid=probabilities]", has_text="61%").wait_for()
+    detail.locator(".rules", has_text=site.MODEL_RULE).wait_for()
+    detail.locator("img.snapshot").wait_for()
+    assert detail.locator("img.snapshot").evaluate("img => img.complete && img.naturalWidth") == 64
+    assert "128 bpm" in detail.locator("table.vitals").inner_text()
+    assert "error" in detail.locator("table.vitals").inner_text()  # SpO2 absent, with its reason
+    assert "my chest hurts" in detail.locator(".transcript").inner_text()
+
+    detail.locator("text=Change acuity…").click()
+    detail.locator('[data-acuity="2"]').click()
+    detail.locator("[data-testid=override-submit]").click()  # no reason yet: refused in the form
+    detail.locator(".override-form .message.error").wait_for()
+    assert len(site.victim_detail(seeded.a)["assessments"]) == 1
+
+    reason = "pale and sweating, radial pulse weak"
+    detail.locator("#override-reason").fill(reason)
+    detail.locator("[data-testid=override-submit]").click()
+    newest = detail.locator("[data-testid=history-item]").first
+    newest.locator(".history-reason", has_text=reason).wait_for()
+    newest.scroll_into_view_if_needed()
+    assert "Responder override" in newest.inner_text() and "by medic-1" in newest.inner_text()
+    assert "Model" in detail.locator("[data-testid=history-item]").nth(1).inner_text()
+    assert detail.locator("[data-testid=detail-tag]").inner_text().startswith("2")
+    stored = site.victim_detail(seeded.a)["assessments"][-1]
+    assert (stored["source"], stored["acuity"], stored["reason"]) == ("responder-override", 2, reason)
+    row = page.locator(f'.victim-row[data-victim-id="{seeded.a}"]')
+    wait_until(lambda: "ESI 2" in row.inner_text(), 5, "the list to follow the override (stream)")
+    assert small_targets(page) == []
+    shoot(page, "04-detail-override-history-1280x800")
+
+    detail.locator('[data-state="reached"]').click()
+    detail.locator('[data-state="reached"]', has_text="✓").wait_for()
+    assert site.victim_detail(seeded.a)["state"] == "reached"
+
+
+def test_it_reconnects_after_the_hub_restarts_and_misses_nothing(
+    site: Any, seeded: Seeded, new_page: Any, shoot: Any, traffic: Any
+) -> None:
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    site.stop_hub()
+    page.locator('#connection[data-state="offline"]').wait_for()
+    shoot(page, "05-offline-1280x800")
+    # Keep the tablet from reconnecting until the restarted hub has new events, so that the
+    # resume (after=<last seq>) is what must deliver them.
+    page.context.set_offline(True)
+    site.start_hub()
+    late = site.victim("r1", "gina", 27, 3, complaint="my arm is broken")
+    site.override(seeded.e, 4, "minor", "walking wounded after all")
+    page.wait_for_timeout(1500)  # time for a (blocked) reconnect attempt against the running hub
+    assert page.locator("#connection").get_attribute("data-state") != "live"
+    assert late not in list_ids(page)
+    page.locator("#stale", has_text="may be out of date").wait_for()
+    page.context.set_offline(False)
+
+    page.locator("#connection", has_text=LIVE).wait_for(timeout=20_000)
+    wait_until(lambda: late in list_ids(page), 10, "the victim reported while the tablet was away")
+    row_e = page.locator(f'.victim-row[data-victim-id="{seeded.e}"]')
+    wait_until(lambda: "ESI 4" in row_e.inner_text(), 10, "the override made while the tablet was away")
+    # It resumed from the last event it had applied rather than starting from "now".
+    first, *_, last = traffic.sockets
+    assert "after=" not in first and re.search(r"[?&]after=[1-9][0-9]*", last), traffic.sockets
+    assert list_ids(page) == [v["id"] for v in site.victims()]
+    shoot(page, "06-reconnected-1280x800")
+
+
+def test_portrait_tablet(site: Any, seeded: Seeded, new_page: Any, shoot: Any) -> None:
+    page = new_page(*PORTRAIT)
+    open_app(page, site)
+    map_box = page.locator("#map").bounding_box()
+    list_box = page.locator(".victims").bounding_box()
+    assert map_box and list_box and map_box["y"] < list_box["y"]  # map above, list below
+    assert map_box["width"] == pytest.approx(800, abs=2)
+    assert small_targets(page) == []
+    shoot(page, "07-list-map-800x1280")
+    page.click(f'.victim-row[data-victim-id="{seeded.b}"]')
+    page.locator("#detail [data-testid=history-item]").first.wait_for()
+    box = page.locator("#detail").bounding_box()
+    assert box and box["width"] == pytest.approx(800, abs=2) and box["height"] == pytest.approx(1280, abs=2)
+    assert small_targets(page) == []
+    shoot(page, "08-detail-800x1280")
+    page.click("text=✕ Close")
+    page.locator(f'.victim[data-victim-id="{seeded.b}"]').tap()
+    page.locator("#detail-title", has_text=f"#{seeded.b}").wait_for()
