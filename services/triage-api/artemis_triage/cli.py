@@ -18,7 +18,21 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--host", help="bind address (ARTEMIS_TRIAGE_HOST, default 127.0.0.1)")
     parser.add_argument("--port", type=int, help="HTTP port (ARTEMIS_TRIAGE_PORT, default 8001)")
     parser.add_argument("--model-dir", type=Path, help="model folder (ARTEMIS_TRIAGE_MODEL_DIR)")
+    parser.add_argument(
+        "--no-access-log",
+        dest="access_log",
+        action="store_false",
+        default=None,
+        help="no log line per request (ARTEMIS_TRIAGE_ACCESS_LOG=false); at hundreds of requests a second "
+        "the log costs more CPU than the triage itself",
+    )
     args = parser.parse_args(argv)
     settings = TriageSettings(**{k: v for k, v in vars(args).items() if v is not None})
     logging.basicConfig(level=logging.INFO, format="%(asctime)s triage %(levelname)s %(name)s: %(message)s")
-    uvicorn.run(create_app(settings), host=settings.host, port=settings.port, log_level="info")
+    uvicorn.run(
+        create_app(settings),
+        host=settings.host,
+        port=settings.port,
+        log_level="info",
+        access_log=settings.access_log,
+    )

@@ -14,6 +14,7 @@ class TriageSettings(BaseSettings):
     host: str = "127.0.0.1"
     port: int = Field(default=8001, ge=0, le=65535)
     model_dir: Path = Field(default=DEFAULT_MODEL_DIR, description="folder with model.onnx + model.json")
+    access_log: bool = Field(default=True, description="one log line per request (uvicorn's access log)")
     max_body_bytes: int = Field(
         default=4 * 1024 * 1024, ge=1024, description="larger request bodies are refused with 413"
     )

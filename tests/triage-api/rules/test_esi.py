@@ -194,3 +194,12 @@ def test_worsening_mental_status_never_relaxes_the_floor(
         {**patient, "mental_status": MENTAL_ORDER[min(start + steps, 3)]},
     )
     assert esi.floor(TriageRequest(**worse))[0] <= esi.floor(TriageRequest(**better))[0]
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.sampled_from(list(REFERENCE)).flatmap(patients), min_size=1, max_size=30))
+def test_batch_floors_equal_one_by_one(batch: list[dict[str, Any]]) -> None:
+    requests = [TriageRequest(**fields) for fields in batch if valid(fields)]
+    if requests:
+        caps, names = esi.floor_batch(requests)
+        assert list(zip(caps.tolist(), names, strict=True)) == [esi.floor(r) for r in requests]

@@ -1,6 +1,9 @@
 """Safety rules on top of the model: ESI floors (``esi``) and the MCI colour (``mci``)."""
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+
+import numpy as np
 
 from artemis_shared.triage import MciCategory, TriageRequest
 from artemis_triage.rules import esi, mci
@@ -15,15 +18,7 @@ class RuledAnswer:
     rules_fired: list[str]
 
 
-def apply(request: TriageRequest, model_acuity: int) -> RuledAnswer:
-    """The model's level, made more urgent wherever a rule demands it, and the START/JumpSTART colour.
-
-    Every rule only lowers the level number: the result is ``min(model, every fired cap)``. A person
-    at level 1 (needs a life-saving intervention now) is coloured Immediate even when START alone
-    would say Delayed or Minor, so the tablet never shows a level-1 victim in yellow or green.
-    """
-    cap, fired = esi.floor(request)
-    acuity = min(model_acuity, cap)
+def _with_colour(request: TriageRequest, acuity: int, fired: list[str]) -> RuledAnswer:
     category, step = mci.colour(request)
     if step is not None:
         fired.append(step)
@@ -33,5 +28,23 @@ def apply(request: TriageRequest, model_acuity: int) -> RuledAnswer:
     return RuledAnswer(acuity, category, fired)
 
 
+def apply(request: TriageRequest, model_acuity: int) -> RuledAnswer:
+    """The model's level, made more urgent wherever a rule demands it, and the START/JumpSTART colour.
+
+    Every rule only lowers the level number: the result is ``min(model, every fired cap)``. A person
+    at level 1 (needs a life-saving intervention now) is coloured Immediate even when START alone
+    would say Delayed or Minor, so the tablet never shows a level-1 victim in yellow or green.
+    """
+    cap, fired = esi.floor(request)
+    return _with_colour(request, min(model_acuity, cap), fired)
+
+
+def apply_batch(requests: Sequence[TriageRequest], model_acuities: Sequence[int]) -> list[RuledAnswer]:
+    """``apply`` for each request, with the ESI floors evaluated on whole columns."""
+    caps, fired = esi.floor_batch(requests)
+    acuities = np.minimum(np.asarray(model_acuities, dtype=np.int64), caps).tolist()
+    return [_with_colour(r, a, f) for r, a, f in zip(requests, acuities, fired, strict=True)]
+
+
 ALL_RULE_NAMES: tuple[str, ...] = (*esi.RULE_NAMES, *mci.STEP_NAMES, ACUITY_1_IS_IMMEDIATE)
-__all__ = ["ALL_RULE_NAMES", "RuledAnswer", "apply", "esi", "mci"]
+__all__ = ["ALL_RULE_NAMES", "RuledAnswer", "apply", "apply_batch", "esi", "mci"]

@@ -26,20 +26,16 @@ is the usual 38.0 C or more.
 A missing vital never fires a rule.
 """
 
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Final
+from typing import Any, Final, NamedTuple
+
+import numpy as np
+import numpy.typing as npt
 
 from artemis_shared.messages import MentalStatus
 from artemis_shared.triage import TriageRequest
-
-
-@dataclass(frozen=True)
-class Rule:
-    name: str  # stable identifier reported in ``rules_fired`` and in the metrics
-    cap: int  # when the rule fires the answer is at most this level
-    fires: Callable[[TriageRequest], bool]
-
 
 ADULT_FROM_YEARS: Final = 8.0  # the reference's "over 8 years" band; 8.0 itself counts as adult
 FEVER_C: Final = 38.0
@@ -48,12 +44,8 @@ DANGER_ZONE: Final[tuple[tuple[float, float, float], ...]] = (
     (0.25, 180.0, 50.0),  # under 3 months
     (3.0, 160.0, 40.0),  # 3 months - 3 years
     (ADULT_FROM_YEARS, 140.0, 30.0),  # 3 - 8 years
-    (float("inf"), 100.0, 20.0),  # over 8 years, and unknown age
+    (math.inf, 100.0, 20.0),  # over 8 years, and unknown age
 )
-
-
-def _adult_or_unknown(request: TriageRequest) -> bool:
-    return request.age_years is None or request.age_years >= ADULT_FROM_YEARS
 
 
 def danger_limits(age_years: float | None) -> tuple[float, float]:
@@ -63,66 +55,102 @@ def danger_limits(age_years: float | None) -> tuple[float, float]:
     return next((heart, resp) for under, heart, resp in DANGER_ZONE if age_years < under)
 
 
-def _below(value: float | None, limit: float) -> bool:
-    return value is not None and value < limit
+# AVPU as an ordinal (NaN when not known), so "responds only to pain or not at all" is ``>= PAIN``.
+AVPU: Final = {
+    MentalStatus.ALERT: 0.0,
+    MentalStatus.VERBAL: 1.0,
+    MentalStatus.PAIN: 2.0,
+    MentalStatus.UNRESPONSIVE: 3.0,
+}
+VERBAL, PAIN = AVPU[MentalStatus.VERBAL], AVPU[MentalStatus.PAIN]
+Values = Any  # a float for one patient, a numpy column for a batch
 
 
-def _above(value: float | None, limit: float) -> bool:
-    return value is not None and value > limit
+def _value(x: float | None) -> float:
+    return math.nan if x is None else x
 
 
-def _responds_only_to_pain_or_not_at_all(r: TriageRequest) -> bool:
-    return r.mental_status in (MentalStatus.PAIN, MentalStatus.UNRESPONSIVE)
+class Reading(NamedTuple):
+    """The request's vitals as floats, NaN where missing: every comparison with NaN is False, so a
+    missing vital can never fire a rule, without a None check in each rule. For a batch each field
+    is a numpy column and the very same rule expressions (``&``, not ``and``) run on all rows."""
+
+    age: Values
+    adult: Values  # over the child bands, or age unknown
+    hr: Values
+    rr: Values
+    spo2: Values
+    sbp: Values
+    temp: Values
+    avpu: Values
+    danger_hr: Values
+    danger_rr: Values
+
+    @classmethod
+    def of(cls, r: TriageRequest) -> "Reading":
+        danger_hr, danger_rr = danger_limits(r.age_years)
+        adult = r.age_years is None or r.age_years >= ADULT_FROM_YEARS
+        avpu = math.nan if r.mental_status is None else AVPU[r.mental_status]
+        hr, rr, spo2 = _value(r.heart_rate_bpm), _value(r.resp_rate_per_min), _value(r.spo2_pct)
+        sbp, temp = _value(r.systolic_bp_mmhg), _value(r.temperature_c)
+        return cls(_value(r.age_years), adult, hr, rr, spo2, sbp, temp, avpu, danger_hr, danger_rr)
+
+    @classmethod
+    def of_batch(cls, requests: Sequence[TriageRequest]) -> "Reading":
+        singles = [cls.of(r) for r in requests]
+        return cls(*(np.array(column) for column in zip(*singles, strict=True)))
 
 
-def _danger_heart_rate(r: TriageRequest) -> bool:
-    return _above(r.heart_rate_bpm, danger_limits(r.age_years)[0])
-
-
-def _danger_resp_rate(r: TriageRequest) -> bool:
-    return _above(r.resp_rate_per_min, danger_limits(r.age_years)[1])
-
-
-def _febrile_young_infant(r: TriageRequest) -> bool:
-    infant = r.age_years is not None and r.age_years < 0.25
-    return infant and r.temperature_c is not None and r.temperature_c >= FEVER_C
+@dataclass(frozen=True)
+class Rule:
+    name: str  # stable identifier reported in ``rules_fired`` and in the metrics
+    cap: int  # when the rule fires the answer is at most this level
+    fires: Callable[[Reading], Values]  # a bool, or a bool column for a batch
 
 
 DECISION_POINT_A: Final[tuple[Rule, ...]] = (
-    Rule("esi_a_unresponsive", 1, _responds_only_to_pain_or_not_at_all),
-    Rule("esi_a_spo2_below_90", 1, lambda r: _below(r.spo2_pct, 90.0)),
-    Rule("esi_a_apnea", 1, lambda r: r.resp_rate_per_min == 0),
-    Rule(
-        "esi_a_resp_rate_below_8",
-        1,
-        lambda r: r.resp_rate_per_min is not None and 0 < r.resp_rate_per_min < 8,
-    ),
-    Rule("esi_a_resp_rate_above_35", 1, lambda r: _adult_or_unknown(r) and _above(r.resp_rate_per_min, 35.0)),
-    Rule("esi_a_pulseless", 1, lambda r: r.heart_rate_bpm == 0),
-    Rule(
-        "esi_a_heart_rate_below_40", 1, lambda r: r.heart_rate_bpm is not None and 0 < r.heart_rate_bpm < 40
-    ),
-    Rule("esi_a_heart_rate_above_150", 1, lambda r: _adult_or_unknown(r) and _above(r.heart_rate_bpm, 150.0)),
-    Rule("esi_a_sbp_below_80", 1, lambda r: _adult_or_unknown(r) and _below(r.systolic_bp_mmhg, 80.0)),
+    Rule("esi_a_unresponsive", 1, lambda v: v.avpu >= PAIN),  # P or U on AVPU
+    Rule("esi_a_spo2_below_90", 1, lambda v: v.spo2 < 90),
+    Rule("esi_a_apnea", 1, lambda v: v.rr == 0),
+    Rule("esi_a_resp_rate_below_8", 1, lambda v: (v.rr > 0) & (v.rr < 8)),
+    Rule("esi_a_resp_rate_above_35", 1, lambda v: v.adult & (v.rr > 35)),
+    Rule("esi_a_pulseless", 1, lambda v: v.hr == 0),
+    Rule("esi_a_heart_rate_below_40", 1, lambda v: (v.hr > 0) & (v.hr < 40)),
+    Rule("esi_a_heart_rate_above_150", 1, lambda v: v.adult & (v.hr > 150)),
+    Rule("esi_a_sbp_below_80", 1, lambda v: v.adult & (v.sbp < 80)),
 )
 DECISION_POINT_B: Final[tuple[Rule, ...]] = (
-    Rule("esi_b_responds_to_voice_only", 2, lambda r: r.mental_status == MentalStatus.VERBAL),
+    Rule("esi_b_responds_to_voice_only", 2, lambda v: v.avpu == VERBAL),
 )
 DECISION_POINT_D: Final[tuple[Rule, ...]] = (
-    Rule("esi_d_danger_heart_rate", 2, _danger_heart_rate),
-    Rule("esi_d_danger_resp_rate", 2, _danger_resp_rate),
-    Rule("esi_d_spo2_below_92", 2, lambda r: _below(r.spo2_pct, 92.0)),
-    Rule("esi_d_febrile_infant_under_3_months", 2, _febrile_young_infant),
+    Rule("esi_d_danger_heart_rate", 2, lambda v: v.hr > v.danger_hr),
+    Rule("esi_d_danger_resp_rate", 2, lambda v: v.rr > v.danger_rr),
+    Rule("esi_d_spo2_below_92", 2, lambda v: v.spo2 < 92),
+    Rule("esi_d_febrile_infant_under_3_months", 2, lambda v: (v.age < 0.25) & (v.temp >= FEVER_C)),
 )
 ESI_RULES: Final = DECISION_POINT_A + DECISION_POINT_B + DECISION_POINT_D
 RULE_NAMES: Final = tuple(rule.name for rule in ESI_RULES)
 
 
 def fired(request: TriageRequest) -> list[Rule]:
-    return [rule for rule in ESI_RULES if rule.fires(request)]
+    reading = Reading.of(request)
+    return [rule for rule in ESI_RULES if rule.fires(reading)]
 
 
 def floor(request: TriageRequest) -> tuple[int, list[str]]:
     """The least urgent level the rules allow (5 when none fires) and the names of those that fired."""
     rules = fired(request)
     return min((rule.cap for rule in rules), default=5), [rule.name for rule in rules]
+
+
+def floor_batch(requests: Sequence[TriageRequest]) -> tuple[npt.NDArray[np.int64], list[list[str]]]:
+    """``floor`` for every request at once: the same rules, evaluated on whole columns."""
+    reading = Reading.of_batch(requests)
+    caps = np.full(len(requests), 5, dtype=np.int64)
+    names: list[list[str]] = [[] for _ in requests]
+    for rule in ESI_RULES:
+        fires = np.broadcast_to(rule.fires(reading), caps.shape)
+        caps[fires] = np.minimum(caps[fires], rule.cap)
+        for row in np.flatnonzero(fires).tolist():
+            names[row].append(rule.name)
+    return caps, names

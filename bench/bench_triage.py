@@ -1,0 +1,449 @@
+"""triage-api speed: single requests at concurrency 1, 8 and 32, a fixed 500 requests/s, and batches,
+against a real uvicorn process on 127.0.0.1; and, in the same run, a naive baseline.
+
+* The service: ``artemis-triage`` (one worker, access log off) pinned to CPU 0; the load generator
+  (httpx, asyncio, keep-alive connections) pinned to CPU 1, so the two do not fight for a core.
+* Closed loop: ``concurrency`` clients each send their next request as soon as the last answer
+  arrived. Open loop: requests are sent on a fixed 500/s schedule whatever the answers do; the
+  generator's own lateness is reported so a slow generator cannot hide as a fast server.
+* Latency is what the client sees, from send to the last byte of the answer.
+* Baseline: the same weights, run per request the naive way: a FastAPI ``def`` endpoint (thread
+  hop), pandas for the row, ``features.encode_rows``, the ONNX graph re-executed node by node in
+  eager PyTorch, and response validation through ``response_model``.
+* In process: rows/s of the serving core (encode, onnxruntime, decision, rules, response
+  validation) without HTTP, and per-request inference time of onnxruntime vs the PyTorch baseline.
+* Quality side figures on KTAS (``../shared/data/ktas``): how often the safety rules changed the
+  model's level, and how often worsening one vital made the trained model's answer less urgent
+  (the service guarantees monotonicity only where the rules fire; see
+  ``tests/triage-api/assessment/test_monotone.py``).
+
+Uses the shipped model in ``services/triage-api/models``; without one every figure would be of a
+model nobody ships, so the benchmark reports that and stops. Bounded: about 2 minutes in all.
+"""
+
+import asyncio
+import math
+import os
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import httpx
+import numpy as np
+import numpy.typing as npt
+
+from artemis_shared.triage import TriageBatchResponse, TriageRequest, TriageResponse
+from artemis_triage.assessment.service import assess_batch, assess_one
+from artemis_triage.config import DEFAULT_MODEL_DIR
+from artemis_triage.model.encoding import encode_one
+from artemis_triage.model.inference import OnnxModel
+from artemis_triage.model.registry import load_model
+from artemis_triage.rules import esi
+
+BIN = Path(sys.executable).parent
+SERVER_CPU, CLIENT_CPU = 0, 1
+PATIENTS: list[dict[str, Any]] = [
+    {
+        "age_years": 67,
+        "sex": "male",
+        "heart_rate_bpm": 128,
+        "resp_rate_per_min": 26,
+        "spo2_pct": 93,
+        "systolic_bp_mmhg": 102,
+        "diastolic_bp_mmhg": 60,
+        "temperature_c": 38.4,
+        "pain_0_10": 8,
+        "mental_status": "alert",
+        "chief_complaint": "chest pain and short of breath",
+        "injury": False,
+    },
+    {"age_years": 34, "heart_rate_bpm": 88, "chief_complaint": "twisted my ankle", "ambulatory": True},
+    {"age_years": 6, "resp_rate_per_min": 32, "heart_rate_bpm": 130, "mental_status": "verbal"},
+    {"spo2_pct": 97, "heart_rate_bpm": 72, "resp_rate_per_min": 14},
+]
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+def _wait_ready(url: str, timeout_s: float = 30.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            with urllib.request.urlopen(url, timeout=1) as response:
+                if response.status == 200:
+                    return
+        except OSError:
+            time.sleep(0.2)
+    raise RuntimeError(f"{url} not ready after {timeout_s} s")
+
+
+@contextmanager
+def _server(args: list[str], ready_path: str) -> Iterator[str]:
+    port = _free_port()
+    child = subprocess.Popen(
+        [*args, "--port", str(port)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        preexec_fn=lambda: os.sched_setaffinity(0, {SERVER_CPU}),
+    )
+    base = f"http://127.0.0.1:{port}"
+    try:
+        _wait_ready(base + ready_path)
+        yield base
+    finally:
+        child.terminate()
+        try:
+            child.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            child.kill()
+            child.wait()
+
+
+@contextmanager
+def _pinned(cpu: int) -> Iterator[None]:
+    before = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {cpu})
+    try:
+        yield
+    finally:
+        os.sched_setaffinity(0, before)
+
+
+# --- the load generator ----------------------------------------------------------------------
+
+
+def _summary(latencies_s: Sequence[float], elapsed_s: float, errors: int) -> dict[str, float]:
+    ms = np.asarray(latencies_s) * 1000
+    return {
+        "requests": len(ms),
+        "errors": errors,
+        "throughput_rps": round(len(ms) / elapsed_s, 1),
+        "p50_ms": round(float(np.percentile(ms, 50)), 3),
+        "p99_ms": round(float(np.percentile(ms, 99)), 3),
+        "max_ms": round(float(ms.max()), 3),
+    }
+
+
+async def _post(client: httpx.AsyncClient, path: str, body: Any, latencies: list[float]) -> bool:
+    started = time.perf_counter()
+    response = await client.post(path, json=body)
+    latencies.append(time.perf_counter() - started)
+    return response.status_code == 200
+
+
+async def _closed_loop(base: str, concurrency: int, total: int) -> dict[str, float]:
+    latencies: list[float] = []
+    errors = 0
+    limits = httpx.Limits(max_connections=concurrency, max_keepalive_connections=concurrency)
+    async with httpx.AsyncClient(base_url=base, limits=limits, timeout=10) as client:
+        for body in PATIENTS:  # warm-up: connections open, code paths hot
+            await client.post("/v1/triage", json=body)
+
+        async def worker(offset: int) -> None:
+            nonlocal errors
+            for i in range(offset, total, concurrency):
+                if not await _post(client, "/v1/triage", PATIENTS[i % len(PATIENTS)], latencies):
+                    errors += 1
+
+        started = time.perf_counter()
+        await asyncio.gather(*(worker(k) for k in range(concurrency)))
+        return _summary(latencies, time.perf_counter() - started, errors)
+
+
+async def _open_loop(base: str, rate_rps: float, duration_s: float) -> dict[str, float]:
+    latencies: list[float] = []
+    lateness: list[float] = []
+    results: list[bool] = []
+    limits = httpx.Limits(max_connections=64, max_keepalive_connections=64)
+    async with httpx.AsyncClient(base_url=base, limits=limits, timeout=10) as client:
+        for body in PATIENTS:
+            await client.post("/v1/triage", json=body)
+
+        async def one(i: int, due: float) -> None:
+            lateness.append(time.perf_counter() - due)
+            results.append(await _post(client, "/v1/triage", PATIENTS[i % len(PATIENTS)], latencies))
+
+        tasks = []
+        started = time.perf_counter()
+        for i in range(int(rate_rps * duration_s)):
+            due = started + i / rate_rps
+            await asyncio.sleep(max(0.0, due - time.perf_counter()))
+            tasks.append(asyncio.create_task(one(i, due)))
+        await asyncio.gather(*tasks)
+        figures = _summary(latencies, time.perf_counter() - started, results.count(False))
+    figures["offered_rps"] = rate_rps
+    figures["generator_late_p99_ms"] = round(float(np.percentile(lateness, 99)) * 1000, 3)
+    return figures
+
+
+async def _batches(base: str, rows: int, repeats: int) -> dict[str, float]:
+    body = {"items": [PATIENTS[i % len(PATIENTS)] for i in range(rows)]}
+    latencies: list[float] = []
+    async with httpx.AsyncClient(base_url=base, timeout=30) as client:
+        await client.post("/v1/triage/batch", json=body)
+        started = time.perf_counter()
+        ok = [await _post(client, "/v1/triage/batch", body, latencies) for _ in range(repeats)]
+        elapsed = time.perf_counter() - started
+    return {
+        "rows_per_request": rows,
+        "requests": repeats,
+        "errors": ok.count(False),
+        "rows_per_s": round(rows * repeats / elapsed),
+        "p50_ms": round(float(np.median(latencies)) * 1000, 2),
+    }
+
+
+def _http_figures(base: str) -> dict[str, Any]:
+    figures: dict[str, Any] = {}
+    for concurrency, total in ((1, 2000), (8, 4000), (32, 4000)):
+        figures[f"c{concurrency}"] = asyncio.run(_closed_loop(base, concurrency, total))
+    figures["open_loop_500rps"] = asyncio.run(_open_loop(base, 500.0, 10.0))
+    return figures
+
+
+# --- the naive baseline: same weights, eager PyTorch, per request --------------------------------
+
+
+def _torch_ops() -> dict[str, Callable[..., Any]]:
+    import torch
+
+    def gemm(a: Any, b: Any, c: Any = None, **attributes: Any) -> Any:  # ONNX names: transA, transB
+        a = a.T if attributes.get("transA") else a
+        b = b.T if attributes.get("transB") else b
+        alpha, beta = attributes.get("alpha", 1.0), attributes.get("beta", 1.0)
+        return alpha * (a @ b) + (beta * c if c is not None else 0)
+
+    return {
+        "Gemm": gemm,
+        "MatMul": torch.matmul,
+        "Add": torch.add,
+        "Sub": torch.sub,
+        "Mul": torch.mul,
+        "Div": torch.div,
+        "Relu": torch.relu,
+        "Identity": lambda x: x,
+        "Softmax": lambda x, axis=-1: torch.softmax(x, dim=axis),
+        "Transpose": lambda x, perm=None: x.permute(*perm) if perm else x.T,
+    }
+
+
+class TorchReplay:
+    """The ONNX graph's nodes executed one by one with eager PyTorch ops: the same weights, naively."""
+
+    def __init__(self, model_file: Path) -> None:
+        import onnx
+        import torch
+        from onnx import numpy_helper
+
+        torch.set_num_threads(1)
+        graph = onnx.load(str(model_file)).graph
+        self.torch = torch
+        self.values = {i.name: torch.from_numpy(numpy_helper.to_array(i).copy()) for i in graph.initializer}
+        self.nodes = [(n.op_type, list(n.input), list(n.output), self._attributes(n)) for n in graph.node]
+        self.input, self.output = graph.input[0].name, graph.output[0].name
+        self.ops = _torch_ops()
+
+    @staticmethod
+    def _attributes(node: Any) -> dict[str, Any]:
+        import onnx
+
+        return {a.name: onnx.helper.get_attribute_value(a) for a in node.attribute}
+
+    def __call__(self, matrix: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
+        with self.torch.no_grad():
+            values = {**self.values, self.input: self.torch.from_numpy(matrix)}
+            for op, inputs, outputs, attributes in self.nodes:
+                if op == "Constant":
+                    values[outputs[0]] = self.torch.from_numpy(np.asarray(attributes["value"]))
+                    continue
+                values[outputs[0]] = self.ops[op](*(values[i] for i in inputs if i), **attributes)
+            result: npt.NDArray[np.float32] = values[self.output].numpy()
+            return result
+
+
+NAIVE_SERVER = """
+import sys
+from pathlib import Path
+import numpy as np, pandas as pd, uvicorn
+from fastapi import FastAPI
+from artemis_shared.triage import TriageRequest, TriageResponse
+from artemis_triage import features
+from artemis_triage.model.metadata import read_metadata
+from artemis_triage.rules import apply
+sys.path.insert(0, sys.argv[1])
+from bench_triage import TorchReplay
+
+model_dir, port = Path(sys.argv[2]), int(sys.argv[4])
+meta = read_metadata(model_dir / "model.json")
+net = TorchReplay(model_dir / "model.onnx")
+app = FastAPI()
+
+@app.get("/ready")
+def ready() -> dict:
+    return {"ok": True}
+
+@app.post("/v1/triage", response_model=TriageResponse)
+def triage(request: TriageRequest) -> TriageResponse:
+    row = pd.DataFrame([request.model_dump()]).astype(object).where(lambda f: f.notna(), None)
+    x = features.encode_rows(row.to_dict("records"), meta.preprocessing)
+    p = net(x)[0].astype(np.float64)
+    p = p / p.sum()
+    level = int(features.decide(p, meta.decision.model_dump())[0])
+    ruled = apply(request, level)
+    return TriageResponse(acuity=ruled.acuity, probabilities=dict(zip(range(1, 6), p.tolist())),
+                          mci_category=ruled.mci_category, rules_fired=ruled.rules_fired,
+                          model={"name": meta.name, "version": meta.version, "sha256": meta.sha256})
+
+uvicorn.run(app, host="127.0.0.1", port=port, log_level="warning", access_log=False)
+"""
+
+
+def _baseline_figures(model_dir: Path) -> dict[str, Any]:
+    args = [sys.executable, "-c", NAIVE_SERVER, str(Path(__file__).parent), str(model_dir)]
+    with _server(args, "/ready") as base, _pinned(CLIENT_CPU):
+        return {
+            "c1": asyncio.run(_closed_loop(base, 1, 1000)),
+            "c8": asyncio.run(_closed_loop(base, 8, 2000)),
+            "open_loop_500rps": asyncio.run(_open_loop(base, 500.0, 5.0)),
+        }
+
+
+# --- in process -----------------------------------------------------------------------------
+
+
+def _per_call_us(function: Callable[[], Any], repeats: int) -> float:
+    function()
+    started = time.perf_counter()
+    for _ in range(repeats):
+        function()
+    return round((time.perf_counter() - started) / repeats * 1e6, 1)
+
+
+def _in_process_figures(model: OnnxModel, model_dir: Path) -> dict[str, Any]:
+    requests = [TriageRequest(**PATIENTS[i % len(PATIENTS)]) for i in range(1000)]
+    spec = model.metadata.preprocessing
+    matrix = encode_one(requests[0], spec)
+    replay = TorchReplay(model_dir / "model.onnx")
+    started = time.perf_counter()
+    for _ in range(20):
+        TriageBatchResponse.model_validate(assess_batch(requests, model))
+    core_rows_per_s = round(20 * len(requests) / (time.perf_counter() - started))
+    big = np.repeat(matrix, 1000, axis=0)
+    return {
+        "single_assess_us": _per_call_us(
+            lambda: TriageResponse.model_validate(assess_one(requests[0], model)), 2000
+        ),
+        "onnxruntime_one_row_us": _per_call_us(lambda: model.probabilities(matrix), 5000),
+        "torch_replay_one_row_us": _per_call_us(lambda: replay(matrix), 2000),
+        "onnxruntime_1000_rows_per_s": round(
+            1000 / (_per_call_us(lambda: model.probabilities(big), 200) / 1e6)
+        ),
+        "batch_core_rows_per_s": core_rows_per_s,
+    }
+
+
+# --- quality side figures on KTAS -----------------------------------------------------------------
+
+WORSEN = {"heart_rate_bpm": +1, "resp_rate_per_min": +1, "spo2_pct": -1, "systolic_bp_mmhg": -1}
+STEPS = (0.05, 0.1, 0.2, 0.4)  # relative changes, in the worsening direction
+
+
+def _ktas_requests() -> list[TriageRequest]:
+    from artemis_triage.training import ktas
+
+    columns = [
+        "age_years",
+        "sex",
+        "heart_rate_bpm",
+        "resp_rate_per_min",
+        "spo2_pct",
+        "systolic_bp_mmhg",
+        "diastolic_bp_mmhg",
+        "temperature_c",
+        "pain_0_10",
+        "mental_status",
+        "injury",
+        "chief_complaint",
+    ]
+    out = []
+    for row in ktas.load()[columns].to_dict("records"):
+        fields = {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in row.items()}
+        fields["injury"] = None if fields["injury"] is None else bool(fields["injury"])
+        fields["pain_0_10"] = None if fields["pain_0_10"] is None else int(fields["pain_0_10"])
+        try:
+            out.append(TriageRequest(**fields))
+        except ValueError:
+            continue  # e.g. diastolic above systolic: refused by the contract, as in the API
+    return out
+
+
+def _worse(request: TriageRequest, vital: str, step: float) -> TriageRequest | None:
+    value = getattr(request, vital)
+    if value is None:
+        return None
+    changed = value * (1 + WORSEN[vital] * step)
+    try:
+        return TriageRequest(**{**request.model_dump(), vital: changed})
+    except ValueError:
+        return None  # past a possible value, or diastolic now above systolic
+
+
+def _quality_figures(model: OnnxModel) -> dict[str, Any]:
+    requests = _ktas_requests()
+    answers = assess_batch(requests, model)["results"]
+    model_levels = model.levels(
+        model.probabilities(np.vstack([encode_one(r, model.metadata.preprocessing) for r in requests]))
+    )
+    changed = sum(a["acuity"] != m for a, m in zip(answers, model_levels.tolist(), strict=True))
+    pairs = violations_model = violations_service = 0
+    for request, answer, own in zip(requests, answers, model_levels.tolist(), strict=True):
+        worse = [w for vital in WORSEN for step in STEPS if (w := _worse(request, vital, step)) is not None]
+        if not worse:
+            continue
+        worse_answers = assess_batch(worse, model)["results"]
+        worse_own = model.levels(
+            model.probabilities(np.vstack([encode_one(w, model.metadata.preprocessing) for w in worse]))
+        )
+        pairs += len(worse)
+        violations_service += sum(w["acuity"] > answer["acuity"] for w in worse_answers)
+        violations_model += int((worse_own > own).sum())
+    return {
+        "ktas_rows": len(requests),
+        "rules_changed_level_share": round(changed / len(requests), 4),
+        "monotonicity_pairs": pairs,
+        "less_urgent_after_worsening_model_alone_share": round(violations_model / pairs, 4),
+        "less_urgent_after_worsening_service_share": round(violations_service / pairs, 4),
+        "esi_floor_rule_count": len(esi.ESI_RULES),
+    }
+
+
+def run() -> dict[str, Any]:
+    model_dir = Path(os.environ.get("ARTEMIS_TRIAGE_MODEL_DIR", DEFAULT_MODEL_DIR))
+    state = load_model(model_dir)
+    if state.model is None:
+        return {"skipped": state.reason}
+    figures: dict[str, Any] = {"model": state.reason, "cpus": os.cpu_count()}
+    server = [str(BIN / "artemis-triage"), "--model-dir", str(model_dir), "--no-access-log"]
+    with _server(server, "/readyz") as base, _pinned(CLIENT_CPU):
+        figures["service"] = _http_figures(base)
+        figures["service"]["batch_1000"] = asyncio.run(_batches(base, 1000, 40))
+    figures["naive_baseline"] = _baseline_figures(model_dir)
+    figures["in_process"] = _in_process_figures(state.model, model_dir)
+    figures["quality_ktas"] = _quality_figures(state.model)
+    return figures
+
+
+if __name__ == "__main__":
+    import json
+
+    print(json.dumps(run(), indent=2))
