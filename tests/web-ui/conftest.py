@@ -362,6 +362,8 @@ def new_page(browser: Any, traffic: Traffic, request: pytest.FixtureRequest) -> 
     yield make
     for context in contexts:
         context.close()
+    if not contexts:
+        return
     assert traffic.urls, "the page made no request at all: the traffic check saw nothing"
     assert traffic.outside() == [], f"requests left 127.0.0.1: {traffic.outside()}"
     assert traffic.errors == [], f"uncaught script errors: {traffic.errors}"

@@ -234,7 +234,42 @@ def test_portrait_tablet(site: Any, seeded: Seeded, new_page: Any, shoot: Any) -
     box = page.locator("#detail").bounding_box()
     assert box and box["width"] == pytest.approx(800, abs=2) and box["height"] == pytest.approx(1280, abs=2)
     assert small_targets(page) == []
+    text = page.locator("#detail").inner_text()
+    assert "null" not in text and "undefined" not in text and "NaN" not in text
     shoot(page, "08-detail-800x1280")
     page.click("text=✕ Close")
     page.locator(f'.victim[data-victim-id="{seeded.b}"]').tap()
     page.locator("#detail-title", has_text=f"#{seeded.b}").wait_for()
+
+
+def test_a_refused_token_returns_to_the_login_screen(site: Any, seeded: Seeded, new_page: Any) -> None:
+    page = new_page(*LANDSCAPE)
+    page.goto(f"{site.web_url}/#token=revoked-token-0123456789abcdef")
+    page.locator("#login-error", has_text="Signed out").wait_for()
+    assert page.locator("#app").is_hidden()
+    assert page.evaluate("localStorage.getItem('artemis-token')") is None
+
+
+def test_merge_a_double_report_then_split_it_again(
+    site: Any, seeded: Seeded, new_page: Any, shoot: Any
+) -> None:
+    # Two robots reported the same person 3 m apart: too far for the hub's automatic merge (2 m).
+    twin = site.victim("r2", "carol-again", 27, 10, ago_s=200, complaint="hard to breathe")
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    page.click(f'.victim-row[data-victim-id="{seeded.c}"]')
+    detail = page.locator("#detail")
+    detail.locator("#merge-other").select_option(str(twin))
+    detail.locator("#dup-reason").fill("same person, same clothes")
+    detail.locator("text=Merge into this victim").click()
+    detail.locator(".message", has_text=f"#{twin} merged").wait_for()
+    wait_until(lambda: twin not in list_ids(page), 5, "the absorbed report to leave the list")
+    assert site.victim_detail(twin)["merged_into_id"] == seeded.c
+    split = detail.locator(".observation", has_text="carol-again").locator("text=Split off")
+    split.scroll_into_view_if_needed()
+    shoot(page, "09-merged-1280x800")
+    detail.locator("#dup-reason").fill("two different people after all")
+    split.click()
+    detail.locator(".message", has_text="split off").wait_for()
+    wait_until(lambda: len(list_ids(page)) == len(site.victims()), 5, "the split-off person in the list")
+    assert len(site.victim_detail(seeded.c)["observations"]) == 1

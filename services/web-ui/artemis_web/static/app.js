@@ -112,7 +112,7 @@ function startApp(token) {
     connection.textContent = text;
     // Out-of-date data must look out of date, not only a small pill in the corner.
     stale.hidden = state === "live" || state === "connecting";
-    const asOf = store.lastChangeAt ? ` Last change received ${clockTime(store.lastChangeAt)}.` : "";
+    const asOf = store.lastChangeAt ? ` Last update received ${clockTime(store.lastChangeAt)}.` : "";
     stale.textContent = `Not live: the list and map may be out of date.${asOf} Reconnecting by itself.`;
     document.body.classList.toggle("not-live", !stale.hidden);
   };

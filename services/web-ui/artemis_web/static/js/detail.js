@@ -111,14 +111,13 @@ export class VictimDetail {
       h("button", { type: "button", class: "btn close", onclick: () => this.close(), "aria-label": "Close victim detail" }, "✕ Close"),
     );
     if (!v) {
-      this.root.replaceChildren(header, this.messageBox(), h("p", {}, "Loading…"));
+      this.root.replaceChildren(...[header, this.messageBox(), h("p", {}, "Loading…")].filter(Boolean));
       return;
     }
     const scrollTop = this.root.querySelector(".detail-body")?.scrollTop ?? 0;
     const body = h(
       "div",
       { class: "detail-body" },
-      this.messageBox(),
       this.summarySection(v),
       this.acuitySection(v),
       this.stateSection(v),
@@ -127,7 +126,8 @@ export class VictimDetail {
       this.historySection(v),
       this.duplicatesSection(v),
     );
-    this.root.replaceChildren(header, body);
+    // The outcome of an action stays in sight above the scrolling part, wherever the button was.
+    this.root.replaceChildren(...[header, this.messageBox(), body].filter(Boolean));
     body.scrollTop = scrollTop;
   }
 

@@ -1,6 +1,6 @@
 // What the tablet knows: victims, robots, their tracks and the site, kept current by stream events.
 
-import { allVictims, getJson } from "./api.js";
+import { allVictims, getJson, hubNow } from "./api.js";
 import { RESPONDER_STATES } from "./format.js";
 
 const TRACK_PAGE = 20_000; // the hub's largest page of track points
@@ -11,7 +11,7 @@ export class Store {
     this.robots = new Map();
     this.tracks = new Map(); // robot_id -> [{t, x_m, y_m, yaw_rad}], oldest first
     this.incident = null;
-    this.lastChangeAt = null; // hub time of the last event applied (shown while offline)
+    this.lastChangeAt = null; // hub time of the last load or event (shown while offline)
     this.listeners = [];
     this.loading = false;
     this.buffer = []; // events that arrive while the REST state loads, applied after it
@@ -35,6 +35,7 @@ export class Store {
       this.robots = new Map(robots.map((r) => [r.robot_id, r]));
       this.tracks = new Map(robots.map((r, i) => [r.robot_id, tracks[i]]));
       await this.loadIncident();
+      this.lastChangeAt = new Date(hubNow()).toISOString();
     } finally {
       this.loading = false;
     }
@@ -54,7 +55,7 @@ export class Store {
       this.buffer.push(event);
       return;
     }
-    this.lastChangeAt = event.at;
+    this.lastChangeAt = new Date(hubNow()).toISOString(); // when we heard it, not when it happened
     const change = { alerts: [] };
     const payload = event.payload;
     switch (event.kind) {
