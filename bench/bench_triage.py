@@ -354,7 +354,8 @@ def _in_process_figures(model: OnnxModel, model_dir: Path) -> dict[str, Any]:
 
 # --- quality side figures on KTAS -----------------------------------------------------------------
 
-WORSEN = {"heart_rate_bpm": +1, "resp_rate_per_min": +1, "spo2_pct": -1, "systolic_bp_mmhg": -1}
+# Worse = further from a normal reading, on the same side (a slow heart slowing, a fast one racing).
+REFERENCE = {"heart_rate_bpm": 80.0, "resp_rate_per_min": 16.0, "spo2_pct": 100.0, "systolic_bp_mmhg": 120.0}
 STEPS = (0.05, 0.1, 0.2, 0.4)  # relative changes, in the worsening direction
 
 
@@ -391,9 +392,9 @@ def _worse(request: TriageRequest, vital: str, step: float) -> TriageRequest | N
     value = getattr(request, vital)
     if value is None:
         return None
-    changed = value * (1 + WORSEN[vital] * step)
+    direction = 1.0 if value > REFERENCE[vital] else -1.0  # SpO2 and SBP only ever fall
     try:
-        return TriageRequest(**{**request.model_dump(), vital: changed})
+        return TriageRequest(**{**request.model_dump(), vital: value * (1 + direction * step)})
     except ValueError:
         return None  # past a possible value, or diastolic now above systolic
 
@@ -407,7 +408,9 @@ def _quality_figures(model: OnnxModel) -> dict[str, Any]:
     changed = sum(a["acuity"] != m for a, m in zip(answers, model_levels.tolist(), strict=True))
     pairs = violations_model = violations_service = 0
     for request, answer, own in zip(requests, answers, model_levels.tolist(), strict=True):
-        worse = [w for vital in WORSEN for step in STEPS if (w := _worse(request, vital, step)) is not None]
+        worse = [
+            w for vital in REFERENCE for step in STEPS if (w := _worse(request, vital, step)) is not None
+        ]
         if not worse:
             continue
         worse_answers = assess_batch(worse, model)["results"]
@@ -432,7 +435,12 @@ def run() -> dict[str, Any]:
     state = load_model(model_dir)
     if state.model is None:
         return {"skipped": state.reason}
-    figures: dict[str, Any] = {"model": state.reason, "cpus": os.cpu_count()}
+    # Other work on the machine slows every figure below; the load average says how much there was.
+    figures: dict[str, Any] = {
+        "model": state.reason,
+        "cpus": os.cpu_count(),
+        "load_avg_1m_before": os.getloadavg()[0],
+    }
     server = [str(BIN / "artemis-triage"), "--model-dir", str(model_dir), "--no-access-log"]
     with _server(server, "/readyz") as base, _pinned(CLIENT_CPU):
         figures["service"] = _http_figures(base)
@@ -440,6 +448,7 @@ def run() -> dict[str, Any]:
     figures["naive_baseline"] = _baseline_figures(model_dir)
     figures["in_process"] = _in_process_figures(state.model, model_dir)
     figures["quality_ktas"] = _quality_figures(state.model)
+    figures["load_avg_1m_after"] = os.getloadavg()[0]
     return figures
 
 
