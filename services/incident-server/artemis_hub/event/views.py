@@ -23,6 +23,7 @@ from artemis_hub.event.service import audit, events_after, last_event_id
 from artemis_hub.event.signal import ChangeSignal
 
 router = APIRouter(tags=["stream"])
+MAX_SEQ = 2**63 - 1  # event ids are 64-bit
 
 
 @router.get("/events", response_model=list[EventRead])
@@ -30,7 +31,7 @@ def read_events(
     session: SessionDep,
     settings: SettingsDep,
     _who: Reader,
-    after: Annotated[int, Query(ge=0, description="the last seq already seen")] = 0,
+    after: Annotated[int, Query(ge=0, le=MAX_SEQ, description="the last seq already seen")] = 0,
     limit: Annotated[int, Query(ge=1, le=1000)] = 500,
 ) -> list[EventRead]:
     return [EventRead.model_validate(e) for e in events_after(session, settings.incident_id, after, limit)]

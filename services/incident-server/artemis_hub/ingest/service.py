@@ -1,23 +1,28 @@
 """Store robot messages exactly once and apply what they say to robots and victims.
 
-Everything a batch changes is written, with its stream events, in the caller's one transaction.
+A batch is applied in the caller's one transaction: robots and observations it touches are loaded in
+one query each, the message log and track points are bulk-inserted, autoflush is off while the
+messages are applied, and each changed victim or robot gets one stream event per batch.
 """
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from datetime import timedelta
+from typing import Any, cast
 
-from sqlalchemy import select
+from sqlalchemy import Table, insert, select
 from sqlalchemy.orm import Session
 
+from artemis_hub.database.core import Base
 from artemis_hub.event.models import EventKind
 from artemis_hub.event.service import emit
 from artemis_hub.observation import service as observations
-from artemis_hub.robot.models import RobotMessageRecord
-from artemis_hub.robot.service import apply_status, record_track, robot_summary, touch_robot
+from artemis_hub.observation.models import Observation
+from artemis_hub.robot.models import Robot, RobotMessageRecord, TrackPoint
+from artemis_hub.robot.service import apply_status, load_robots, read, touch_robot
 from artemis_hub.victim.merge import auto_merge
 from artemis_hub.victim.models import Victim
-from artemis_hub.victim.service import emit_victim, inputs_changed, reobserve
+from artemis_hub.victim.service import emit_victim, inputs_changed, refresh_position
 from artemis_shared.messages import (
     PersonDetection,
     RobotMessage,
@@ -29,6 +34,8 @@ from artemis_shared.messages import (
 )
 from artemis_shared.timeutil import utc_now
 
+EncounterMessage = PersonDetection | VitalsReading | Transcript | VictimReport
+
 
 @dataclass(frozen=True)
 class MergePolicy:
@@ -37,10 +44,18 @@ class MergePolicy:
 
 
 @dataclass
-class BatchEffects:
-    victims: dict[int, Victim] = field(default_factory=dict)
-    robots: set[str] = field(default_factory=set)
-    reports: int = 0
+class Batch:
+    """What one batch has loaded and changed."""
+
+    robots: dict[str, Robot]
+    observations: dict[observations.ObservationKey, Observation]
+    moved_robots: set[str] = field(default_factory=set)
+    victims: list[Victim] = field(default_factory=list)
+    track_rows: list[dict[str, Any]] = field(default_factory=list)
+
+    def touched(self, victim: Victim) -> None:
+        if not any(v is victim for v in self.victims):
+            self.victims.append(victim)
 
 
 def already_stored(session: Session, incident_id: str, message_ids: Sequence[str]) -> set[str]:
@@ -58,13 +73,31 @@ def store_batch(
     """Store the messages not seen before (duplicates inside the batch too); return those stored."""
     messages = _with_bundled_parts(messages)
     seen = already_stored(session, incident_id, [m.message_id for m in messages])
-    effects, fresh = BatchEffects(), []
-    for message in _unique_in_order(messages, seen, incident_id):
-        session.add(_record(message))
-        _apply(session, message, effects)
-        fresh.append(message)
-    _settle(session, incident_id, effects, policy or MergePolicy())
+    fresh = _unique_in_order(messages, seen, incident_id)
+    if not fresh:
+        return []
+    with session.no_autoflush:
+        batch = _load(session, incident_id, fresh)
+        for message in fresh:
+            _apply(session, message, batch)
+    # Core inserts (executemany), not ORM objects: the log and tracks are most of a fleet's traffic.
+    session.execute(insert(_table(RobotMessageRecord)), [_record(m) for m in fresh])
+    if batch.track_rows:
+        session.execute(insert(_table(TrackPoint)), batch.track_rows)
+    _settle(session, incident_id, batch, policy or MergePolicy())
     return fresh
+
+
+def _table(model: type[Base]) -> Table:
+    return cast(Table, model.__table__)
+
+
+def _load(session: Session, incident_id: str, messages: Sequence[RobotMessage]) -> Batch:
+    keys = {(m.robot_id, m.encounter_id) for m in messages if isinstance(m, EncounterMessage)}
+    return Batch(
+        robots=load_robots(session, incident_id, {m.robot_id for m in messages}),
+        observations=observations.load_observations(session, incident_id, keys),
+    )
 
 
 def _unique_in_order(
@@ -75,28 +108,6 @@ def _unique_in_order(
         if message.message_id not in seen and message.incident_id == incident_id:
             unique.setdefault(message.message_id, message)
     return sorted(unique.values(), key=lambda m: (m.robot_id, m.seq))
-
-
-def _record(message: RobotMessage) -> RobotMessageRecord:
-    return RobotMessageRecord(
-        incident_id=message.incident_id,
-        message_id=message.message_id,
-        robot_id=message.robot_id,
-        seq=message.seq,
-        kind=message.kind,
-        created_at=message.created_at,
-        received_at=utc_now(),
-        payload=_payload(message),
-    )
-
-
-def _payload(message: RobotMessage) -> dict[str, object]:
-    """The message as JSON, less snapshot bytes (kept once, in the detection table)."""
-    if isinstance(message, PersonDetection):
-        return message.model_dump(mode="json", exclude={"snapshot": {"jpeg"}})
-    if isinstance(message, VictimReport):
-        return message.model_dump(mode="json", exclude={"detection": {"snapshot": {"jpeg"}}})
-    return message.model_dump(mode="json")
 
 
 def _with_bundled_parts(messages: Sequence[RobotMessage]) -> list[RobotMessage]:
@@ -111,14 +122,51 @@ def _with_bundled_parts(messages: Sequence[RobotMessage]) -> list[RobotMessage]:
     return expanded
 
 
-def _apply(session: Session, message: RobotMessage, effects: BatchEffects) -> None:
-    touch_robot(session, message.incident_id, message.robot_id, message.created_at)
+def _record(message: RobotMessage) -> dict[str, Any]:
+    return {
+        "incident_id": message.incident_id,
+        "message_id": message.message_id,
+        "robot_id": message.robot_id,
+        "seq": message.seq,
+        "kind": message.kind,
+        "created_at": message.created_at,
+        "received_at": utc_now(),
+        "payload": _payload(message),
+    }
+
+
+def _payload(message: RobotMessage) -> dict[str, Any]:
+    """The message as JSON, less snapshot bytes (kept once, in the detection table)."""
+    if isinstance(message, PersonDetection):
+        return message.model_dump(mode="json", exclude={"snapshot": {"jpeg"}})
+    if isinstance(message, VictimReport):
+        return message.model_dump(mode="json", exclude={"detection": {"snapshot": {"jpeg"}}})
+    return message.model_dump(mode="json")
+
+
+def _apply(session: Session, message: RobotMessage, batch: Batch) -> None:
+    robot = touch_robot(session, batch.robots, message.incident_id, message.robot_id, message.created_at)
     match message:
         case RobotStatus():
-            if apply_status(session, message):
-                effects.robots.add(message.robot_id)
+            if apply_status(robot, message):
+                batch.moved_robots.add(message.robot_id)
         case TrackSample():
-            points = record_track(session, message)
+            rows = [
+                {
+                    "incident_id": message.incident_id,
+                    "robot_id": message.robot_id,
+                    "t": s.t,
+                    "x_m": s.pose.x_m,
+                    "y_m": s.pose.y_m,
+                    "yaw_rad": s.pose.yaw_rad,
+                }
+                for s in message.samples
+            ]
+            batch.track_rows.extend(rows)
+            points = [
+                {"t": s.t.isoformat(), "x_m": s.pose.x_m, "y_m": s.pose.y_m, "yaw_rad": s.pose.yaw_rad}
+                for s in message.samples
+            ]
             emit(
                 session,
                 message.incident_id,
@@ -126,17 +174,13 @@ def _apply(session: Session, message: RobotMessage, effects: BatchEffects) -> No
                 {"robot_id": message.robot_id, "points": points},
             )
         case PersonDetection() | VitalsReading() | Transcript() | VictimReport():
-            _apply_encounter(session, message, effects)
+            _apply_encounter(session, message, batch)
         case _:
             raise ValueError(f"unknown message kind {message.kind!r}")
 
 
-def _apply_encounter(
-    session: Session,
-    message: PersonDetection | VitalsReading | Transcript | VictimReport,
-    effects: BatchEffects,
-) -> None:
-    observation = observations.observation_for(session, message)
+def _apply_encounter(session: Session, message: EncounterMessage, batch: Batch) -> None:
+    observation = observations.observation_for(session, batch.observations, message)
     match message:
         case PersonDetection():
             observations.record_detection(session, observation, message)
@@ -149,21 +193,21 @@ def _apply_encounter(
         case VictimReport():
             observations.record_report(session, observation, message)
             inputs_changed(observation.victim)
-            effects.reports += 1
-    victim = reobserve(session, observation)
-    effects.victims[victim.id] = victim
+    batch.touched(observation.victim)
 
 
-def _settle(session: Session, incident_id: str, effects: BatchEffects, policy: MergePolicy) -> None:
-    """After the batch: merge duplicates across robots, then one stream event per changed thing."""
+def _settle(session: Session, incident_id: str, batch: Batch, policy: MergePolicy) -> None:
+    """After the batch: place victims, merge duplicates across robots, one stream event per change."""
     session.flush()
-    survivors: dict[int, Victim] = {}
-    for victim in effects.victims.values():
+    survivors: list[Victim] = []
+    for victim in batch.victims:
+        refresh_position(victim)
         if victim.merged_into_id is None:
             survivor = auto_merge(session, victim, policy.radius_m, policy.window)
-            survivors[survivor.id] = survivor
-    for victim in survivors.values():
+            if not any(s is survivor for s in survivors):
+                survivors.append(survivor)
+    for victim in survivors:
         if victim.merged_into_id is None:
             emit_victim(session, victim)
-    for robot_id in sorted(effects.robots):
-        emit(session, incident_id, EventKind.ROBOT, robot_summary(session, incident_id, robot_id))
+    for robot_id in sorted(batch.moved_robots):
+        emit(session, incident_id, EventKind.ROBOT, read(batch.robots[robot_id]).model_dump(mode="json"))

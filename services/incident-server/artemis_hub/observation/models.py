@@ -41,6 +41,7 @@ class DetectionRecord(Base):
 
     id: Mapped[int] = mapped_column(primary_key=True)
     observation_id: Mapped[int] = mapped_column(ForeignKey("observation.id"), index=True)
+    observation: Mapped[Observation] = relationship()
     message_id: Mapped[str] = mapped_column(String(140))
     created_at: Mapped[datetime] = mapped_column(UtcDateTime())
     detector: Mapped[str] = mapped_column(String(32))
@@ -58,6 +59,7 @@ class VitalsRecord(Base):
 
     id: Mapped[int] = mapped_column(primary_key=True)
     observation_id: Mapped[int] = mapped_column(ForeignKey("observation.id"), index=True)
+    observation: Mapped[Observation] = relationship()
     message_id: Mapped[str] = mapped_column(String(140))
     created_at: Mapped[datetime] = mapped_column(UtcDateTime())
     sensor: Mapped[str] = mapped_column(String(100))
@@ -75,6 +77,7 @@ class TranscriptRecord(Base):
 
     id: Mapped[int] = mapped_column(primary_key=True)
     observation_id: Mapped[int] = mapped_column(ForeignKey("observation.id"), index=True)
+    observation: Mapped[Observation] = relationship()
     message_id: Mapped[str] = mapped_column(String(140))
     created_at: Mapped[datetime] = mapped_column(UtcDateTime())
     question_id: Mapped[str] = mapped_column(String(64))

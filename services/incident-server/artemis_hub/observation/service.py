@@ -21,17 +21,32 @@ _VITALS = (
 EncounterMessage = PersonDetection | VitalsReading | Transcript | VictimReport
 
 
-def observation_for(session: Session, message: EncounterMessage) -> Observation:
-    """The observation of this robot's encounter; a new victim if the encounter is new."""
-    observation = session.scalar(
-        select(Observation).where(
-            Observation.incident_id == message.incident_id,
-            Observation.robot_id == message.robot_id,
-            Observation.encounter_id == message.encounter_id,
-        )
+ObservationKey = tuple[str, str]  # (robot_id, encounter_id)
+
+
+def load_observations(
+    session: Session, incident_id: str, keys: set[ObservationKey]
+) -> dict[ObservationKey, Observation]:
+    """The observations a batch touches, in one query."""
+    if not keys:
+        return {}
+    robots = {robot for robot, _encounter in keys}
+    rows = session.scalars(
+        select(Observation)
+        .where(Observation.incident_id == incident_id, Observation.robot_id.in_(robots))
+        .where(Observation.encounter_id.in_({encounter for _robot, encounter in keys}))
     )
-    if observation is None:
-        observation = _new_observation(session, message)
+    return {(o.robot_id, o.encounter_id): o for o in rows if (o.robot_id, o.encounter_id) in keys}
+
+
+def observation_for(
+    session: Session, known: dict[ObservationKey, Observation], message: EncounterMessage
+) -> Observation:
+    """The observation of this robot's encounter; a new victim if the encounter is new."""
+    key = (message.robot_id, message.encounter_id)
+    if key not in known:
+        known[key] = _new_observation(session, message)
+    observation = known[key]
     observation.last_seen_at = max(observation.last_seen_at, message.created_at)
     return observation
 
@@ -46,19 +61,16 @@ def _new_observation(session: Session, message: EncounterMessage) -> Observation
         needs_triage=False,
         inputs_version=0,
     )
-    session.add(victim)
-    session.flush()
     observation = Observation(
         incident_id=message.incident_id,
         robot_id=message.robot_id,
         encounter_id=message.encounter_id,
-        victim_id=victim.id,
+        victim=victim,
         first_seen_at=at,
         last_seen_at=at,
         report_seq=-1,
     )
-    session.add(observation)
-    session.flush()
+    session.add_all([victim, observation])
     return observation
 
 
@@ -74,7 +86,7 @@ def record_detection(session: Session, observation: Observation, detection: Pers
     snapshot = detection.snapshot.jpeg if detection.snapshot else None
     session.add(
         DetectionRecord(
-            observation_id=observation.id,
+            observation=observation,
             message_id=detection.message_id,
             created_at=detection.created_at,
             detector=detection.detector,
@@ -100,7 +112,7 @@ def record_vitals(session: Session, observation: Observation, reading: VitalsRea
             details[name] = measurement.model_dump(mode="json")
     session.add(
         VitalsRecord(
-            observation_id=observation.id,
+            observation=observation,
             message_id=reading.message_id,
             created_at=reading.created_at,
             sensor=reading.sensor,
@@ -113,7 +125,7 @@ def record_vitals(session: Session, observation: Observation, reading: VitalsRea
 def record_transcript(session: Session, observation: Observation, transcript: Transcript) -> None:
     session.add(
         TranscriptRecord(
-            observation_id=observation.id,
+            observation=observation,
             message_id=transcript.message_id,
             created_at=transcript.created_at,
             question_id=transcript.question_id,

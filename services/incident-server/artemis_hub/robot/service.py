@@ -1,13 +1,12 @@
 """Robot state from status messages (late ones never roll it back) and their tracks."""
 
 from datetime import datetime
-from typing import Any
 
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from artemis_hub.robot.models import Robot, RobotRead, TrackPoint, TrackPointRead
-from artemis_shared.messages import RobotStatus, TrackSample
+from artemis_hub.robot.models import Robot, RobotRead, TrackPoint
+from artemis_shared.messages import RobotStatus
 from artemis_shared.timeutil import utc_now
 
 
@@ -15,19 +14,27 @@ def find(session: Session, incident_id: str, robot_id: str) -> Robot | None:
     return session.scalar(select(Robot).where(Robot.incident_id == incident_id, Robot.robot_id == robot_id))
 
 
-def touch_robot(session: Session, incident_id: str, robot_id: str, seen_at: datetime) -> Robot:
-    robot = find(session, incident_id, robot_id)
+def load_robots(session: Session, incident_id: str, robot_ids: set[str]) -> dict[str, Robot]:
+    query = select(Robot).where(Robot.incident_id == incident_id, Robot.robot_id.in_(robot_ids))
+    return {r.robot_id: r for r in session.scalars(query)}
+
+
+def touch_robot(
+    session: Session, known: dict[str, Robot], incident_id: str, robot_id: str, seen_at: datetime
+) -> Robot:
+    """The robot (created on first contact) with its last-seen time moved forward."""
+    robot = known.get(robot_id)
     if robot is None:
-        robot = Robot(incident_id=incident_id, robot_id=robot_id, last_seen_at=seen_at, status_seq=-1)
+        robot = known[robot_id] = Robot(
+            incident_id=incident_id, robot_id=robot_id, last_seen_at=seen_at, status_seq=-1
+        )
         session.add(robot)
-        session.flush()
     robot.last_seen_at = max(robot.last_seen_at, seen_at)
     return robot
 
 
-def apply_status(session: Session, status: RobotStatus) -> bool:
+def apply_status(robot: Robot, status: RobotStatus) -> bool:
     """Apply a status unless a newer one is already applied; True if it changed the robot."""
-    robot = touch_robot(session, status.incident_id, status.robot_id, status.created_at)
     if status.seq <= robot.status_seq:
         return False
     robot.status_seq = status.seq
@@ -38,31 +45,9 @@ def apply_status(session: Session, status: RobotStatus) -> bool:
     return True
 
 
-def record_track(session: Session, track: TrackSample) -> list[dict[str, Any]]:
-    rows = [
-        TrackPoint(
-            incident_id=track.incident_id,
-            robot_id=track.robot_id,
-            t=s.t,
-            x_m=s.pose.x_m,
-            y_m=s.pose.y_m,
-            yaw_rad=s.pose.yaw_rad,
-        )
-        for s in track.samples
-    ]
-    session.add_all(rows)
-    return [TrackPointRead.model_validate(r).model_dump(mode="json") for r in rows]
-
-
 def read(robot: Robot) -> RobotRead:
     age = (utc_now() - robot.last_seen_at).total_seconds()
     return RobotRead.model_validate(robot).model_copy(update={"status_age_s": round(age, 1)})
-
-
-def robot_summary(session: Session, incident_id: str, robot_id: str) -> dict[str, Any]:
-    robot = find(session, incident_id, robot_id)
-    assert robot is not None, "summarised a robot that was never stored"
-    return read(robot).model_dump(mode="json")
 
 
 def list_robots(session: Session, incident_id: str) -> list[Robot]:
