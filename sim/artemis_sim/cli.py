@@ -17,11 +17,18 @@ def main(argv: list[str] | None = None) -> None:
     scene.add_argument("--rubble", type=int, default=25, help="number of rubble boxes")
     scene.add_argument("--out", type=Path, required=True)
     commands.add_parser(
+        "world", help="run the simulated site (see `artemis-sim world --help`)", add_help=False
+    )
+    commands.add_parser(
         "demo", help="run the whole system on this machine (see `artemis-sim demo --help`)", add_help=False
     )
     args, rest = parser.parse_known_args(argv)
     if args.command == "demo":
         raise SystemExit(demo.main(rest))
+    if args.command == "world":
+        from artemis_sim import world_cli  # MuJoCo loads only when a world is run
+
+        raise SystemExit(world_cli.main(rest))
     parser.parse_args(argv)
     generated = generate_scene(args.seed, args.victims, args.size, args.size, args.rubble)
     generated.save(args.out)

@@ -4,6 +4,7 @@ A scene is the site's extent, its rubble (axis-aligned boxes) and its victims (p
 whether they walk or answer, and optionally the patient record that gives their ground truth).
 """
 
+import math
 import random
 from pathlib import Path
 from typing import Annotated, Literal
@@ -55,6 +56,11 @@ class SceneVictim(BaseModel):
     walks: bool
     responsive: bool
     record: PatientRecord | None = None
+    # How the figure looks in the rendered world (see artemis_sim.figures): which real photo,
+    # its size relative to an adult, and which way it faces. Defaults keep old scene files valid.
+    photo: Literal["astronaut", "grace_hopper", "cameraman"] = "astronaut"
+    scale: Annotated[float, Field(ge=0.5, le=1.5)] = 1.0
+    facing_rad: Annotated[float, Field(ge=-math.pi, le=math.pi)] = 0.0
 
 
 class Scene(BaseModel):
@@ -90,6 +96,18 @@ def _free_point(rng: random.Random, scene_w: float, scene_h: float, rubble: list
     raise ValueError("no free ground left for a victim: use fewer rubble boxes")
 
 
+def _looks(seed: int, victim: SceneVictim) -> SceneVictim:
+    """Photo, scale and facing from a generator of their own, so positions stay what they were."""
+    rng = random.Random(f"{seed}:{victim.victim_id}:looks")
+    return victim.model_copy(
+        update={
+            "photo": rng.choice(["astronaut", "grace_hopper", "cameraman"]),
+            "scale": round(rng.uniform(0.85, 1.15), 3),
+            "facing_rad": round(rng.uniform(-math.pi, math.pi), 3),
+        }
+    )
+
+
 def generate_scene(
     seed: int, victims: int, width_m: float = 40, height_m: float = 40, rubble: int = 25
 ) -> Scene:
@@ -110,6 +128,7 @@ def generate_scene(
                 responsive=rng.random() < 0.85,
             )
         )
+    people = [_looks(seed, person) for person in people]
     return Scene(
         name=f"seed-{seed}", seed=seed, width_m=width_m, height_m=height_m, rubble=boxes, victims=people
     )

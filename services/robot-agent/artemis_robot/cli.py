@@ -28,14 +28,17 @@ def _parse(argv: list[str] | None) -> tuple[RobotSettings, bool]:
     )
     parser.add_argument("--state-dir", type=Path, help="outbox folder (ARTEMIS_ROBOT_STATE_DIR)")
     parser.add_argument("--time-scale", type=float, help="run the scripted mission this much faster")
+    parser.add_argument("--mission", choices=["scripted", "search"], help="ARTEMIS_ROBOT_MISSION")
+    parser.add_argument("--planner", choices=["fps", "sweep", "random"], help="search strategy")
+    parser.add_argument("--sim-endpoint", help="Zenoh endpoint of `artemis-sim world`")
     parser.add_argument(
         "--exit-when-done", action="store_true", help="exit once every message is acknowledged"
     )
     args = vars(parser.parse_args(argv))
     exit_when_done = bool(args.pop("exit_when_done"))
     settings = RobotSettings(**{k: v for k, v in args.items() if v is not None})
-    if settings.scene is None:
-        parser.error("a scene is needed (--scene or ARTEMIS_ROBOT_SCENE)")
+    if settings.scene is None and (settings.mission == "scripted" or settings.site_width_m is None):
+        parser.error("a scene is needed (--scene or ARTEMIS_ROBOT_SCENE) for its site extent or script")
     return settings, exit_when_done
 
 
@@ -53,6 +56,11 @@ def main(argv: list[str] | None = None) -> None:
 
 
 def run(settings: RobotSettings, stop: threading.Event, exit_when_done: bool) -> None:
+    if settings.mission == "search":
+        from artemis_robot.mission.search_runner import run_search  # perception loads only here
+
+        run_search(settings, stop, exit_when_done)
+        return
     assert settings.scene is not None
     scene = Scene.load(settings.scene)
     outbox = Outbox(settings.outbox_path(), settings.outbox_max_messages)

@@ -1,6 +1,7 @@
 """Robot agent settings, read from ARTEMIS_ROBOT_* environment variables (and .env)."""
 
 from pathlib import Path
+from typing import Literal
 
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
@@ -25,6 +26,16 @@ class RobotSettings(BaseSettings):
     resend_after_s: float = Field(default=2.0, gt=0, description="first retry of an unacked message")
     resend_max_s: float = Field(default=30.0, gt=0, description="retry back-off cap")
     outbox_max_messages: int = Field(default=100_000, ge=100, description="bounds the outbox on disk")
+    # The search mission (issue #6): search -> approach -> arrived -> next in the simulated world.
+    mission: Literal["scripted", "search"] = Field(default="scripted", description="scripted or search")
+    sim_endpoint: str = Field(default="tcp/127.0.0.1:7450", description="the world process's Zenoh endpoint")
+    planner: Literal["fps", "sweep", "random"] = Field(default="fps")
+    stop_fraction: float = Field(default=0.9, gt=0, le=1, description="search until this much is covered")
+    start_x_m: float = 1.0
+    start_y_m: float = 1.0
+    start_yaw_rad: float = Field(default=0.785, ge=-3.1416, le=3.1416)
+    site_width_m: float | None = Field(default=None, gt=0, description="search area; default: the scene's")
+    site_height_m: float | None = Field(default=None, gt=0)
     zenoh: ZenohSettings = Field(default_factory=lambda: ZenohSettings(connect=["tcp/127.0.0.1:7447"]))
 
     def outbox_path(self) -> Path:

@@ -1,0 +1,1 @@
+"""control (issue #6)."""

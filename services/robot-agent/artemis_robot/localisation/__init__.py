@@ -1,0 +1,1 @@
+"""localisation (issue #6)."""

@@ -1,0 +1,53 @@
+"""Dead reckoning: heading from the gyro, translation from the velocity command.
+
+The Go1's high-level API (and our simulated body) takes a body-frame velocity; the gyro gives
+the heading far better than integrating commanded yaw. The gyro's turn-on bias is estimated while
+the robot stands still at the start (``calibrate``); what is left of it, and every slip or push
+against rubble the command does not know about, is the drift that bench/bench_search.py measures.
+"""
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from artemis_robot.backend.base import VelocityCommand
+
+
+@dataclass(frozen=True)
+class Pose:
+    x_m: float
+    y_m: float
+    yaw_rad: float
+
+
+def gyro_bias(still_yaw_rates: Sequence[float]) -> float:
+    """The mean yaw rate of a body that stands still is its gyro bias."""
+    if not still_yaw_rates:
+        raise ValueError("still_yaw_rates: need at least one sample")
+    return sum(still_yaw_rates) / len(still_yaw_rates)
+
+
+class DeadReckoner:
+    def __init__(self, start: Pose, gyro_bias_rad_s: float = 0.0) -> None:
+        self.pose = start
+        self.bias = gyro_bias_rad_s
+        self.distance_m = 0.0
+        self._t: float | None = None
+        self._cmd = VelocityCommand(0.0, 0.0, 0.0)
+
+    def update(self, t: float, yaw_rate_rad_s: float, command: VelocityCommand) -> Pose:
+        """Advance to time t with the gyro's yaw rate; ``command`` is what was sent just now."""
+        if self._t is not None and t > self._t:
+            dt = t - self._t
+            yaw_mid = self.pose.yaw_rad + (yaw_rate_rad_s - self.bias) * dt / 2
+            c, s = math.cos(yaw_mid), math.sin(yaw_mid)
+            vx, vy = self._cmd.vx_m_s, self._cmd.vy_m_s
+            self.pose = Pose(
+                x_m=self.pose.x_m + (c * vx - s * vy) * dt,
+                y_m=self.pose.y_m + (s * vx + c * vy) * dt,
+                yaw_rad=math.remainder(self.pose.yaw_rad + (yaw_rate_rad_s - self.bias) * dt, math.tau),
+            )
+            self.distance_m += math.hypot(vx, vy) * dt
+        self._t = t
+        self._cmd = command
+        return self.pose

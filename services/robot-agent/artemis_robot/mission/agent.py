@@ -1,0 +1,294 @@
+"""The search mission: search -> approach -> arrived -> next, until the site is covered.
+
+Every tick: read camera, ranger and IMU; dead-reckon; mark the camera footprint on the coverage
+map; look for a person (BlazePose); step Algorithm 1. While searching, the planner's goal and the
+walking controller drive. On arrival the agent publishes the ``PersonDetection``, builds an
+``Encounter`` and gives it to the arrival handler (the interview, or the location-only default),
+then remembers where the person is so it does not approach them twice.
+"""
+
+import logging
+import math
+import threading
+from dataclasses import dataclass, field
+from typing import Any
+
+from artemis_robot.backend.base import CameraFrame, RobotBackend, VelocityCommand
+from artemis_robot.control.approach import (
+    STOP,
+    ApproachConfig,
+    ApproachState,
+    Observation,
+    Phase,
+    next_search,
+    step,
+)
+from artemis_robot.localisation.dead_reckoning import DeadReckoner, Pose, gyro_bias
+from artemis_robot.localisation.victim import location_uncertainty_m, victim_position
+from artemis_robot.mission.encounter import ArrivalHandler, Encounter, NextSeq, Publish
+from artemis_robot.navigation.goto import Goto, GotoConfig
+from artemis_robot.perception.detector import PersonDetector, Sighting, region_for_bearing, snapshot_jpeg
+from artemis_robot.perception.geometry import site_point
+from artemis_robot.search.coverage import CoverageMap
+from artemis_robot.search.planners import Planner
+from artemis_robot.search.shared import CoverageShare
+from artemis_shared.messages import (
+    PersonDetection,
+    Pose2D,
+    PoseSample,
+    RobotMode,
+    RobotStatus,
+    SitePoint,
+    Snapshot,
+    TrackSample,
+)
+from artemis_shared.timeutil import utc_now
+
+log = logging.getLogger(__name__)
+_MODES = {
+    Phase.SEARCH: RobotMode.SEARCHING,
+    Phase.APPROACH: RobotMode.APPROACHING,
+    Phase.ARRIVED: RobotMode.INTERVIEWING,
+}
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    approach: ApproachConfig = field(default_factory=ApproachConfig)
+    goto: GotoConfig = field(default_factory=GotoConfig)
+    see_range_m: float = 5.0  # camera footprint: detection is reliable out to here (bench_detection)
+    report_period_s: float = 1.0  # status and track batches (simulated/body time)
+    calibrate_s: float = 1.0  # stand still this long at the start to learn the gyro bias
+    goal_timeout_s: float = 45.0
+    revisit_radius_m: float = 1.5  # a line of sight this near a reported person is that person
+    near_m: float = 2.5  # nearer than this, look at the whole frame
+    max_duration_s: float = 3600.0
+
+
+@dataclass
+class Found:
+    """A person the agent reached, for its own bookkeeping and for tests and benchmarks."""
+
+    encounter_id: str
+    position: tuple[float, float]
+    t: float
+
+
+class SearchMission:
+    def __init__(
+        self,
+        backend: RobotBackend,
+        planner: Planner,
+        detector: PersonDetector,
+        handler: ArrivalHandler,
+        coverage: CoverageMap,
+        ids: tuple[str, str],
+        publish: Publish,
+        next_seq: NextSeq,
+        *,
+        start: Pose,
+        config: AgentConfig | None = None,
+        share: CoverageShare | None = None,
+    ) -> None:
+        self.backend, self.planner, self.detector, self.handler = backend, planner, detector, handler
+        self.coverage, self._publish, self._next_seq = coverage, publish, next_seq
+        self._incident_id, self._robot_id = ids
+        self.config = config or AgentConfig()
+        self.reckoner = DeadReckoner(start)
+        self._goto = Goto(self.config.goto)
+        self._share = share
+        self.state = ApproachState()
+        self.found: list[Found] = []
+        self.done = False
+        self._goal: tuple[float, float] | None = None
+        self._goal_since = 0.0
+        self._cmd = STOP
+        self._best: tuple[Sighting, CameraFrame, Pose] | None = None
+        self._track: list[PoseSample] = []
+        self._last_report = -math.inf
+        self.t = 0.0
+
+    # --- the loop -------------------------------------------------------------------------
+
+    def calibrate(self) -> None:
+        """Stand still and average the gyro: its turn-on bias."""
+        self.backend.command(STOP)
+        rates, t0 = [], None
+        while True:
+            frame_t = self.backend.camera().t  # paces the wait at camera rate
+            rates.append(self.backend.imu().gyro_rad_s[2])
+            t0 = frame_t if t0 is None else t0
+            if frame_t - t0 >= self.config.calibrate_s:
+                break
+        self.reckoner.bias = gyro_bias(rates)
+        self.reckoner.update(frame_t, rates[-1], STOP)
+
+    def run(self, stop: threading.Event) -> None:
+        self.calibrate()
+        t_start = self.t = self.reckoner._t or 0.0
+        while not stop.is_set() and not self.done and self.t - t_start < self.config.max_duration_s:
+            self.tick()
+        self.backend.command(STOP)
+        self._report(force=True)
+
+    def tick(self) -> None:
+        frame = self.backend.camera()
+        ranged = self.backend.range()
+        imu = self.backend.imu()
+        self.t = frame.t
+        pose = self.reckoner.update(frame.t, imu.gyro_rad_s[2], self._cmd)
+        self._observe_ground(pose, frame, ranged.range_m)
+        sighting = self._look(frame, pose)
+        obs = Observation(
+            t=frame.t,
+            heading_rad=pose.yaw_rad,
+            range_m=ranged.range_m,
+            bearing_rad=sighting.bearing_rad if sighting else None,
+            image_range_m=sighting.range_from_image_m if sighting else None,
+        )
+        self.state, cmd = step(self.state, obs, self.config.approach)
+        if self.state.phase is Phase.ARRIVED:
+            self._arrive(pose, ranged.range_m)
+            cmd = STOP
+        elif cmd is None:
+            self._best = None
+            cmd = self._search_command(pose, ranged.range_m)
+        self._cmd = cmd
+        self.backend.command(cmd)
+        self._track.append(PoseSample(t=utc_now(), pose=self._pose2d(pose), source="fused"))
+        self._report()
+
+    # --- parts of a tick -------------------------------------------------------------------
+
+    def _observe_ground(self, pose: Pose, frame: CameraFrame, range_m: float | None) -> None:
+        here = (pose.x_m, pose.y_m, pose.yaw_rad)
+        self.coverage.mark_footprint(here, frame.horizontal_fov_rad, self.config.see_range_m)
+        if self._share is not None:
+            self._share.add(here)
+        if range_m is not None and range_m < self.config.goto.obstacle_m and self.state.phase is Phase.SEARCH:
+            self.coverage.mark_blocked(*site_point(here, 0.0, range_m + 0.35))
+
+    def _look(self, frame: CameraFrame, pose: Pose) -> Sighting | None:
+        if self.state.phase is Phase.APPROACH:
+            bearing = math.remainder(self.state.target_heading_rad - pose.yaw_rad, math.tau)
+            near = (self.state.image_range_m or 99.0) < self.config.near_m
+            region = region_for_bearing(bearing, near, frame.horizontal_fov_rad)
+        else:
+            region = self.detector.next_search_region()
+        sighting = self.detector.detect(frame.rgb, frame.horizontal_fov_rad, region)
+        if sighting is None or self._already_found(pose, sighting):
+            return None
+        if (
+            self._best is None
+            or sighting.box_px[3] - sighting.box_px[1] >= self._best[0].box_px[3] - self._best[0].box_px[1]
+        ):
+            self._best = (sighting, frame, pose)  # the largest view makes the best snapshot
+        return sighting
+
+    def _already_found(self, pose: Pose, sighting: Sighting) -> bool:
+        """A sighting whose line of sight passes near a person already reached is that person.
+
+        The image range is too rough close by (shoulders leave the frame), so the whole ray out to
+        a little beyond it is checked rather than one point.
+        """
+        reach = max(sighting.range_from_image_m or 0.0, 4.0)
+        heading = pose.yaw_rad + sighting.bearing_rad
+        ux, uy = math.cos(heading), math.sin(heading)
+        for f in self.found:
+            dx, dy = f.position[0] - pose.x_m, f.position[1] - pose.y_m
+            along = min(reach, max(0.0, dx * ux + dy * uy))
+            if math.hypot(dx - along * ux, dy - along * uy) < self.config.revisit_radius_m:
+                return True
+        return False
+
+    def _search_command(self, pose: Pose, range_m: float | None) -> VelocityCommand:
+        here = (pose.x_m, pose.y_m)
+        if self._goal is not None:
+            cell = self.coverage.cell_of(*self._goal)
+            seen = cell is not None and bool(self.coverage.seen[cell]) and self.planner.name == "fps"
+            late = self.t - self._goal_since > self.config.goal_timeout_s
+            if late and cell is not None:
+                self.coverage.blocked[cell] = True
+            if seen or late or self._goto.reached(pose, self._goal):
+                self._goal = None
+        if self._goal is None:
+            self._goal, self._goal_since = self.planner.next_goal(here, self.coverage), self.t
+            if self._goal is None:
+                self.done = True
+                return STOP
+        return self._goto.command(self.t, pose, self._goal, range_m)
+
+    def _arrive(self, pose: Pose, range_m: float | None) -> None:
+        reach = range_m if range_m is not None else self.config.approach.arrive_range_m
+        x, y = victim_position(pose, reach)
+        encounter_id = f"{self._robot_id}-p{len(self.found) + 1}"
+        detection = self._detection(encounter_id, pose, reach, (x, y))
+        self._publish(detection)
+        encounter = Encounter(
+            encounter_id=encounter_id,
+            detection=detection,
+            robot_pose=self._pose2d(pose),
+            victim_position=SitePoint(x_m=x, y_m=y),
+            location_uncertainty_m=location_uncertainty_m(self.reckoner.distance_m, reach),
+            landmarks_at_arrival=detection.landmarks,
+        )
+        log.info("robot %s arrived beside %s at (%.1f, %.1f)", self._robot_id, encounter_id, x, y)
+        self._report(force=True)
+        self.handler.handle(self.backend, encounter, self._publish, self._next_seq)
+        self.found.append(Found(encounter_id, (x, y), self.t))
+        self.state = next_search(self.state)
+        self._goal, self._best = None, None
+
+    def _detection(
+        self, encounter_id: str, pose: Pose, range_m: float, where: tuple[float, float]
+    ) -> PersonDetection:
+        snapshot, landmarks, confidence = None, None, 0.0
+        if self._best is not None:
+            sighting, frame, _seen_from = self._best
+            snapshot = Snapshot(jpeg=snapshot_jpeg(frame.rgb, sighting.box_px))
+            landmarks, confidence = sighting.landmarks, sighting.confidence
+        return PersonDetection(
+            incident_id=self._incident_id,
+            robot_id=self._robot_id,
+            seq=self._next_seq(),
+            encounter_id=encounter_id,
+            detector="blazepose",
+            bearing_rad=0.0,  # on arrival the person is straight ahead (Algorithm 1)
+            range_m=range_m,
+            range_source="rangefinder",
+            robot_pose=self._pose2d(pose),
+            position=SitePoint(x_m=where[0], y_m=where[1]),
+            confidence=min(1.0, max(0.0, confidence)),
+            landmarks=landmarks,
+            snapshot=snapshot,
+        )
+
+    # --- reporting ----------------------------------------------------------------------------
+
+    @staticmethod
+    def _pose2d(pose: Pose) -> Pose2D:
+        return Pose2D(x_m=pose.x_m, y_m=pose.y_m, yaw_rad=math.remainder(pose.yaw_rad, math.tau))
+
+    def _envelope(self) -> dict[str, Any]:
+        return {"incident_id": self._incident_id, "robot_id": self._robot_id, "seq": self._next_seq()}
+
+    def _report(self, force: bool = False) -> None:
+        if not force and self.t - self._last_report < self.config.report_period_s:
+            return
+        self._last_report = self.t
+        if self._share is not None:
+            self._share.exchange()
+        if self._track:
+            self._publish(TrackSample(**self._envelope(), samples=self._track))
+            self._track = []
+        mode = RobotMode.DONE if self.done else _MODES[self.state.phase]
+        battery = getattr(self.backend, "battery_pct", None)
+        self._publish(
+            RobotStatus(
+                **self._envelope(),
+                pose=self._pose2d(self.reckoner.pose),
+                # The simulated body has no battery model; a backend that knows its charge says so.
+                battery_pct=float(battery()) if callable(battery) else 100.0,
+                mode=mode,
+            )
+        )

@@ -1,0 +1,96 @@
+"""Wire the search mission for `artemis-robot --mission search`: world over Zenoh, outbox, hub link."""
+
+import logging
+import threading
+
+from artemis_robot.backend.sim import ZenohSimBackend
+from artemis_robot.config import RobotSettings
+from artemis_robot.localisation.dead_reckoning import Pose
+from artemis_robot.mission.agent import AgentConfig, SearchMission
+from artemis_robot.mission.location_report import LocationOnlyHandler
+from artemis_robot.perception.detector import PersonDetector
+from artemis_robot.reporting.link import HubLink
+from artemis_robot.reporting.outbox import Outbox
+from artemis_robot.search.coverage import CoverageMap
+from artemis_robot.search.planners import FarthestPointPlanner, Planner, RandomWalkPlanner, SweepPlanner
+from artemis_robot.search.shared import CoverageShare
+from artemis_shared.zenoh_session import ZenohSettings, close_session, open_session
+from artemis_sim.mjcf import horizontal_fov_rad
+from artemis_sim.scene import Scene
+
+log = logging.getLogger("artemis_robot")
+
+
+def site_extent(settings: RobotSettings) -> tuple[float, float]:
+    if settings.site_width_m is not None and settings.site_height_m is not None:
+        return settings.site_width_m, settings.site_height_m
+    assert settings.scene is not None
+    scene = Scene.load(settings.scene)  # only the extent: the agent never reads where victims are
+    return scene.width_m, scene.height_m
+
+
+def make_planner(name: str, width: float, height: float, stop_fraction: float, seed: int) -> Planner:
+    if name == "sweep":
+        return SweepPlanner(
+            width, height, lane_m=2 * AgentConfig().see_range_m * 0.8, stop_fraction=stop_fraction
+        )
+    if name == "random":
+        return RandomWalkPlanner(width, height, seed=seed, stop_fraction=stop_fraction)
+    return FarthestPointPlanner(stop_fraction=stop_fraction)
+
+
+def run_search(settings: RobotSettings, stop: threading.Event, exit_when_done: bool) -> None:
+    width, height = site_extent(settings)
+    outbox = Outbox(settings.outbox_path(), settings.outbox_max_messages)
+    session = open_session(settings.zenoh)
+    sim_session = open_session(ZenohSettings(connect=[settings.sim_endpoint]))
+    link = HubLink(
+        session,
+        outbox,
+        settings.incident_id,
+        settings.robot_id,
+        first_retry_s=settings.resend_after_s,
+        max_retry_s=settings.resend_max_s,
+    )
+    link.start()
+    backend = ZenohSimBackend(sim_session, settings.robot_id)
+    detector = PersonDetector()
+    coverage = CoverageMap(width, height)
+    config = AgentConfig()
+    share = CoverageShare(
+        session, settings.incident_id, settings.robot_id, coverage, horizontal_fov_rad(), config.see_range_m
+    )
+    mission = SearchMission(
+        backend,
+        make_planner(settings.planner, width, height, settings.stop_fraction, hash(settings.robot_id) % 1000),
+        detector,
+        LocationOnlyHandler(settings.incident_id, settings.robot_id),
+        coverage,
+        (settings.incident_id, settings.robot_id),
+        link.publish,
+        outbox.next_seq,
+        start=Pose(settings.start_x_m, settings.start_y_m, settings.start_yaw_rad),
+        config=config,
+        share=share,
+    )
+    log.info(
+        "robot %s searching a %.0f x %.0f m site (%s)", settings.robot_id, width, height, settings.planner
+    )
+    try:
+        mission.run(stop)
+        log.info(
+            "robot %s done: %d people reached, %.0f%% covered",
+            settings.robot_id,
+            len(mission.found),
+            100 * coverage.fraction_seen(),
+        )
+        while not stop.is_set() and not (exit_when_done and outbox.pending_count() == 0):
+            stop.wait(0.5)
+    finally:
+        share.close()
+        backend.close()
+        detector.close()
+        link.stop()
+        close_session(sim_session)
+        close_session(session)
+        outbox.close()

@@ -1,0 +1,1 @@
+"""search (issue #6)."""

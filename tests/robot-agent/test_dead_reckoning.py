@@ -1,0 +1,54 @@
+import math
+import random
+
+import pytest
+
+from artemis_robot.backend.base import VelocityCommand
+from artemis_robot.localisation.dead_reckoning import DeadReckoner, Pose, gyro_bias
+from artemis_robot.localisation.victim import victim_position
+
+
+def test_straight_walk_integrates_the_commanded_speed() -> None:
+    dr = DeadReckoner(Pose(1.0, 2.0, 0.0))
+    cmd = VelocityCommand(0.5, 0.0, 0.0)
+    for k in range(101):
+        dr.update(k * 0.1, 0.0, cmd)
+    assert dr.pose.x_m == pytest.approx(6.0) and dr.pose.y_m == pytest.approx(2.0)
+    assert dr.distance_m == pytest.approx(5.0)
+
+
+def test_a_circle_closes_when_the_gyro_bias_is_calibrated() -> None:
+    rng = random.Random(1)
+    bias = 0.01
+    still = [bias + rng.gauss(0, 0.002) for _ in range(200)]
+    dr = DeadReckoner(Pose(0.0, 0.0, 0.0), gyro_bias_rad_s=gyro_bias(still))
+    rate, speed, dt = 0.5, 0.5, 0.01
+    cmd = VelocityCommand(speed, 0.0, rate)
+    steps = round(2 * math.pi / rate / dt)
+    for k in range(steps + 1):
+        dr.update(k * dt, rate + bias + rng.gauss(0, 0.002), cmd)
+    assert math.hypot(dr.pose.x_m, dr.pose.y_m) < 0.1  # back at the start after one full circle
+
+
+def test_an_uncalibrated_bias_bends_the_track() -> None:
+    dr = DeadReckoner(Pose(0.0, 0.0, 0.0))
+    for k in range(201):
+        dr.update(k * 0.1, 0.02, VelocityCommand(0.5, 0.0, 0.0))
+    assert abs(dr.pose.y_m) > 0.5
+
+
+def test_sideways_command_moves_left_in_the_body_frame() -> None:
+    dr = DeadReckoner(Pose(0.0, 0.0, math.pi / 2))
+    dr.update(0.0, 0.0, VelocityCommand(0.0, 1.0, 0.0))
+    dr.update(1.0, 0.0, VelocityCommand(0.0, 0.0, 0.0))
+    assert dr.pose.x_m == pytest.approx(-1.0) and dr.pose.y_m == pytest.approx(0.0, abs=1e-9)
+
+
+def test_gyro_bias_needs_samples() -> None:
+    with pytest.raises(ValueError, match="still_yaw_rates"):
+        gyro_bias([])
+
+
+def test_victim_lies_beyond_the_range_reading_straight_ahead() -> None:
+    x, y = victim_position(Pose(2.0, 3.0, math.pi / 2), 0.8)
+    assert x == pytest.approx(2.0) and y == pytest.approx(3.0 + 0.33 + 0.8 + 0.05)
