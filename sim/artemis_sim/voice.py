@@ -8,8 +8,8 @@ that audio with its own speech recogniser: no text is handed over.
 What victims say:
 - unresponsive victims say nothing, to anything;
 - "can you hear me" -> "Yes, I can hear you. Please help me.";
-- "what happened / where does it hurt" -> the record's complaint (shorthand spelled out, e.g.
-  "abd pain" -> "abdominal pain"); "I am hurt." when the record has none;
+- "what happened / where does it hurt" -> "It is <the record's complaint>, please help me."
+  (shorthand spelled out: "abd pain" -> "abdominal pain"); "I am hurt." when the record has none;
 - "how bad is the pain" -> "Eight out of ten." Records carry no pain score, so the simulator derives one
   from the record's acuity (1 -> 9 ... 5 -> 2): a simulator assumption, not data;
 - "how old" -> the record's age;
@@ -82,7 +82,8 @@ def answer_text(victim: SceneVictim, question: str) -> str | None:
         return "Yes, I can hear you. Please help me."
     if topic == "complaint":
         complaint = normalise(record.complaint) if record and record.complaint else ""
-        return f"{complaint.capitalize()}." if complaint else "I am hurt."
+        # A sentence, not a bare "chest pain": Whisper hears two words alone far worse (bench_speech).
+        return f"It is {complaint}, please help me." if complaint else "I am hurt."
     if topic == "pain":
         pain = PAIN_BY_ACUITY[record.acuity] if record else 5
         return f"{_WORDS[pain].capitalize()} out of ten."

@@ -45,9 +45,8 @@ def test_the_victim_understands_the_robots_questions(question: str, topic: str |
 
 def test_a_responsive_victim_answers_from_its_record() -> None:
     person = victim(walks=True)
-    assert (
-        answer_text(person, "What happened? Where does it hurt?") == "Abdominal pain."
-    )  # shorthand spelled out
+    complaint = answer_text(person, "What happened? Where does it hurt?")
+    assert complaint == "It is abdominal pain, please help me."  # the record's "abd pain", spelled out
     assert answer_text(person, "How old are you?") == "I am 67 years old."
     assert answer_text(person, "How bad is the pain, from 0 to 10?") == "Eight out of ten."
     assert answer_text(person, "Can you walk?") == "Yes, I can walk."

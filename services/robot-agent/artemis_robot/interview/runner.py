@@ -24,7 +24,19 @@ class Pacing:
     sleep: Sleep = time.sleep
 
 
-REAL_TIME = Pacing()
+REAL_TIME = Pacing()  # a real robot: wait out its own speech in wall-clock seconds
+
+
+def world_pacing(world_time: Clock, step: Sleep) -> Pacing:
+    """A lock-step simulator: time is the world's, and waiting steps the world."""
+    return Pacing(clock=world_time, sleep=step)
+
+
+def scaled_pacing(time_scale: float) -> Pacing:
+    """A simulator running ``time_scale`` times faster than the wall clock."""
+    if time_scale <= 0:
+        raise ValueError(f"time_scale must be positive, got {time_scale}")
+    return Pacing(clock=lambda: time.monotonic() * time_scale, sleep=lambda s: time.sleep(s / time_scale))
 
 
 def run_interview(

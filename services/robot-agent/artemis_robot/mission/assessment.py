@@ -9,9 +9,12 @@ of it is lost if the link is down.
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
-from artemis_robot.backend.base import RobotBackend
+import numpy as np
+import numpy.typing as npt
+
+from artemis_robot.backend.base import CameraFrame, RobotBackend
 from artemis_robot.interview import answers
 from artemis_robot.interview.dialogue import Exchange, Interview, InterviewOutcome
 from artemis_robot.interview.responsiveness import judge
@@ -21,7 +24,33 @@ from artemis_robot.mission.encounter import Encounter, NextSeq, Publish
 from artemis_robot.speech.stt import SpeechRecognizer
 from artemis_robot.vitals.sensor import VitalsSensor
 from artemis_shared import complaints
-from artemis_shared.messages import ChiefComplaint, MentalStatus, Transcript, VictimReport, VitalsReading
+from artemis_shared.messages import (
+    ChiefComplaint,
+    Landmark,
+    MentalStatus,
+    Transcript,
+    VictimReport,
+    VitalsReading,
+)
+
+
+class _Sighting(Protocol):
+    @property
+    def landmarks(self) -> list[Landmark]: ...
+
+
+class _PersonDetector(Protocol):
+    def detect_any(self, rgb: npt.NDArray[np.uint8], horizontal_fov_rad: float) -> _Sighting | None: ...
+
+
+def pose_probe_from(detector: _PersonDetector) -> PoseProbe:
+    """The landmarks of the person in a camera frame, from the agent's BlazePose detector."""
+
+    def probe(frame: CameraFrame) -> list[Landmark] | None:
+        sighting = detector.detect_any(frame.rgb, frame.horizontal_fov_rad)
+        return None if sighting is None else sighting.landmarks
+
+    return probe
 
 
 @dataclass(frozen=True)
