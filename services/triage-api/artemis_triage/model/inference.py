@@ -15,6 +15,7 @@ import numpy as np
 import numpy.typing as npt
 import onnxruntime as ort
 
+from artemis_shared.triage import ModelRef
 from artemis_triage import features
 from artemis_triage.model.metadata import LEVELS, ModelMetadata
 
@@ -55,12 +56,15 @@ def _check_signature(session: ort.InferenceSession, metadata: ModelMetadata) -> 
 class OnnxModel:
     session: ort.InferenceSession
     metadata: ModelMetadata
+    ref: ModelRef  # built once: every answer names the model
+    decision: dict[str, Any]  # features.decide's thresholds, as a plain mapping
 
     @classmethod
     def load(cls, model_file: Path, metadata: ModelMetadata) -> "OnnxModel":
         session = open_session(model_file)
         _check_signature(session, metadata)
-        return cls(session, metadata)
+        ref = ModelRef(name=metadata.name, version=metadata.version, sha256=metadata.sha256)
+        return cls(session, metadata, ref, metadata.decision.model_dump())
 
     def probabilities(self, matrix: npt.NDArray[np.float32]) -> npt.NDArray[np.float64]:
         """(n, 5) probabilities of levels 1..5, each row summing to 1."""
@@ -76,6 +80,5 @@ class OnnxModel:
 
     def levels(self, probabilities: npt.NDArray[Any]) -> npt.NDArray[np.int64]:
         """The model's own level per row, before the safety rules."""
-        decision = self.metadata.decision.model_dump()
-        levels: npt.NDArray[np.int64] = features.decide(probabilities, decision)
+        levels: npt.NDArray[np.int64] = features.decide(probabilities, self.decision)
         return levels

@@ -77,7 +77,7 @@ def sha256_of(path: Path) -> str:
 
 
 def model_ref(model: OnnxModel) -> ModelRef:
-    return ModelRef(name=model.metadata.name, version=model.metadata.version, sha256=model.metadata.sha256)
+    return model.ref
 
 
 def _self_check(model: OnnxModel) -> None:
