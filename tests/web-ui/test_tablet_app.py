@@ -65,6 +65,15 @@ def list_ids(page: Any) -> list[int]:
     return [int(x) for x in page.locator(".victim-row").evaluate_all("rs => rs.map(r => r.dataset.victimId)")]
 
 
+def wait_list(page: Any, site: Any, check: Any, what: str, timeout_s: float = 5) -> None:
+    """Wait until check(list ids) holds; on failure say what the tablet and the hub had."""
+    try:
+        wait_until(lambda: check(list_ids(page)), timeout_s, what)
+    except pytest.fail.Exception:
+        hub = [(v["id"], v["acuity"], v["state"]) for v in site.victims()]
+        pytest.fail(f"{what}: the tablet lists {list_ids(page)}, the hub has {hub}")
+
+
 def small_targets(page: Any) -> list[str]:
     """Visible controls smaller than 44 x 44 CSS px (gloved fingers)."""
     result: list[str] = page.evaluate(
@@ -136,7 +145,7 @@ def test_a_live_update_arrives_over_the_websocket(
     site.status("r1", 9, 12, 1.2)
 
     # Same acuity as b, found later: right after b.
-    wait_until(lambda: list_ids(page)[:2] == [seeded.b, new], 5, "the new ESI 1 victim in the list")
+    wait_list(page, site, lambda ids: ids[:2] == [seeded.b, new], "the new ESI 1 victim in the list")
     page.locator("[data-testid=alert]", has_text=f"victim #{new}").wait_for()
     wait_until(lambda: robot.get_attribute("data-x") == "9", 5, "the robot marker to move")
     assert x_before != "9"
