@@ -288,8 +288,6 @@ class Site:
 
 @pytest.fixture(scope="module")
 def site(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Site]:
-    if not CHROMIUM.exists():
-        pytest.fail("Debian's chromium is missing: `make setup` installs it (scripts/apt-packages.txt)")
     tmp = tmp_path_factory.mktemp("web-ui")
     triage = ThreadingHTTPServer(("127.0.0.1", 0), TriageStandIn)
     threading.Thread(target=triage.serve_forever, daemon=True).start()
@@ -311,6 +309,9 @@ def site(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Site]:
 @pytest.fixture(scope="module")
 def browser() -> Iterator[Any]:
     from playwright.sync_api import sync_playwright
+
+    if not CHROMIUM.exists():
+        pytest.fail("Debian's chromium is missing: `make setup` installs it (scripts/apt-packages.txt)")
 
     with sync_playwright() as playwright:
         chromium = playwright.chromium.launch(
