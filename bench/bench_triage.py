@@ -22,6 +22,7 @@ model nobody ships, so the benchmark reports that and stops. Bounded: about 2 mi
 """
 
 import asyncio
+import json
 import math
 import os
 import socket
@@ -38,10 +39,10 @@ import httpx
 import numpy as np
 import numpy.typing as npt
 
-from artemis_shared.triage import TriageBatchResponse, TriageRequest, TriageResponse
+from artemis_shared.triage import TriageBatchRequest, TriageBatchResponse, TriageRequest, TriageResponse
 from artemis_triage.assessment.service import assess_batch, assess_one
 from artemis_triage.config import DEFAULT_MODEL_DIR
-from artemis_triage.model.encoding import encode_one
+from artemis_triage.model.encoding import encode_batch, encode_one
 from artemis_triage.model.inference import OnnxModel
 from artemis_triage.model.registry import load_model
 from artemis_triage.rules import esi
@@ -329,26 +330,34 @@ def _per_call_us(function: Callable[[], Any], repeats: int) -> float:
     return round((time.perf_counter() - started) / repeats * 1e6, 1)
 
 
+def _rows_per_s(function: Callable[[], Any], rows: int, repeats: int = 20) -> int:
+    return round(rows / (_per_call_us(function, repeats) / 1e6))
+
+
 def _in_process_figures(model: OnnxModel, model_dir: Path) -> dict[str, Any]:
     requests = [TriageRequest(**PATIENTS[i % len(PATIENTS)]) for i in range(1000)]
+    body = json.dumps({"items": [PATIENTS[i % len(PATIENTS)] for i in range(1000)]}).encode()
     spec = model.metadata.preprocessing
     matrix = encode_one(requests[0], spec)
     replay = TorchReplay(model_dir / "model.onnx")
-    started = time.perf_counter()
-    for _ in range(20):
-        TriageBatchResponse.model_validate(assess_batch(requests, model))
-    core_rows_per_s = round(20 * len(requests) / (time.perf_counter() - started))
     big = np.repeat(matrix, 1000, axis=0)
+
+    def endpoint_work() -> bytes:  # what POST /v1/triage/batch does, minus HTTP
+        batch = TriageBatchRequest.model_validate_json(body)
+        return TriageBatchResponse.model_validate(assess_batch(batch.items, model)).model_dump_json().encode()
+
     return {
         "single_assess_us": _per_call_us(
             lambda: TriageResponse.model_validate(assess_one(requests[0], model)), 2000
         ),
         "onnxruntime_one_row_us": _per_call_us(lambda: model.probabilities(matrix), 5000),
         "torch_replay_one_row_us": _per_call_us(lambda: replay(matrix), 2000),
-        "onnxruntime_1000_rows_per_s": round(
-            1000 / (_per_call_us(lambda: model.probabilities(big), 200) / 1e6)
+        "onnxruntime_only_rows_per_s": _rows_per_s(lambda: model.probabilities(big), 1000, 200),
+        "batch_model_path_rows_per_s": _rows_per_s(
+            lambda: model.levels(model.probabilities(encode_batch(requests, spec))), 1000
         ),
-        "batch_core_rows_per_s": core_rows_per_s,
+        "batch_assess_rows_per_s": _rows_per_s(lambda: assess_batch(requests, model), 1000),
+        "batch_with_json_and_validation_rows_per_s": _rows_per_s(endpoint_work, 1000),
     }
 
 
@@ -453,6 +462,4 @@ def run() -> dict[str, Any]:
 
 
 if __name__ == "__main__":
-    import json
-
     print(json.dumps(run(), indent=2))

@@ -97,8 +97,18 @@ class Reading(NamedTuple):
 
     @classmethod
     def of_batch(cls, requests: Sequence[TriageRequest]) -> "Reading":
-        singles = [cls.of(r) for r in requests]
-        return cls(*(np.array(column) for column in zip(*singles, strict=True)))
+        def column(name: str) -> npt.NDArray[np.float64]:
+            return np.array([_value(getattr(r, name)) for r in requests], dtype=np.float64)
+
+        age = column("age_years")
+        bands = np.array(DANGER_ZONE)
+        # The first band whose upper age bound is above the age; unknown age -> the adult band.
+        band = np.searchsorted(bands[:, 0], np.nan_to_num(age, nan=ADULT_FROM_YEARS), side="right")
+        avpu = np.array([math.nan if r.mental_status is None else AVPU[r.mental_status] for r in requests])
+        hr, rr, spo2 = column("heart_rate_bpm"), column("resp_rate_per_min"), column("spo2_pct")
+        sbp, temp = column("systolic_bp_mmhg"), column("temperature_c")
+        adult = np.isnan(age) | (age >= ADULT_FROM_YEARS)
+        return cls(age, adult, hr, rr, spo2, sbp, temp, avpu, bands[band, 1], bands[band, 2])
 
 
 @dataclass(frozen=True)
