@@ -21,6 +21,7 @@ from artemis_hub.ingest.views import router as ingest_router
 from artemis_hub.ingest.worker import IngestWorker
 from artemis_hub.robot.views import router as robot_router
 from artemis_hub.triage.client import TriageClient
+from artemis_hub.triage.leader import TriageLeadership
 from artemis_hub.triage.worker import TriageWorker
 from artemis_hub.victim.views import router as victim_router
 from artemis_shared.messages import RobotMessage
@@ -39,6 +40,7 @@ def _workers(app: FastAPI, zenoh_session: Any) -> tuple[IngestWorker, TriageWork
         settings.incident_id,
         settings.triage_retry_s,
         on_change=signal.notify_threadsafe,
+        leadership=TriageLeadership(app.state.engine, settings.incident_id),
     )
 
     def on_stored(messages: Sequence[RobotMessage]) -> None:
@@ -124,7 +126,7 @@ def create_app(settings: HubSettings | None = None) -> FastAPI:
     with transaction(factory) as session:
         ensure_incident(session, settings.incident_id, settings.incident_name)
     app = FastAPI(title="ARTEMIS incident server", version="0.2.0", lifespan=lifespan)
-    app.state.settings, app.state.session_factory = settings, factory
+    app.state.settings, app.state.session_factory, app.state.engine = settings, factory, engine
     app.state.principals, app.state.change_signal = settings.principals(), ChangeSignal()
     api = APIRouter(prefix="/api/v1")
     for router in (victim_router, robot_router, incident_router, event_router, ingest_router):

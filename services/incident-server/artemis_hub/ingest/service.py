@@ -10,7 +10,9 @@ from dataclasses import dataclass, field
 from datetime import timedelta
 from typing import Any, cast
 
-from sqlalchemy import Table, insert, select
+from sqlalchemy import Table, insert
+from sqlalchemy.dialects.postgresql import insert as postgresql_insert
+from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 from sqlalchemy.orm import Session
 
 from artemis_hub.database.core import Base
@@ -58,31 +60,36 @@ class Batch:
             self.victims.append(victim)
 
 
-def already_stored(session: Session, incident_id: str, message_ids: Sequence[str]) -> set[str]:
-    rows = session.scalars(
-        select(RobotMessageRecord.message_id).where(
-            RobotMessageRecord.incident_id == incident_id, RobotMessageRecord.message_id.in_(message_ids)
-        )
+def insert_new(session: Session, messages: Sequence[RobotMessage]) -> set[str]:
+    """Log the messages; the ids of those not logged before. The unique key is the idempotency gate:
+    with several hubs on one database, the first to insert a message applies it, the others skip it."""
+    dialect = session.get_bind().dialect.name
+    insert_fn = postgresql_insert if dialect == "postgresql" else sqlite_insert
+    statement = (
+        insert_fn(_table(RobotMessageRecord))
+        .on_conflict_do_nothing(index_elements=["incident_id", "message_id"])
+        .returning(RobotMessageRecord.message_id)
     )
-    return set(rows)
+    return set(session.scalars(statement, [_record(m) for m in messages]))
 
 
 def store_batch(
     session: Session, incident_id: str, messages: Sequence[RobotMessage], policy: MergePolicy | None = None
 ) -> list[RobotMessage]:
     """Store the messages not seen before (duplicates inside the batch too); return those stored."""
-    messages = _with_bundled_parts(messages)
-    seen = already_stored(session, incident_id, [m.message_id for m in messages])
-    fresh = _unique_in_order(messages, seen, incident_id)
+    unique = _unique_in_order(_with_bundled_parts(messages), incident_id)
+    if not unique:
+        return []
+    new_ids = insert_new(session, unique)
+    fresh = [m for m in unique if m.message_id in new_ids]
     if not fresh:
         return []
     with session.no_autoflush:
         batch = _load(session, incident_id, fresh)
         for message in fresh:
             _apply(session, message, batch)
-    # Core inserts (executemany), not ORM objects: the log and tracks are most of a fleet's traffic.
-    session.execute(insert(_table(RobotMessageRecord)), [_record(m) for m in fresh])
     if batch.track_rows:
+        # Core executemany, not ORM objects: tracks are a large share of a fleet's traffic.
         session.execute(insert(_table(TrackPoint)), batch.track_rows)
     _settle(session, incident_id, batch, policy or MergePolicy())
     return fresh
@@ -100,12 +107,10 @@ def _load(session: Session, incident_id: str, messages: Sequence[RobotMessage]) 
     )
 
 
-def _unique_in_order(
-    messages: Sequence[RobotMessage], seen: set[str], incident_id: str
-) -> list[RobotMessage]:
+def _unique_in_order(messages: Sequence[RobotMessage], incident_id: str) -> list[RobotMessage]:
     unique: dict[str, RobotMessage] = {}
     for message in messages:
-        if message.message_id not in seen and message.incident_id == incident_id:
+        if message.incident_id == incident_id:
             unique.setdefault(message.message_id, message)
     return sorted(unique.values(), key=lambda m: (m.robot_id, m.seq))
 

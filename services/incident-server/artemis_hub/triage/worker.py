@@ -7,6 +7,7 @@ from collections.abc import Callable
 from sqlalchemy.orm import Session, sessionmaker
 
 from artemis_hub.triage.client import TriageClient
+from artemis_hub.triage.leader import TriageLeadership
 from artemis_hub.triage.service import triage_pending
 
 log = logging.getLogger(__name__)
@@ -20,7 +21,9 @@ class TriageWorker:
         incident_id: str,
         retry_s: float,
         on_change: Callable[[], None] | None = None,
+        leadership: TriageLeadership | None = None,
     ) -> None:
+        self._leadership = leadership
         self._on_change = on_change
         self._factory = factory
         self._client = client
@@ -42,11 +45,14 @@ class TriageWorker:
         self._wake.set()
         self._thread.join(timeout=10)
         self._client.close()
+        if self._leadership is not None:
+            self._leadership.release()
 
     def _run(self) -> None:
         while not self._stop.is_set():
             try:
-                triage_pending(self._factory, self._client, self._incident_id)
+                if self._leadership is None or self._leadership.held():
+                    triage_pending(self._factory, self._client, self._incident_id)
                 if self._on_change is not None:
                     self._on_change()
             except Exception:
