@@ -12,6 +12,8 @@ import pytest
 from helpers.hub import RESPONDER
 from helpers.processes import wait_until
 
+from artemis_shared.messages import Measurement, VitalsReading
+
 pytestmark = [pytest.mark.browser, pytest.mark.e2e, pytest.mark.timeout(90)]
 
 LANDSCAPE = (1280, 800)
@@ -175,10 +177,27 @@ def test_an_override_with_its_reason_appears_in_the_history(
     detail.locator('[data-acuity="2"]').click()
     detail.locator("[data-testid=override-submit]").click()  # no reason yet: refused in the form
     detail.locator(".override-form .message.error").wait_for()
-    assert len(site.victim_detail(seeded.a)["assessments"]) == 1
+    assert len(site.victim_detail(seeded.a)["assessments"]) == 1  # nothing was sent
 
     reason = "pale and sweating, radial pulse weak"
     detail.locator("#override-reason").fill(reason)
+    # New vitals arrive while the medic is typing: the view re-draws, the draft must survive it.
+    site.ingest(
+        VitalsReading(
+            incident_id="inc",
+            robot_id="r1",
+            encounter_id="r1-alice",
+            seq=site.next_seq("r1"),
+            sensor="radar-hr",
+            heart_rate_bpm=Measurement(value=131),
+        )
+    )
+    detail.locator("table.vitals", has_text="131 bpm").wait_for()
+    # The new vitals are re-triaged (the model's row joins the history): let that land first, so
+    # that the override below is the newest entry.
+    wait_until(lambda: len(site.victim_detail(seeded.a)["assessments"]) == 2, 10, "the re-triage")
+    assert detail.locator("#override-reason").input_value() == reason
+    assert detail.locator('[data-acuity="2"]').get_attribute("aria-pressed") == "true"
     detail.locator("[data-testid=override-submit]").click()
     newest = detail.locator("[data-testid=history-item]").first
     newest.locator(".history-reason", has_text=reason).wait_for()

@@ -29,6 +29,11 @@ export class VictimDetail {
     this.snapshotPath = null;
     this.overrideOpen = false;
     this.pendingDeceased = false;
+    // What the responder has typed or chosen survives re-renders (a stream event for this victim
+    // re-draws the view, possibly while someone is typing a reason with gloves on).
+    this.draft = null; // {acuity, category, reason} while the override form is open
+    this.dupReason = "";
+    this.mergeOther = "";
     this.message = null; // {text, error}
     this.loadSerial = 0;
     store.subscribe((change) => {
@@ -40,6 +45,9 @@ export class VictimDetail {
     if (victimId !== this.victimId) {
       this.overrideOpen = false;
       this.pendingDeceased = false;
+      this.draft = null;
+      this.dupReason = "";
+      this.mergeOther = "";
       this.message = null;
       this.data = null;
     }
@@ -65,8 +73,10 @@ export class VictimDetail {
         this.message = { text: `Victim #${id} was merged into #${data.merged_into_id}.`, error: false };
         return this.open(data.merged_into_id);
       }
+      const unchanged = this.data && JSON.stringify(this.data) === JSON.stringify(data);
       this.data = data;
       await this.loadSnapshot(data.snapshot_url);
+      if (unchanged && !this.dirty) return; // nothing new: leave the view (and any finger on it) alone
     } catch (error) {
       if (error instanceof ApiError && error.unauthorised) return this.onUnauthorised(error.message);
       if (serial === this.loadSerial) this.message = { text: `Could not load victim #${id}: ${error.message}`, error: true };
@@ -93,17 +103,23 @@ export class VictimDetail {
       this.message = { text: done, error: false };
       this.overrideOpen = false;
       this.pendingDeceased = false;
+      this.draft = null;
+      this.dupReason = "";
+      this.mergeOther = "";
     } catch (error) {
       const text = error instanceof ApiError && error.status === 403 ? "This token may only read: sign in with a responder token to act." : error.message;
       this.message = { text: `Not saved: ${text}`, error: true };
     }
+    this.dirty = true; // the message changed even if the victim did not
     await this.reload();
   }
 
   // ---- rendering ----------------------------------------------------------------------------
 
   render() {
+    this.dirty = false;
     const v = this.data;
+    const focusedId = document.activeElement?.id;
     const header = h(
       "div",
       { class: "detail-head" },
@@ -129,6 +145,7 @@ export class VictimDetail {
     // The outcome of an action stays in sight above the scrolling part, wherever the button was.
     this.root.replaceChildren(...[header, this.messageBox(), body].filter(Boolean));
     body.scrollTop = scrollTop;
+    if (focusedId) document.getElementById(focusedId)?.focus({ preventScroll: true });
   }
 
   messageBox() {
@@ -176,7 +193,7 @@ export class VictimDetail {
       ),
       h(
         "button",
-        { type: "button", class: "btn", "aria-expanded": String(this.overrideOpen), onclick: () => ((this.overrideOpen = !this.overrideOpen), this.render()) },
+        { type: "button", class: "btn", "aria-expanded": String(this.overrideOpen), onclick: () => ((this.overrideOpen = !this.overrideOpen), (this.draft = null), this.render()) },
         this.overrideOpen ? "Cancel change" : "Change acuity…",
       ),
     );
@@ -209,19 +226,21 @@ export class VictimDetail {
   }
 
   overrideForm(v) {
-    let acuity = v.acuity ?? 1;
-    let category = v.mci_category ?? DEFAULT_CATEGORY[acuity];
+    this.draft ??= { acuity: v.acuity ?? 1, category: v.mci_category ?? DEFAULT_CATEGORY[v.acuity ?? 1], reason: "" };
+    const draft = this.draft;
     const reason = h("textarea", { id: "override-reason", rows: 2, minlength: 3, maxlength: 1000, required: true, placeholder: "Why? (required, kept in the history)" });
+    reason.value = draft.reason;
+    reason.addEventListener("input", () => (draft.reason = reason.value));
     const error = h("p", { class: "message error", hidden: true, role: "alert" });
     const levelButtons = [1, 2, 3, 4, 5].map((level) =>
-      h("button", { type: "button", class: "choice", "data-acuity": level, onclick: () => ((acuity = level), (category = DEFAULT_CATEGORY[level]), refresh()) }, `ESI ${level}`),
+      h("button", { type: "button", class: "choice", "data-acuity": level, onclick: () => ((draft.acuity = level), (draft.category = DEFAULT_CATEGORY[level]), refresh()) }, `ESI ${level}`),
     );
     const categoryButtons = Object.entries(CATEGORIES).map(([key, c]) =>
-      h("button", { type: "button", class: `choice tag-${c.colour}`, "data-category": key, onclick: () => ((category = key), refresh()) }, c.label),
+      h("button", { type: "button", class: `choice tag-${c.colour}`, "data-category": key, onclick: () => ((draft.category = key), refresh()) }, c.label),
     );
     const refresh = () => {
-      for (const b of levelButtons) b.setAttribute("aria-pressed", String(Number(b.dataset.acuity) === acuity));
-      for (const b of categoryButtons) b.setAttribute("aria-pressed", String(b.dataset.category === category));
+      for (const b of levelButtons) b.setAttribute("aria-pressed", String(Number(b.dataset.acuity) === draft.acuity));
+      for (const b of categoryButtons) b.setAttribute("aria-pressed", String(b.dataset.category === draft.category));
     };
     refresh();
     const submit = () => {
@@ -232,6 +251,7 @@ export class VictimDetail {
         reason.focus();
         return;
       }
+      const { acuity, category } = draft;
       this.act("override", { acuity, mci_category: category, reason: text }, `Acuity set to ESI ${acuity} (${CATEGORIES[category].label}).`);
     };
     return h(
@@ -338,6 +358,8 @@ export class VictimDetail {
 
   duplicatesSection(v) {
     const reason = h("input", { type: "text", id: "dup-reason", maxlength: 200, placeholder: "Why? (required)", autocomplete: "off" });
+    reason.value = this.dupReason;
+    reason.addEventListener("input", () => (this.dupReason = reason.value));
     const needReason = () => {
       const text = reason.value.trim();
       if (text.length >= 3) return text;
@@ -357,6 +379,8 @@ export class VictimDetail {
       h("option", { value: "" }, "Choose the other report…"),
       others.map(({ o, d }) => h("option", { value: o.id }, `#${o.id} · ${tagOf(o).label} · ${Number.isFinite(d) ? `${d.toFixed(1)} m away` : "position unknown"}`)),
     );
+    select.value = this.mergeOther;
+    select.addEventListener("change", () => (this.mergeOther = select.value));
     const merge = h(
       "button",
       {
