@@ -45,7 +45,6 @@ from artemis_triage.config import DEFAULT_MODEL_DIR
 from artemis_triage.model.encoding import encode_batch, encode_one
 from artemis_triage.model.inference import OnnxModel
 from artemis_triage.model.registry import load_model
-from artemis_triage.rules import esi
 
 BIN = Path(sys.executable).parent
 SERVER_CPU, CLIENT_CPU = 0, 1
@@ -161,6 +160,18 @@ async def _closed_loop(base: str, concurrency: int, total: int) -> dict[str, flo
         return _summary(latencies, time.perf_counter() - started, errors)
 
 
+async def _floor(base: str, total: int) -> dict[str, float]:
+    latencies: list[float] = []
+    async with httpx.AsyncClient(base_url=base, timeout=10) as client:
+        await client.get("/healthz")
+        started = time.perf_counter()
+        for _ in range(total):
+            sent = time.perf_counter()
+            await client.get("/healthz")
+            latencies.append(time.perf_counter() - sent)
+        return _summary(latencies, time.perf_counter() - started, 0)
+
+
 async def _open_loop(base: str, rate_rps: float, duration_s: float) -> dict[str, float]:
     latencies: list[float] = []
     lateness: list[float] = []
@@ -205,7 +216,8 @@ async def _batches(base: str, rows: int, repeats: int) -> dict[str, float]:
 
 
 def _http_figures(base: str) -> dict[str, Any]:
-    figures: dict[str, Any] = {}
+    # The floor of this generator + HTTP stack: an endpoint that does no work at all.
+    figures: dict[str, Any] = {"floor_get_healthz_c1": asyncio.run(_floor(base, 2000))}
     for concurrency, total in ((1, 2000), (8, 4000), (32, 4000)):
         figures[f"c{concurrency}"] = asyncio.run(_closed_loop(base, concurrency, total))
     figures["open_loop_500rps"] = asyncio.run(_open_loop(base, 500.0, 10.0))
@@ -368,7 +380,8 @@ REFERENCE = {"heart_rate_bpm": 80.0, "resp_rate_per_min": 16.0, "spo2_pct": 100.
 STEPS = (0.05, 0.1, 0.2, 0.4)  # relative changes, in the worsening direction
 
 
-def _ktas_requests() -> list[TriageRequest]:
+def _ktas_requests() -> tuple[list[TriageRequest], list[int]]:
+    """KTAS rows the contract accepts, and their expert level (``KTAS_expert``)."""
     from artemis_triage.training import ktas
 
     columns = [
@@ -385,16 +398,28 @@ def _ktas_requests() -> list[TriageRequest]:
         "injury",
         "chief_complaint",
     ]
-    out = []
-    for row in ktas.load()[columns].to_dict("records"):
+    frame = ktas.load()
+    requests, labels = [], []
+    for row, label in zip(frame[columns].to_dict("records"), frame["label"].tolist(), strict=True):
         fields = {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in row.items()}
         fields["injury"] = None if fields["injury"] is None else bool(fields["injury"])
         fields["pain_0_10"] = None if fields["pain_0_10"] is None else int(fields["pain_0_10"])
         try:
-            out.append(TriageRequest(**fields))
+            requests.append(TriageRequest(**fields))
         except ValueError:
             continue  # e.g. diastolic above systolic: refused by the contract, as in the API
-    return out
+        labels.append(int(label))
+    return requests, labels
+
+
+def _agreement(predicted: Sequence[int], expert: Sequence[int]) -> dict[str, float]:
+    p, y = np.asarray(predicted), np.asarray(expert)
+    return {
+        "accuracy": round(float(np.mean(p == y)), 4),
+        "under_triage": round(float(np.mean(p > y)), 4),
+        "over_triage": round(float(np.mean(p < y)), 4),
+        "recall_levels_1_2": round(float(np.mean(p[y <= 2] <= 2)), 4),
+    }
 
 
 def _worse(request: TriageRequest, vital: str, step: float) -> TriageRequest | None:
@@ -408,34 +433,33 @@ def _worse(request: TriageRequest, vital: str, step: float) -> TriageRequest | N
         return None  # past a possible value, or diastolic now above systolic
 
 
+def _model_levels(model: OnnxModel, requests: Sequence[TriageRequest]) -> npt.NDArray[np.int64]:
+    return model.levels(model.probabilities(encode_batch(requests, model.metadata.preprocessing)))
+
+
 def _quality_figures(model: OnnxModel) -> dict[str, Any]:
-    requests = _ktas_requests()
+    requests, expert = _ktas_requests()
     answers = assess_batch(requests, model)["results"]
-    model_levels = model.levels(
-        model.probabilities(np.vstack([encode_one(r, model.metadata.preprocessing) for r in requests]))
-    )
-    changed = sum(a["acuity"] != m for a, m in zip(answers, model_levels.tolist(), strict=True))
+    own = _model_levels(model, requests).tolist()
+    served = [a["acuity"] for a in answers]
     pairs = violations_model = violations_service = 0
-    for request, answer, own in zip(requests, answers, model_levels.tolist(), strict=True):
+    for request, answer, level in zip(requests, served, own, strict=True):
         worse = [
             w for vital in REFERENCE for step in STEPS if (w := _worse(request, vital, step)) is not None
         ]
-        if not worse:
-            continue
-        worse_answers = assess_batch(worse, model)["results"]
-        worse_own = model.levels(
-            model.probabilities(np.vstack([encode_one(w, model.metadata.preprocessing) for w in worse]))
-        )
-        pairs += len(worse)
-        violations_service += sum(w["acuity"] > answer["acuity"] for w in worse_answers)
-        violations_model += int((worse_own > own).sum())
+        if worse:
+            pairs += len(worse)
+            violations_service += sum(a["acuity"] > answer for a in assess_batch(worse, model)["results"])
+            violations_model += int((_model_levels(model, worse) > level).sum())
     return {
         "ktas_rows": len(requests),
-        "rules_changed_level_share": round(changed / len(requests), 4),
+        "note": "the shipped model was trained on 80% of these rows: in-sample, shows the rules' effect",
+        "vs_expert_model_alone": _agreement(own, expert),
+        "vs_expert_with_rules": _agreement(served, expert),
+        "rules_changed_level_share": round(float(np.mean(np.asarray(served) != np.asarray(own))), 4),
         "monotonicity_pairs": pairs,
         "less_urgent_after_worsening_model_alone_share": round(violations_model / pairs, 4),
         "less_urgent_after_worsening_service_share": round(violations_service / pairs, 4),
-        "esi_floor_rule_count": len(esi.ESI_RULES),
     }
 
 
