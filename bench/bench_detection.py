@@ -45,7 +45,7 @@ def _frame_has_person(
         walks=False,
         responsive=True,
         photo=photo,
-        facing_rad=math.pi + turn,
+        facing_rad=math.remainder(math.pi + turn, math.tau),
     )
     scene = Scene(name="bench", seed=0, width_m=30, height_m=20, rubble=[], victims=[victim])
     world = World(scene, [RobotStart("r1", 1.0, 10.0, 0.0)])
