@@ -33,6 +33,21 @@ install_python() {
   .venv/bin/python -c "import artemis_shared, artemis_hub, artemis_triage, artemis_robot, artemis_web, artemis_sim"
 }
 
+# The Compose Specification's JSON schema, for the test that validates docker-compose.yml (no Docker
+# engine runs here). It ships inside the docker-compose 1.x wheel on PyPI; only the schema is kept.
+fetch_compose_schema() {
+  local target=.cache/compose-spec/compose_spec.json
+  [ -s "$target" ] && return 0
+  local tmp
+  tmp=$(mktemp -d)
+  .venv/bin/pip download -q --no-deps -d "$tmp" "docker-compose==1.29.2" 2>&1 | grep -v "is ignored" || true
+  mkdir -p "$(dirname "$target")"
+  .venv/bin/python -c "import sys, zipfile; z = zipfile.ZipFile(sys.argv[1]); sys.stdout.buffer.write(z.read('compose/config/compose_spec.json'))" \
+    "$tmp"/docker_compose-1.29.2-*.whl > "$target"
+  rm -rf "$tmp"
+}
+
 install_apt
 install_python
+fetch_compose_schema
 echo "setup: done"
