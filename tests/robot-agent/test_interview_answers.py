@@ -28,6 +28,7 @@ def test_pain_is_the_one_number_on_the_scale() -> None:
     assert pain_score("The pain is 8.") == 8
     assert pain_score("seven out of ten") == 7
     assert pain_score("8 out of 10.") == 8
+    assert pain_score("8/10") == pain_score("8.10") == 8  # how Whisper writes "eight out of ten"
     assert pain_score("It is a twelve") is None  # off the 0-10 scale: ask again, don't clamp
     assert pain_score("five or six") is None  # two answers: ask again
     assert pain_score("no pain") == 0

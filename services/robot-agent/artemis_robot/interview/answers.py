@@ -73,6 +73,7 @@ def one_whole_number(text: str | None, low: float, high: float) -> int | None:
     return int(value) if value == int(value) else None
 
 
+_SCORE_SLASH_TEN = re.compile(r"\b(\d{1,2})\s*[./]\s*10\b")
 _OUT_OF_TEN = re.compile(r"\b(out of|of|over) (10|ten)\b")
 
 
@@ -83,6 +84,7 @@ def pain_score(text: str | None) -> int | None:
     said = text.lower()
     if re.search(r"\bno pain\b|\bdoesn ?t hurt\b|\bnot hurt", said):
         return 0
+    said = _SCORE_SLASH_TEN.sub(r"\1", said)  # Whisper writes "eight out of ten" as 8/10 or 8.10
     return one_whole_number(_OUT_OF_TEN.sub(" ", said), 0, 10)
 
 

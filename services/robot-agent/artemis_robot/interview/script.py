@@ -18,7 +18,7 @@ class Question:
     question_id: str
     text: str
     kind: AnswerKind
-    listen_s: float = 6.0  # how long the robot listens (or watches) after speaking
+    listen_s: float = 5.0  # how long the robot listens (or watches) after speaking
     attempts: int = 2  # how often it is asked at most
     reask_silent: str = "I did not hear you."  # said before the question when nothing was heard
     reask_unclear: str = "Sorry, I did not understand."  # ... when the answer did not fit
@@ -34,7 +34,7 @@ HEAR_ME = Question(
     "hear_me", "I am a rescue robot. Help is coming. Can you hear me?", AnswerKind.ACKNOWLEDGE,
     listen_s=5.0, attempts=3, reask_silent="Hello? Please answer if you can.",
 )  # fmt: skip
-COMPLAINT = Question("complaint", "What happened? Where does it hurt?", AnswerKind.COMPLAINT, listen_s=8.0)
+COMPLAINT = Question("complaint", "What happened? Where does it hurt?", AnswerKind.COMPLAINT, listen_s=7.0)
 PAIN = Question("pain", "How bad is the pain, from 0 to 10?", AnswerKind.PAIN)
 AGE = Question("age", "How old are you?", AnswerKind.AGE)
 RAISE_ARM = Question(
