@@ -51,7 +51,7 @@ def test_compose_file_is_valid_against_the_compose_specification() -> None:
 
 
 def test_every_secret_is_required_and_listed_in_the_example() -> None:
-    assert SECRETS <= _example_env().keys()
+    assert _example_env().keys() >= SECRETS
     for name in SECRETS:
         env = _example_env() | {name: ""}
         with pytest.raises(ValueError, match=name):
