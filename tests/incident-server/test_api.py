@@ -1,6 +1,7 @@
 """The hub's REST API on both databases: roles, responder actions, history, audit, FHIR, route."""
 
 from collections.abc import Iterator
+from datetime import UTC, datetime, timedelta
 from typing import Any
 
 import pytest
@@ -228,3 +229,39 @@ def test_route_visits_the_most_urgent_first(client: TestClient) -> None:
     ] == [2, 1, 3]
     assert route["stops"][0]["victim_id"] == 2 and route["method"] == "exact"
     assert client.get("/api/v1/incidents/inc/route?from=nowhere", headers=headers).status_code == 422
+
+
+def test_detail_lists_merges_so_a_tablet_can_undo_them(client: TestClient) -> None:
+    seed(client)
+    headers = bearer(RESPONDER)
+    client.post(
+        "/api/v1/victims/1/merge", json={"other_victim_id": 3, "reason": "same person"}, headers=headers
+    )
+    (merge,) = client.get("/api/v1/victims/1", headers=headers).json()["merges"]
+    assert (merge["survivor_id"], merge["absorbed_id"], merge["actor"], merge["undone_at"]) == (
+        1,
+        3,
+        "medic-1",
+        None,
+    )
+
+
+def test_sightings_far_apart_in_time_are_not_merged(client: TestClient) -> None:
+    seed(client)
+    long_ago = detection("r2", "old", 1, 5.2, 5.1).model_copy(
+        update={"created_at": datetime.now(UTC) - timedelta(hours=2)}
+    )
+    ingest(client, long_ago)
+    assert client.get("/api/v1/victims", headers=bearer(RESPONDER)).json()["total"] == 4
+
+
+def test_the_hub_names_its_incident_and_streams_site_changes(client: TestClient) -> None:
+    assert client.get("/api/v1/incident", headers=bearer(EMS)).json()["id"] == "inc"
+    site = {
+        "width_m": 40,
+        "height_m": 30,
+        "obstacles": [{"x_min_m": 1, "y_min_m": 1, "x_max_m": 2, "y_max_m": 3}],
+    }
+    client.put("/api/v1/incidents/inc/site", json=site, headers=bearer(ADMIN))
+    events = client.get("/api/v1/events", headers=bearer(EMS)).json()
+    assert [e["payload"]["height_m"] for e in events if e["kind"] == "site"] == [30]

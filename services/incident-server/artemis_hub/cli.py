@@ -8,6 +8,7 @@ from pydantic import ValidationError
 
 from artemis_hub.config import HubSettings
 from artemis_hub.main import create_app
+from artemis_shared.logs import serve
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -30,4 +31,4 @@ def main(argv: list[str] | None = None) -> None:
             f"artemis-hub: bad settings: {problems} (tokens: ARTEMIS_TOKENS='role:name:token,…')"
         ) from None
     logging.basicConfig(level=logging.INFO, format="%(asctime)s hub %(levelname)s %(name)s: %(message)s")
-    uvicorn.run(create_app(settings), host=settings.host, port=settings.port, log_level="info")
+    serve(uvicorn.Config(create_app(settings), host=settings.host, port=settings.port, log_level="info"))

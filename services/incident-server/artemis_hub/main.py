@@ -16,6 +16,7 @@ from artemis_hub.event.service import audit
 from artemis_hub.event.signal import ChangeSignal
 from artemis_hub.event.views import router as event_router
 from artemis_hub.incident.service import ensure_incident
+from artemis_hub.incident.views import current_router as current_incident_router
 from artemis_hub.incident.views import router as incident_router
 from artemis_hub.ingest.views import router as ingest_router
 from artemis_hub.ingest.worker import IngestWorker
@@ -129,7 +130,14 @@ def create_app(settings: HubSettings | None = None) -> FastAPI:
     app.state.settings, app.state.session_factory, app.state.engine = settings, factory, engine
     app.state.principals, app.state.change_signal = settings.principals(), ChangeSignal()
     api = APIRouter(prefix="/api/v1")
-    for router in (victim_router, robot_router, incident_router, event_router, ingest_router):
+    for router in (
+        victim_router,
+        robot_router,
+        current_incident_router,
+        incident_router,
+        event_router,
+        ingest_router,
+    ):
         api.include_router(router)
     app.include_router(api)
     app.middleware("http")(audit_requests)

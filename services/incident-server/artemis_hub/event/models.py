@@ -16,6 +16,7 @@ class EventKind(StrEnum):
     ROBOT = "robot"  # a robot's status (position, battery, mode)
     TRACK = "track"  # new track points of a robot
     MERGE = "merge"  # two victims became one, or a merge was undone
+    SITE = "site"  # the site map (extent, rubble) was set
 
 
 class Event(Base):

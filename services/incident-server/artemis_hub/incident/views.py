@@ -7,7 +7,9 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from artemis_hub.database.core import transaction
-from artemis_hub.deps import Admin, FactoryDep, Reader, SessionDep
+from artemis_hub.deps import Admin, FactoryDep, Reader, SessionDep, SettingsDep
+from artemis_hub.event.models import EventKind
+from artemis_hub.event.service import emit
 from artemis_hub.fhir.service import bundle, victim_resources
 from artemis_hub.incident.models import Incident, IncidentRead, SiteMap
 from artemis_hub.incident.service import set_site
@@ -17,6 +19,7 @@ from artemis_hub.victim.service import detail, list_victims
 from artemis_shared.timeutil import utc_now
 
 router = APIRouter(prefix="/incidents", tags=["incidents"])
+current_router = APIRouter(tags=["incidents"])
 
 
 def _incident(session: Session, incident_id: str) -> Incident:
@@ -24,6 +27,12 @@ def _incident(session: Session, incident_id: str) -> Incident:
     if incident is None:
         raise HTTPException(404, f"no incident {incident_id!r}")
     return incident
+
+
+@current_router.get("/incident", response_model=IncidentRead)
+def read_current_incident(session: SessionDep, settings: SettingsDep, _who: Reader) -> IncidentRead:
+    """The incident this hub serves."""
+    return IncidentRead.model_validate(_incident(session, settings.incident_id))
 
 
 @router.get("", response_model=list[IncidentRead])
@@ -44,6 +53,7 @@ def put_site(incident_id: str, site: SiteMap, factory: FactoryDep, _who: Admin) 
     with transaction(factory) as session:
         incident = _incident(session, incident_id)
         set_site(session, incident, site)
+        emit(session, incident.id, EventKind.SITE, site.model_dump(mode="json"))
         return IncidentRead.model_validate(incident)
 
 

@@ -131,6 +131,16 @@ class AssessmentRead(BaseModel):
     reason: str | None
 
 
+class MergeRead(BaseModel):
+    id: int
+    survivor_id: int
+    absorbed_id: int
+    reason: str
+    actor: str
+    at: datetime
+    undone_at: datetime | None
+
+
 class VictimSummary(BaseModel):
     """What the list, the map and the stream show of a victim."""
 
@@ -159,6 +169,7 @@ class VictimDetail(VictimSummary):
     transcripts: list[TranscriptRead]
     detections: list[DetectionRead]
     assessments: list[AssessmentRead]
+    merges: list[MergeRead]  # merges into or out of this victim, undone ones included
     age_years: float | None
     pain_0_10: int | None
     follows_commands: bool | None

@@ -1,10 +1,10 @@
 """Victims: views of them, their triage inputs, and the changes responders make."""
 
 import math
-from datetime import timedelta
+from datetime import datetime, timedelta
 from typing import Any
 
-from sqlalchemy import func, nulls_last, select
+from sqlalchemy import func, nulls_last, or_, select
 from sqlalchemy.orm import Session, selectinload
 
 from artemis_hub.assessment.models import Assessment
@@ -16,6 +16,8 @@ from artemis_hub.victim.models import (
     PRE_TRIAGE_STATES,
     AssessmentRead,
     DetectionRead,
+    Merge,
+    MergeRead,
     ObservationRead,
     TranscriptRead,
     Victim,
@@ -134,12 +136,18 @@ def detail(session: Session, victim: Victim) -> VictimDetail:
         transcripts=[TranscriptRead(**_columns(t, TranscriptRead)) for t in rows(TranscriptRecord)],
         detections=detections,
         assessments=[AssessmentRead(**_columns(a, AssessmentRead)) for a in assessments],
+        merges=[MergeRead(**_columns(m, MergeRead)) for m in _merges(session, victim.id)],
         age_years=report.get("age_years"),
         pain_0_10=report.get("pain_0_10"),
         follows_commands=_follows_commands(victim),
         ambulatory=report.get("ambulatory"),
         injury=report.get("injury"),
     )
+
+
+def _merges(session: Session, victim_id: int) -> list[Merge]:
+    query = select(Merge).where(or_(Merge.survivor_id == victim_id, Merge.absorbed_id == victim_id))
+    return list(session.scalars(query.order_by(Merge.at, Merge.id)))
 
 
 def _follows_commands(victim: Victim) -> bool | None:
@@ -192,7 +200,8 @@ def emit_victim(session: Session, victim: Victim) -> None:
 def nearby_candidates(
     session: Session, victim: Victim, radius_m: float, window: timedelta
 ) -> list[tuple[float, Victim]]:
-    """Other live victims within radius_m, seen within the window, that no robot of ours has seen."""
+    """Other live victims within radius_m, seen by a robot within the window of our last sighting,
+    that none of our robots has seen (one robot's two encounters are two people)."""
     if victim.x_m is None or victim.y_m is None:
         return []
     ours = {o.robot_id for o in victim.observations}
@@ -203,16 +212,22 @@ def nearby_candidates(
             Victim.id != victim.id,
             Victim.merged_into_id.is_(None),
             Victim.x_m.is_not(None),
-            Victim.updated_at >= victim.updated_at - window,
         )
         .options(selectinload(Victim.observations))
     )
+    seen_at = _last_seen(victim)
     found = []
     for other in others:
         distance = math.dist((victim.x_m, victim.y_m), (other.x_m or 0.0, other.y_m or 0.0))
-        if distance <= radius_m and not ours & {o.robot_id for o in other.observations}:
+        close_in_time = abs(_last_seen(other) - seen_at) <= window
+        if distance <= radius_m and close_in_time and not ours & {o.robot_id for o in other.observations}:
             found.append((distance, other))
     return sorted(found, key=lambda pair: pair[0])
+
+
+def _last_seen(victim: Victim) -> datetime:
+    """When a robot last saw this person (not when the hub last changed the row)."""
+    return max((o.last_seen_at for o in victim.observations), default=victim.found_at)
 
 
 def set_responder_state(victim: Victim, state: VictimState) -> None:
