@@ -1,4 +1,8 @@
-"""Typed FastAPI dependencies."""
+"""Typed FastAPI dependencies.
+
+``async def`` although nothing here awaits: FastAPI runs a plain ``def`` dependency in a worker
+thread, and those thread hops were most of a triage request's CPU time.
+"""
 
 from typing import Annotated
 
@@ -9,20 +13,20 @@ from artemis_triage.model.inference import OnnxModel
 from artemis_triage.model.registry import ModelState
 
 
-def get_model_state(request: Request) -> ModelState:
+async def get_model_state(request: Request) -> ModelState:
     state: ModelState = request.app.state.model
     return state
 
 
-def get_model(request: Request) -> OnnxModel:
+async def get_model(request: Request) -> OnnxModel:
     """The verified model, or 503 with the reason (the hub reads 503 as "no model yet")."""
-    state = get_model_state(request)
+    state: ModelState = request.app.state.model
     if state.model is None:
         raise HTTPException(status_code=503, detail=state.reason)
     return state.model
 
 
-def get_metrics(request: Request) -> TriageMetrics:
+async def get_metrics(request: Request) -> TriageMetrics:
     metrics: TriageMetrics = request.app.state.metrics
     return metrics
 

@@ -35,11 +35,11 @@ def create_app(settings: TriageSettings | None = None) -> FastAPI:
     app.include_router(metrics_router)
 
     @app.get("/healthz", tags=["health"])
-    def healthz() -> dict[str, str]:
+    async def healthz() -> dict[str, str]:
         return {"status": "ok"}
 
     @app.get("/readyz", tags=["health"], responses={503: {"description": "no verified model; says why"}})
-    def readyz(model: ModelStateDep, response: Response) -> dict[str, str | bool]:
+    async def readyz(model: ModelStateDep, response: Response) -> dict[str, str | bool]:
         if not model.ready:
             response.status_code = 503
         return {"ready": model.ready, "model": model.reason}

@@ -9,6 +9,6 @@ router = APIRouter(tags=["health"])
 
 
 @router.get("/metrics", response_class=Response, responses={200: {"content": {CONTENT_TYPE_LATEST: {}}}})
-def metrics(metrics: MetricsDep, state: ModelStateDep) -> Response:
+async def metrics(metrics: MetricsDep, state: ModelStateDep) -> Response:
     metrics.model_ready.set(1 if state.ready else 0)
     return Response(content=metrics.render(), media_type=CONTENT_TYPE_LATEST)

@@ -14,7 +14,7 @@ router = APIRouter(prefix="/v1", tags=["model"])
 @router.get(
     "/model", response_model=ModelInfo, responses={503: {"description": "no verified model is loaded"}}
 )
-def model_info(model: ModelDep) -> ModelInfo:
+async def model_info(model: ModelDep) -> ModelInfo:
     return ModelInfo(
         model=model_ref(model),
         classes=model.metadata.classes,
