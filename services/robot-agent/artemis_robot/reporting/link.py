@@ -41,7 +41,9 @@ class HubLink:
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="hub-link", daemon=True)
         self._subscriber: Any = None
+        self._last_ack = time.monotonic()
         self.acked = 0
+        self.transmissions = 0  # puts on the wire, resends included
 
     def start(self) -> None:
         self._subscriber = self._zenoh.declare_subscriber(
@@ -67,9 +69,17 @@ class HubLink:
         except ValidationError as exc:
             log.warning("ignored a malformed hub ack: %s", exc)
             return
-        if ack.robot_id == self._robot_id:
-            self._outbox.acknowledge(ack.seqs)
-            self.acked += len(ack.seqs)
+        if ack.robot_id != self._robot_id:
+            return
+        self._outbox.acknowledge(ack.seqs)
+        self.acked += len(ack.seqs)
+        now = time.monotonic()
+        # The hub answers again after a silence: the link is back. Send the backlog now instead of
+        # waiting out each message's back-off (up to max_retry_s).
+        link_was_silent = now - self._last_ack > 2 * self._first_retry_s
+        if link_was_silent and self._outbox.resend_all(time.time()):
+            self._wake.set()
+        self._last_ack = now
 
     def _run(self) -> None:
         while not self._stop.is_set():
@@ -83,6 +93,7 @@ class HubLink:
         now = time.time()
         for item in due:
             self._zenoh.put(item.key, item.payload, congestion_control=zenoh.CongestionControl.BLOCK)
+        self.transmissions += len(due)
         self._outbox.mark_sent(
             [(p.seq, now + retry_delay(p.attempts, self._first_retry_s, self._max_retry_s)) for p in due]
         )

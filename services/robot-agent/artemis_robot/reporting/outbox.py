@@ -77,6 +77,12 @@ class Outbox:
                 [(retry_at, seq) for seq, retry_at in retries],
             )
 
+    def resend_all(self, now: float) -> int:
+        """Make every waiting message due now (the link is back: no need to sit out the back-off)."""
+        with self._lock:
+            cursor = self._db.execute("UPDATE outbox SET next_attempt = ? WHERE next_attempt > ?", (now, now))
+            return int(cursor.rowcount)
+
     def acknowledge(self, seqs: list[int]) -> None:
         with self._lock:
             self._db.executemany("DELETE FROM outbox WHERE seq = ?", [(s,) for s in seqs])
