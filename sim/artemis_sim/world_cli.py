@@ -11,6 +11,7 @@ from artemis_shared.zenoh_session import ZenohSettings, close_session, open_sess
 from artemis_sim.mjcf import RobotStart
 from artemis_sim.scene import Scene
 from artemis_sim.server import WorldServer
+from artemis_sim.voice import VictimResponder
 from artemis_sim.world import World
 
 
@@ -48,6 +49,7 @@ def main(argv: list[str]) -> int:
     signal.signal(signal.SIGTERM, on_signal)
     signal.signal(signal.SIGINT, on_signal)
     world = World(Scene.load(args.scene), args.robot, seed=args.seed)
+    world.speech_responder = VictimResponder()  # issue #7: victims answer the robot in their own voice
     session = open_session(ZenohSettings(listen=[args.listen]))
     try:
         logging.info("world %s: %d robots on %s", args.scene, len(args.robot), args.listen)
