@@ -2,8 +2,9 @@
 SHELL := /bin/bash
 VENV := .venv
 PY := $(VENV)/bin/python
-ROBOTS ?= 1
+ROBOTS ?= 3
 SCENE ?=
+MISSION ?= search
 STAMP := $(VENV)/.setup-done
 
 .PHONY: setup test lint format demo bench clean
@@ -28,7 +29,7 @@ test: lint
 	$(VENV)/bin/pytest
 
 demo: setup
-	$(VENV)/bin/artemis-sim demo --robots $(ROBOTS) $(if $(SCENE),--scene $(SCENE))
+	$(VENV)/bin/artemis-sim demo --robots $(ROBOTS) --mission $(MISSION) $(if $(SCENE),--scene $(SCENE))
 
 bench: setup
 	$(PY) bench/run.py

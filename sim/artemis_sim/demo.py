@@ -5,6 +5,7 @@ on loopback. Ctrl-C (or SIGTERM) stops every process it started.
 """
 
 import argparse
+import json
 import os
 import secrets
 import signal
@@ -15,7 +16,7 @@ import urllib.request
 from pathlib import Path
 from types import FrameType
 
-from artemis_sim.scene import generate_scene
+from artemis_sim.scene import Scene, generate_scene
 
 _BIN = Path(sys.executable).parent
 
@@ -59,13 +60,39 @@ class Fleet:
 
 def _parse(argv: list[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="artemis-sim demo", description=__doc__)
-    parser.add_argument("--robots", type=int, default=1)
+    parser.add_argument("--robots", type=int, default=3)
     parser.add_argument("--scene", type=Path, help="scene JSON; default: a seeded scene is generated")
     parser.add_argument("--seed", type=int, default=7)
     parser.add_argument("--victims", type=int, default=10)
+    parser.add_argument(
+        "--size", type=float, default=30.0, help="site width and height (m) of a generated scene"
+    )
+    parser.add_argument(
+        "--mission",
+        choices=["search", "scripted"],
+        default="search",
+        help="search: the MuJoCo world, BlazePose and the search loop; scripted: a replayed path (light)",
+    )
     parser.add_argument("--var-dir", type=Path, default=Path("var/demo"), help="databases, outboxes and logs")
     parser.add_argument("--zenoh-port", type=int, default=7447)
+    parser.add_argument("--world-port", type=int, default=7450)
     return parser.parse_args(argv)
+
+
+def robot_starts(scene: Scene, robots: int) -> list[tuple[str, float, float, float]]:
+    """Robots start at the site's corners and edges, each facing into the site."""
+    w, h = scene.width_m, scene.height_m
+    spots = [
+        (1.0, 1.0, 0.785),
+        (w - 1, 1.0, 2.356),
+        (1.0, h - 1, -0.785),
+        (w - 1, h - 1, -2.356),
+        (w / 2, 1.0, 1.571),
+        (w / 2, h - 1, -1.571),
+        (1.0, h / 2, 0.0),
+        (w - 1, h / 2, 3.1416),
+    ]
+    return [(f"robot-{i + 1}", *spots[i % len(spots)]) for i in range(robots)]
 
 
 def demo_tokens() -> dict[str, str]:
@@ -85,18 +112,63 @@ def _start_services(fleet: Fleet, var: Path, zenoh_port: int, tokens: dict[str, 
     fleet.start("web-ui", [str(_BIN / "artemis-web")], {})
 
 
-def _start_robots(fleet: Fleet, var: Path, scene: Path, robots: int, zenoh_port: int) -> None:
-    for index in range(1, robots + 1):
+def _start_world(fleet: Fleet, scene: Path, starts: list[tuple[str, float, float, float]], port: int) -> None:
+    robots = [arg for rid, x, y, yaw in starts for arg in ("--robot", f"{rid}:{x},{y},{yaw}")]
+    fleet.start(
+        "sim-world",
+        [
+            str(_BIN / "artemis-sim"),
+            "world",
+            "--scene",
+            str(scene),
+            "--listen",
+            f"tcp/127.0.0.1:{port}",
+            *robots,
+        ],
+        {"MUJOCO_GL": "egl"},
+    )
+
+
+def _start_robots(
+    fleet: Fleet,
+    var: Path,
+    scene: Path,
+    starts: list[tuple[str, float, float, float]],
+    args: argparse.Namespace,
+) -> None:
+    for robot_id, x, y, yaw in starts:
         fleet.start(
-            f"robot-{index}",
+            robot_id,
             [str(_BIN / "artemis-robot")],
             {
-                "ARTEMIS_ROBOT_ROBOT_ID": f"robot-{index}",
+                "ARTEMIS_ROBOT_ROBOT_ID": robot_id,
                 "ARTEMIS_ROBOT_SCENE": str(scene),
                 "ARTEMIS_ROBOT_STATE_DIR": str(var / "robots"),
-                "ARTEMIS_ROBOT_ZENOH__CONNECT": f'["tcp/127.0.0.1:{zenoh_port}"]',
+                "ARTEMIS_ROBOT_MISSION": args.mission,
+                "ARTEMIS_ROBOT_ZENOH__CONNECT": f'["tcp/127.0.0.1:{args.zenoh_port}"]',
+                "ARTEMIS_ROBOT_SIM_ENDPOINT": f"tcp/127.0.0.1:{args.world_port}",
+                "ARTEMIS_ROBOT_START_X_M": str(x),
+                "ARTEMIS_ROBOT_START_Y_M": str(y),
+                "ARTEMIS_ROBOT_START_YAW_RAD": str(yaw),
             },
         )
+
+
+def _publish_site(scene: Scene, admin_token: str) -> None:
+    """Give the hub the site's extent and rubble, as a survey (or a drone) would at a real incident."""
+    site = {
+        "width_m": scene.width_m,
+        "height_m": scene.height_m,
+        "obstacles": [box.model_dump() for box in scene.rubble],
+    }
+    request = urllib.request.Request(
+        "http://127.0.0.1:8000/api/v1/incidents/demo/site",
+        data=json.dumps(site).encode(),
+        method="PUT",
+        headers={"Authorization": f"Bearer {admin_token}", "Content-Type": "application/json"},
+    )
+    with urllib.request.urlopen(request, timeout=5):
+        pass
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -105,9 +177,11 @@ def main(argv: list[str] | None = None) -> int:
     var.mkdir(parents=True, exist_ok=True)
     for stale in [*var.glob("hub.db*"), *var.glob("robots/*")]:
         stale.unlink()  # each demo starts a fresh incident
-    scene = args.scene or var / "scene.json"
+    scene_path = args.scene or var / "scene.json"
     if args.scene is None:
-        generate_scene(args.seed, args.victims).save(scene)
+        generate_scene(args.seed, args.victims, args.size, args.size, rubble=int(args.size)).save(scene_path)
+    scene = Scene.load(scene_path)
+    starts = robot_starts(scene, args.robots)
     fleet = Fleet(var)
     stopping = False
 
@@ -124,7 +198,10 @@ def main(argv: list[str] | None = None) -> int:
         if not _wait_http("http://127.0.0.1:8000/healthz", 30):
             print(f"incident server did not start; see {var}/incident-server.log", file=sys.stderr)
             return 1
-        _start_robots(fleet, var, scene, args.robots, args.zenoh_port)
+        _publish_site(scene, tokens["admin"])
+        if args.mission == "search":
+            _start_world(fleet, scene_path, starts, args.world_port)
+        _start_robots(fleet, var, scene_path, starts, args)
         print(
             f"ARTEMIS demo running: open http://127.0.0.1:8080/#token={tokens['responder']}\n"
             f"  (the responder token; all tokens in {var}/tokens.txt; API docs http://127.0.0.1:8000/docs;"
