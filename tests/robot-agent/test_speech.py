@@ -93,3 +93,14 @@ def test_whisper_recognises_a_victim_voice_in_quiet_and_in_noise(whisper: Any) -
 def test_silence_never_reaches_the_engine(whisper: Any) -> None:
     heard = whisper.recognise(noisy(silence(3.0), 300))
     assert heard.text is None and not heard.spoke and whisper.engine_calls == 0
+
+
+def test_the_engine_is_chosen_by_environment(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("ARTEMIS_ROBOT_STT_ENGINE", "google")
+    with pytest.raises(OnlineEngineRefusedError):
+        make_recognizer(SttSettings())
+    monkeypatch.setenv("ARTEMIS_ROBOT_STT_ALLOW_ONLINE", "true")
+    assert make_recognizer(SttSettings()).name == "google"
+    monkeypatch.setenv("ARTEMIS_ROBOT_STT_ENGINE", "vosk")
+    with pytest.raises(ValueError, match="engine"):
+        SttSettings()

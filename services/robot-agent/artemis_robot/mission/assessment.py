@@ -21,8 +21,8 @@ from artemis_robot.interview.responsiveness import judge
 from artemis_robot.interview.runner import REAL_TIME, Pacing, PoseProbe, run_interview
 from artemis_robot.interview.script import CLOSING, CLOSING_SILENT, SCRIPT, Question
 from artemis_robot.mission.encounter import Encounter, NextSeq, Publish
-from artemis_robot.speech.stt import SpeechRecognizer
-from artemis_robot.vitals.sensor import VitalsSensor
+from artemis_robot.speech.stt import SpeechRecognizer, SttSettings, make_recognizer
+from artemis_robot.vitals.sensor import SimVitalsSensor, VitalsSensor, nearest_record
 from artemis_shared import complaints
 from artemis_shared.messages import (
     ChiefComplaint,
@@ -32,6 +32,7 @@ from artemis_shared.messages import (
     VictimReport,
     VitalsReading,
 )
+from artemis_sim.scene import Scene
 
 
 class _Sighting(Protocol):
@@ -208,4 +209,26 @@ def _report(
         ambulatory=_ambulatory(outcome, status.mental_status),
         age_years=_number(outcome, "age"),
         pain_0_10=None if pain is None else round(pain),
+    )
+
+
+def build_assessment(
+    incident_id: str,
+    *,
+    scene: Scene | None = None,
+    detector: _PersonDetector | None = None,
+    vitals: VitalsSensor | None = None,
+    pacing: Pacing = REAL_TIME,
+    stt: SttSettings | None = None,
+) -> Assessment:
+    """The handler as the agent uses it: STT from ARTEMIS_ROBOT_STT_* settings, the sim's vitals
+    sensor when a scene is given (a real sensor is passed as ``vitals``), BlazePose for the command."""
+    if vitals is None and scene is not None:
+        vitals = SimVitalsSensor(nearest_record(scene), seed=scene.seed)
+    return Assessment(
+        incident_id,
+        make_recognizer(stt or SttSettings()),
+        vitals,
+        pose_probe=None if detector is None else pose_probe_from(detector),
+        pacing=pacing,
     )

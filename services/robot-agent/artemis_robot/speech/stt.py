@@ -17,7 +17,8 @@ from pathlib import Path
 from typing import Any, Literal, Protocol
 
 import speech_recognition as sr
-from pydantic import BaseModel, Field
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
 
 from artemis_robot.backend.base import AudioClip
 from artemis_robot.speech.audio import voice_activity
@@ -31,7 +32,11 @@ NO_SPEECH_PROB = 0.6
 LOW_LOGPROB = -1.0
 
 
-class SttSettings(BaseModel):
+class SttSettings(BaseSettings):
+    """ARTEMIS_ROBOT_STT_ENGINE, _MODEL, _LANGUAGE, _BEAM_SIZE, _ALLOW_ONLINE, _CPU_THREADS."""
+
+    model_config = SettingsConfigDict(env_prefix="ARTEMIS_ROBOT_STT_", env_file=".env", extra="ignore")
+
     engine: Engine = "faster-whisper"
     model: str = Field(default="whisper-base", description="a packaged model name or a local model folder")
     language: str = "en"
