@@ -7,7 +7,7 @@ from artemis_robot.backend.sim import ZenohSimBackend
 from artemis_robot.config import RobotSettings
 from artemis_robot.localisation.dead_reckoning import Pose
 from artemis_robot.mission.agent import AgentConfig, SearchMission
-from artemis_robot.mission.location_report import LocationOnlyHandler
+from artemis_robot.mission.assessment import build_assessment
 from artemis_robot.perception.detector import PersonDetector
 from artemis_robot.reporting.link import HubLink
 from artemis_robot.reporting.outbox import Outbox
@@ -64,7 +64,12 @@ def run_search(settings: RobotSettings, stop: threading.Event, exit_when_done: b
         backend,
         make_planner(settings.planner, width, height, settings.stop_fraction, hash(settings.robot_id) % 1000),
         detector,
-        LocationOnlyHandler(settings.incident_id, settings.robot_id),
+        # Issue #7: interview, vitals (the sim sensor reads the scene's records), responsiveness.
+        build_assessment(
+            settings.incident_id,
+            scene=Scene.load(settings.scene) if settings.scene else None,
+            detector=detector,
+        ),
         coverage,
         (settings.incident_id, settings.robot_id),
         link.publish,
