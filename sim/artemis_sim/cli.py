@@ -20,11 +20,18 @@ def main(argv: list[str] | None = None) -> None:
         "world", help="run the simulated site (see `artemis-sim world --help`)", add_help=False
     )
     commands.add_parser(
+        "score", help="score a run against its scene (see `artemis-sim score --help`)", add_help=False
+    )
+    commands.add_parser(
         "demo", help="run the whole system on this machine (see `artemis-sim demo --help`)", add_help=False
     )
     args, rest = parser.parse_known_args(argv)
     if args.command == "demo":
         raise SystemExit(demo.main(rest))
+    if args.command == "score":
+        from artemis_sim import score_cli
+
+        raise SystemExit(score_cli.main(rest))
     if args.command == "world":
         from artemis_sim import world_cli  # MuJoCo loads only when a world is run
 

@@ -1,0 +1,216 @@
+"""Score a run the way field triage is judged (DARPA Triage Challenge style).
+
+Reports are matched to the scene's ground truth by distance, nearest pairs first, each true victim
+and each report used at most once, within ``max_match_m``. Then, per matched victim: time to find,
+location error, vitals within tolerance (heart rate ±5 bpm, respiratory rate ±3/min), acuity exact /
+under- / over-triage against the record's true label, and whether the complaint category matches.
+"""
+
+import math
+import statistics
+from dataclasses import dataclass
+from datetime import datetime
+from typing import Any
+
+from pydantic import BaseModel
+
+from artemis_shared.complaints import UNKNOWN, primary
+from artemis_sim.scene import Scene, SceneVictim
+
+HR_TOLERANCE_BPM = 5.0
+RR_TOLERANCE_PER_MIN = 3.0
+
+
+@dataclass(frozen=True)
+class ReportedVictim:
+    """What the hub says about one victim (from its REST API)."""
+
+    victim_id: int
+    x_m: float
+    y_m: float
+    found_at: datetime
+    acuity: int | None
+    heart_rate_bpm: float | None
+    resp_rate_per_min: float | None
+    complaint_category: str | None
+
+
+class VictimScore(BaseModel):
+    truth_id: str
+    reported_id: int | None
+    true_acuity: int | None
+    reported_acuity: int | None
+    found_after_s: float | None
+    location_error_m: float | None
+    heart_rate_ok: bool | None  # None: no reading or no true value to compare
+    resp_rate_ok: bool | None
+    complaint_ok: bool | None
+
+
+class RunScore(BaseModel):
+    victims_total: int
+    found: int
+    missed: int
+    false_reports: int
+    seconds_to_all_found: float | None
+    seconds_to_each_level_1_2: dict[str, float | None]
+    location_error_median_m: float | None
+    location_error_max_m: float | None
+    heart_rate_within_5: str
+    resp_rate_within_3: str
+    acuity_exact: str
+    under_triage: str
+    over_triage: str
+    complaints_recognised: str
+    per_victim: list[VictimScore]
+
+
+def match(truth: list[SceneVictim], reports: list[ReportedVictim], max_match_m: float) -> dict[str, int]:
+    """Truth id -> reported id: globally nearest pairs first, each side used once."""
+    pairs = sorted(
+        (math.dist((t.x_m, t.y_m), (r.x_m, r.y_m)), t.victim_id, r.victim_id) for t in truth for r in reports
+    )
+    matched: dict[str, int] = {}
+    used: set[int] = set()
+    for distance, truth_id, report_id in pairs:
+        if distance <= max_match_m and truth_id not in matched and report_id not in used:
+            matched[truth_id] = report_id
+            used.add(report_id)
+    return matched
+
+
+def _within(reported: float | None, true: float | None, tolerance: float) -> bool | None:
+    if reported is None or true is None:
+        return None
+    return abs(reported - true) <= tolerance
+
+
+def _complaint_ok(victim: SceneVictim, report: ReportedVictim) -> bool | None:
+    truth = primary(victim.record.complaint) if victim.record and victim.record.complaint else UNKNOWN
+    if truth == UNKNOWN:
+        return None
+    return report.complaint_category == truth
+
+
+def score_victim(victim: SceneVictim, report: ReportedVictim | None, started_at: datetime) -> VictimScore:
+    record = victim.record
+    if report is None:
+        return VictimScore(
+            truth_id=victim.victim_id,
+            reported_id=None,
+            true_acuity=record.acuity if record else None,
+            reported_acuity=None,
+            found_after_s=None,
+            location_error_m=None,
+            heart_rate_ok=None,
+            resp_rate_ok=None,
+            complaint_ok=None,
+        )
+    return VictimScore(
+        truth_id=victim.victim_id,
+        reported_id=report.victim_id,
+        true_acuity=record.acuity if record else None,
+        reported_acuity=report.acuity,
+        found_after_s=round((report.found_at - started_at).total_seconds(), 1),
+        location_error_m=round(math.dist((victim.x_m, victim.y_m), (report.x_m, report.y_m)), 2),
+        heart_rate_ok=_within(
+            report.heart_rate_bpm, record.heart_rate_bpm if record else None, HR_TOLERANCE_BPM
+        ),
+        resp_rate_ok=_within(
+            report.resp_rate_per_min, record.resp_rate_per_min if record else None, RR_TOLERANCE_PER_MIN
+        ),
+        complaint_ok=_complaint_ok(victim, report),
+    )
+
+
+def _share(flags: list[bool | None]) -> str:
+    """'k/n (p%)' over the cases that could be judged."""
+    judged = [f for f in flags if f is not None]
+    if not judged:
+        return "0/0"
+    return f"{sum(judged)}/{len(judged)} ({100 * sum(judged) / len(judged):.0f}%)"
+
+
+def _triage_flags(
+    scores: list[VictimScore],
+) -> tuple[list[bool | None], list[bool | None], list[bool | None]]:
+    judged = [(s.true_acuity, s.reported_acuity) for s in scores if s.true_acuity and s.reported_acuity]
+    return ([r == t for t, r in judged], [r > t for t, r in judged], [r < t for t, r in judged])
+
+
+def score_run(
+    scene: Scene, reports: list[ReportedVictim], started_at: datetime, max_match_m: float = 5.0
+) -> RunScore:
+    matched = match(scene.victims, reports, max_match_m)
+    by_id = {r.victim_id: r for r in reports}
+    scores = [score_victim(v, by_id.get(matched.get(v.victim_id, -1)), started_at) for v in scene.victims]
+    found = [s for s in scores if s.reported_id is not None]
+    errors = [s.location_error_m for s in found if s.location_error_m is not None]
+    times = [s.found_after_s for s in found if s.found_after_s is not None]
+    exact, under, over = _triage_flags(scores)
+    return RunScore(
+        victims_total=len(scores),
+        found=len(found),
+        missed=len(scores) - len(found),
+        false_reports=len(reports) - len(found),
+        seconds_to_all_found=max(times) if len(found) == len(scores) and times else None,
+        seconds_to_each_level_1_2={s.truth_id: s.found_after_s for s in scores if s.true_acuity in (1, 2)},
+        location_error_median_m=round(statistics.median(errors), 2) if errors else None,
+        location_error_max_m=max(errors) if errors else None,
+        heart_rate_within_5=_share([s.heart_rate_ok for s in found]),
+        resp_rate_within_3=_share([s.resp_rate_ok for s in found]),
+        acuity_exact=_share(exact),
+        under_triage=_share(under),
+        over_triage=_share(over),
+        complaints_recognised=_share([s.complaint_ok for s in found]),
+        per_victim=scores,
+    )
+
+
+def reported_from_hub(detail: dict[str, Any]) -> ReportedVictim:
+    """A hub VictimDetail (GET /api/v1/victims/{id}) as the scorer sees it: latest vitals values."""
+    latest: dict[str, float] = {}
+    for reading in sorted(detail["vitals"], key=lambda v: v["created_at"]):
+        latest |= {k: reading[k] for k in ("heart_rate_bpm", "resp_rate_per_min") if reading[k] is not None}
+    return ReportedVictim(
+        victim_id=detail["id"],
+        x_m=detail["x_m"],
+        y_m=detail["y_m"],
+        found_at=datetime.fromisoformat(detail["found_at"].replace("Z", "+00:00")),
+        acuity=detail["acuity"],
+        heart_rate_bpm=latest.get("heart_rate_bpm"),
+        resp_rate_per_min=latest.get("resp_rate_per_min"),
+        complaint_category=detail.get("complaint_category"),
+    )
+
+
+def markdown(run: RunScore, title: str) -> str:
+    lines = [f"# {title}", "", "| measure | value |", "|---|---|"]
+    for name in (
+        "victims_total",
+        "found",
+        "missed",
+        "false_reports",
+        "seconds_to_all_found",
+        "location_error_median_m",
+        "location_error_max_m",
+        "heart_rate_within_5",
+        "resp_rate_within_3",
+        "acuity_exact",
+        "under_triage",
+        "over_triage",
+        "complaints_recognised",
+    ):
+        lines.append(f"| {name.replace('_', ' ')} | {getattr(run, name)} |")
+    lines += [
+        "",
+        "| victim | true ESI | reported ESI | found after (s) | location error (m) | HR ok | RR ok |"
+        " complaint ok |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for s in run.per_victim:
+        lines.append(
+            f"| {s.truth_id} | {s.true_acuity} | {s.reported_acuity} | {s.found_after_s} |"
+            f" {s.location_error_m} | {s.heart_rate_ok} | {s.resp_rate_ok} | {s.complaint_ok} |"
+        )
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,76 @@
+"""The scorer: nearest-first matching, each side once; DARPA tolerances; under/over-triage."""
+
+from datetime import UTC, datetime, timedelta
+
+from artemis_sim.scene import PatientRecord, Scene, SceneVictim
+from artemis_sim.scorer import ReportedVictim, match, score_run
+
+T0 = datetime(2026, 1, 1, tzinfo=UTC)
+
+
+def _victim(name: str, x: float, y: float, acuity: int, hr: float = 100, rr: float = 20) -> SceneVictim:
+    record = PatientRecord(
+        source="test", acuity=acuity, heart_rate_bpm=hr, resp_rate_per_min=rr, complaint="chest pain"
+    )
+    return SceneVictim(
+        victim_id=name, x_m=x, y_m=y, posture="lying", walks=False, responsive=True, record=record
+    )
+
+
+def _report(
+    ident: int,
+    x: float,
+    y: float,
+    after_s: float,
+    acuity: int | None,
+    hr: float | None = None,
+    rr: float | None = None,
+    category: str | None = None,
+) -> ReportedVictim:
+    return ReportedVictim(
+        victim_id=ident,
+        x_m=x,
+        y_m=y,
+        found_at=T0 + timedelta(seconds=after_s),
+        acuity=acuity,
+        heart_rate_bpm=hr,
+        resp_rate_per_min=rr,
+        complaint_category=category,
+    )
+
+
+def test_matching_takes_nearest_pairs_first_and_uses_each_once() -> None:
+    truth = [_victim("a", 0, 0, 3), _victim("b", 3, 0, 3)]
+    reports = [_report(1, 2.6, 0, 1, None), _report(2, 2.9, 0, 1, None)]
+    assert match(truth, reports, max_match_m=5) == {"b": 2, "a": 1}
+    assert match(truth, [_report(3, 20, 20, 1, None)], max_match_m=5) == {}
+
+
+def test_a_run_is_scored_with_darpa_tolerances_and_triage_direction() -> None:
+    scene = Scene(
+        name="t",
+        seed=0,
+        width_m=30,
+        height_m=30,
+        rubble=[],
+        victims=[
+            _victim("a", 1, 1, acuity=1, hr=130, rr=30),
+            _victim("b", 10, 10, acuity=3),
+            _victim("c", 20, 20, acuity=4),
+        ],
+    )
+    reports = [
+        _report(
+            1, 1.5, 1.0, 40, acuity=2, hr=126, rr=34, category="chest_pain"
+        ),  # HR ok, RR off, under-triaged
+        _report(2, 10, 11, 90, acuity=2, hr=107, category="abdominal_pain"),  # HR off by 7, over-triaged
+        _report(3, 25, 1, 100, acuity=5),  # nobody there: a false report
+    ]
+    run = score_run(scene, reports, T0)
+    assert (run.found, run.missed, run.false_reports) == (2, 1, 1)
+    assert run.seconds_to_all_found is None
+    assert run.seconds_to_each_level_1_2 == {"a": 40.0}
+    assert run.location_error_median_m == 0.75
+    assert (run.heart_rate_within_5, run.resp_rate_within_3) == ("1/2 (50%)", "0/1 (0%)")
+    assert (run.acuity_exact, run.under_triage, run.over_triage) == ("0/2 (0%)", "1/2 (50%)", "1/2 (50%)")
+    assert run.complaints_recognised == "1/2 (50%)"
