@@ -2,7 +2,9 @@
 against a real uvicorn process on 127.0.0.1; and, in the same run, a naive baseline.
 
 * The service: ``artemis-triage`` (one worker, access log off) pinned to CPU 0; the load generator
-  (httpx, asyncio, keep-alive connections) pinned to CPU 1, so the two do not fight for a core.
+  (aiohttp on asyncio, keep-alive connections) pinned to CPU 1, so the two do not fight for a core.
+  aiohttp, not httpx: httpx's client needs about 1 ms of CPU a request here, aiohttp about 0.16 ms;
+  ``floor_get_healthz_c1`` is what generator + HTTP cost with no work behind them.
 * Closed loop: ``concurrency`` clients each send their next request as soon as the last answer
   arrived. Open loop: requests are sent on a fixed 500/s schedule whatever the answers do; the
   generator's own lateness is reported so a slow generator cannot hide as a fast server.
@@ -32,10 +34,11 @@ import time
 import urllib.request
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
+from functools import partial
 from pathlib import Path
 from typing import Any
 
-import httpx
+import aiohttp
 import numpy as np
 import numpy.typing as npt
 
@@ -87,8 +90,14 @@ def _wait_ready(url: str, timeout_s: float = 30.0) -> None:
     raise RuntimeError(f"{url} not ready after {timeout_s} s")
 
 
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU time a process has used so far (``/proc/<pid>/stat``)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 @contextmanager
-def _server(args: list[str], ready_path: str) -> Iterator[str]:
+def _server(args: list[str], ready_path: str) -> Iterator[tuple[str, int]]:
     port = _free_port()
     child = subprocess.Popen(
         [*args, "--port", str(port)],
@@ -99,7 +108,7 @@ def _server(args: list[str], ready_path: str) -> Iterator[str]:
     base = f"http://127.0.0.1:{port}"
     try:
         _wait_ready(base + ready_path)
-        yield base
+        yield base, child.pid
     finally:
         child.terminate()
         try:
@@ -134,25 +143,34 @@ def _summary(latencies_s: Sequence[float], elapsed_s: float, errors: int) -> dic
     }
 
 
-async def _post(client: httpx.AsyncClient, path: str, body: Any, latencies: list[float]) -> bool:
+def _session(base: str, connections: int) -> aiohttp.ClientSession:
+    connector = aiohttp.TCPConnector(limit=connections, force_close=False)
+    return aiohttp.ClientSession(base, connector=connector, timeout=aiohttp.ClientTimeout(total=30))
+
+
+async def _post(session: aiohttp.ClientSession, path: str, body: Any, latencies: list[float]) -> bool:
     started = time.perf_counter()
-    response = await client.post(path, json=body)
-    latencies.append(time.perf_counter() - started)
-    return response.status_code == 200
+    async with session.post(path, json=body) as response:
+        await response.read()
+        latencies.append(time.perf_counter() - started)
+        return response.status == 200
+
+
+async def _warm_up(session: aiohttp.ClientSession) -> None:
+    for body in PATIENTS:  # connections open, code paths hot
+        await _post(session, "/v1/triage", body, [])
 
 
 async def _closed_loop(base: str, concurrency: int, total: int) -> dict[str, float]:
     latencies: list[float] = []
     errors = 0
-    limits = httpx.Limits(max_connections=concurrency, max_keepalive_connections=concurrency)
-    async with httpx.AsyncClient(base_url=base, limits=limits, timeout=10) as client:
-        for body in PATIENTS:  # warm-up: connections open, code paths hot
-            await client.post("/v1/triage", json=body)
+    async with _session(base, concurrency) as session:
+        await _warm_up(session)
 
         async def worker(offset: int) -> None:
             nonlocal errors
             for i in range(offset, total, concurrency):
-                if not await _post(client, "/v1/triage", PATIENTS[i % len(PATIENTS)], latencies):
+                if not await _post(session, "/v1/triage", PATIENTS[i % len(PATIENTS)], latencies):
                     errors += 1
 
         started = time.perf_counter()
@@ -162,28 +180,26 @@ async def _closed_loop(base: str, concurrency: int, total: int) -> dict[str, flo
 
 async def _floor(base: str, total: int) -> dict[str, float]:
     latencies: list[float] = []
-    async with httpx.AsyncClient(base_url=base, timeout=10) as client:
-        await client.get("/healthz")
+    async with _session(base, 1) as session:
         started = time.perf_counter()
-        for _ in range(total):
+        for _ in range(total + 1):
             sent = time.perf_counter()
-            await client.get("/healthz")
+            async with session.get("/healthz") as response:
+                await response.read()
             latencies.append(time.perf_counter() - sent)
-        return _summary(latencies, time.perf_counter() - started, 0)
+        return _summary(latencies[1:], time.perf_counter() - started, 0)
 
 
 async def _open_loop(base: str, rate_rps: float, duration_s: float) -> dict[str, float]:
     latencies: list[float] = []
     lateness: list[float] = []
     results: list[bool] = []
-    limits = httpx.Limits(max_connections=64, max_keepalive_connections=64)
-    async with httpx.AsyncClient(base_url=base, limits=limits, timeout=10) as client:
-        for body in PATIENTS:
-            await client.post("/v1/triage", json=body)
+    async with _session(base, 64) as session:
+        await _warm_up(session)
 
         async def one(i: int, due: float) -> None:
             lateness.append(time.perf_counter() - due)
-            results.append(await _post(client, "/v1/triage", PATIENTS[i % len(PATIENTS)], latencies))
+            results.append(await _post(session, "/v1/triage", PATIENTS[i % len(PATIENTS)], latencies))
 
         tasks = []
         started = time.perf_counter()
@@ -201,10 +217,10 @@ async def _open_loop(base: str, rate_rps: float, duration_s: float) -> dict[str,
 async def _batches(base: str, rows: int, repeats: int) -> dict[str, float]:
     body = {"items": [PATIENTS[i % len(PATIENTS)] for i in range(rows)]}
     latencies: list[float] = []
-    async with httpx.AsyncClient(base_url=base, timeout=30) as client:
-        await client.post("/v1/triage/batch", json=body)
+    async with _session(base, 1) as session:
+        await _post(session, "/v1/triage/batch", body, [])
         started = time.perf_counter()
-        ok = [await _post(client, "/v1/triage/batch", body, latencies) for _ in range(repeats)]
+        ok = [await _post(session, "/v1/triage/batch", body, latencies) for _ in range(repeats)]
         elapsed = time.perf_counter() - started
     return {
         "rows_per_request": rows,
@@ -215,13 +231,26 @@ async def _batches(base: str, rows: int, repeats: int) -> dict[str, float]:
     }
 
 
-def _http_figures(base: str) -> dict[str, Any]:
-    # The floor of this generator + HTTP stack: an endpoint that does no work at all.
-    figures: dict[str, Any] = {"floor_get_healthz_c1": asyncio.run(_floor(base, 2000))}
-    for concurrency, total in ((1, 2000), (8, 4000), (32, 4000)):
-        figures[f"c{concurrency}"] = asyncio.run(_closed_loop(base, concurrency, total))
-    figures["open_loop_500rps"] = asyncio.run(_open_loop(base, 500.0, 10.0))
+def _measured(pid: int, work: Callable[[], dict[str, float]]) -> dict[str, float]:
+    """One load phase plus the server's own CPU time per request: on a machine shared with other
+    work, wall-clock latency depends on the neighbours; CPU per request much less so."""
+    before = _cpu_seconds(pid)
+    figures = work()
+    figures["server_cpu_ms_per_request"] = round((_cpu_seconds(pid) - before) / figures["requests"] * 1000, 3)
     return figures
+
+
+def _http_figures(base: str, pid: int, closed: Sequence[tuple[int, int]], open_s: float) -> dict[str, Any]:
+    figures: dict[str, Any] = {}
+    for concurrency, total in closed:
+        figures[f"c{concurrency}"] = _measured(pid, partial(_run, _closed_loop, base, concurrency, total))
+    figures["open_loop_500rps"] = _measured(pid, partial(_run, _open_loop, base, 500.0, open_s))
+    return figures
+
+
+def _run(coroutine: Callable[..., Any], *args: Any) -> dict[str, float]:
+    result: dict[str, float] = asyncio.run(coroutine(*args))
+    return result
 
 
 # --- the naive baseline: same weights, eager PyTorch, per request --------------------------------
@@ -323,12 +352,8 @@ uvicorn.run(app, host="127.0.0.1", port=port, log_level="warning", access_log=Fa
 
 def _baseline_figures(model_dir: Path) -> dict[str, Any]:
     args = [sys.executable, "-c", NAIVE_SERVER, str(Path(__file__).parent), str(model_dir)]
-    with _server(args, "/ready") as base, _pinned(CLIENT_CPU):
-        return {
-            "c1": asyncio.run(_closed_loop(base, 1, 1000)),
-            "c8": asyncio.run(_closed_loop(base, 8, 2000)),
-            "open_loop_500rps": asyncio.run(_open_loop(base, 500.0, 5.0)),
-        }
+    with _server(args, "/ready") as (base, pid), _pinned(CLIENT_CPU):
+        return _http_figures(base, pid, ((1, 1000), (8, 2000)), 5.0)
 
 
 # --- in process -----------------------------------------------------------------------------
@@ -475,9 +500,11 @@ def run() -> dict[str, Any]:
         "load_avg_1m_before": os.getloadavg()[0],
     }
     server = [str(BIN / "artemis-triage"), "--model-dir", str(model_dir), "--no-access-log"]
-    with _server(server, "/readyz") as base, _pinned(CLIENT_CPU):
-        figures["service"] = _http_figures(base)
-        figures["service"]["batch_1000"] = asyncio.run(_batches(base, 1000, 40))
+    with _server(server, "/readyz") as (base, pid), _pinned(CLIENT_CPU):
+        # The floor of this generator + HTTP stack: an endpoint that does no work at all.
+        figures["floor_get_healthz_c1"] = asyncio.run(_floor(base, 2000))
+        figures["service"] = _http_figures(base, pid, ((1, 2000), (8, 4000), (32, 4000)), 10.0)
+        figures["service"]["batch_1000"] = _measured(pid, partial(_run, _batches, base, 1000, 40))
     figures["naive_baseline"] = _baseline_figures(model_dir)
     figures["in_process"] = _in_process_figures(state.model, model_dir)
     figures["quality_ktas"] = _quality_figures(state.model)
