@@ -217,7 +217,7 @@ CATEGORIES: Final[tuple[Category, ...]] = (
     Category(
         "palpitations_cardiac",
         "palpitations, abnormal heartbeat, other heart disease",
-        _g(1260, 1270, 1280, 2500, 2520, 2530, 2550),
+        _g(1260, 1270, 1280, 2500, 2520, 2530, 2535, 2550),
         (
             r"palpitat\w*",
             r"tachycardi\w*",
@@ -267,7 +267,7 @@ CATEGORIES: Final[tuple[Category, ...]] = (
     Category(
         "intoxication_poisoning",
         "alcohol or drug intoxication, overdose, poisoning, withdrawal",
-        _g(1140, 1145, 1150, 2320, 2321, 4518, (5900, 5916)),
+        _g(1140, 1145, 1150, 2320, 2321, 4518, (5900, 5916), 5925),
         (
             r"intoxicat\w*",
             r"drunk\w*",
@@ -460,7 +460,7 @@ CATEGORIES: Final[tuple[Category, ...]] = (
     Category(
         "neuro_other",
         "numbness, tingling, involuntary movement, other nervous-system symptoms",
-        _g(1200, 1220, 1240, 1095, (2350, 2370)),
+        _g(1200, 1220, 1240, 1095, 1096, (2350, 2370)),
         (
             r"numb\w*",
             r"tingl\w*",
@@ -524,7 +524,7 @@ CATEGORIES: Final[tuple[Category, ...]] = (
     Category(
         "gi_nausea_vomiting",
         "nausea, vomiting, heartburn, gastroenteritis",
-        _g(1525, 1530, 1535, 1540, 2650),
+        _g(1525, 1530, 1535, 1540, 1570, 1575, 2650),
         (
             r"nause\w*",
             r"vomit\w*",
@@ -1054,6 +1054,6 @@ def category_for_rfv(code: float | int | None) -> str:
     if code in _RFV_CODE_OVERRIDES:
         return _RFV_CODE_OVERRIDES[code]
     group = code // 10
-    if group in (8997, 8998, 8999, 8991):  # "none", inadequate data, illegible, no English
+    if group in (8991, 8993, 8997, 8998, 8999):  # no English, refused care, "none", no data, illegible
         return UNKNOWN
     return _group_table().get(group, OTHER)

@@ -1,0 +1,58 @@
+"""CLI: ``python -m artemis_triage.training {train,evaluate,augment}``.
+
+``train`` runs every experiment, writes the predictions to the cache and exports the shipped
+model; ``evaluate`` scores the stored predictions (training first if the cache holds none),
+re-runs the exported ONNX file, and writes ``reports/triage``; ``augment`` exports the
+SMOTE-augmented training sets to the cache.
+"""
+
+import argparse
+import sys
+import time
+
+from tqdm import tqdm
+
+from artemis_triage.training import augment, data, experiments, export, joint, ktas, nhamcs, reference, report
+from artemis_triage.training.store import Store, run_dir
+
+
+def train() -> None:
+    start = time.perf_counter()
+    store = Store()
+    nh_all, k = nhamcs.load(), ktas.load()
+    split = data.by_year(nh_all)
+    steps = [
+        ("nhamcs_honest", lambda: experiments.nhamcs_honest(store, split)),
+        ("ktas_honest", lambda: experiments.ktas_honest(store, k)),
+        ("leaky", lambda: experiments.leaky(store, nh_all, k)),
+        ("reference_nhamcs", lambda: reference.nhamcs(store, split)),
+        ("reference_ktas", lambda: reference.ktas(store, k)),
+        ("joint_out_of_fold", lambda: experiments.joint_out_of_fold(store, split, k)),
+    ]
+    for name, work in tqdm(steps, desc="make train"):
+        experiments.timed(store, name, work)
+    shipped: list[joint.JointModel] = []
+    experiments.timed(store, "joint_final", lambda: shipped.append(experiments.joint_final(store, split, k)))
+    export.export(shipped[0], report.headline(store))
+    store.facts["seconds"]["total"] = round(time.perf_counter() - start, 1)
+    print(f"run stored in {store.save()}; total {store.facts['seconds']['total']} s")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m artemis_triage.training")
+    parser.add_argument("command", choices=["train", "evaluate", "augment"])
+    args = parser.parse_args(argv)
+    if args.command == "train":
+        train()
+    elif args.command == "evaluate":
+        if not (run_dir() / "predictions.npz").exists():
+            print("no stored run in the cache: running `train` first", flush=True)
+            train()
+        report.write(Store.load())
+    else:
+        augment.export_all()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,190 @@
+"""Turn the run store into numbers: per model and data set, honest vs leaky, nurses, goals.
+
+Every figure in the report comes from here, computed from the stored predictions of
+``make train`` and (for the shipped model on NHAMCS 2020) from re-running the exported ONNX file.
+"""
+
+import json
+from typing import Any
+
+import numpy as np
+import onnxruntime as ort
+import pandas as pd
+
+from artemis_shared import complaints
+from artemis_triage import features
+from artemis_triage.training import data, decision, ktas, metrics, nhamcs
+from artemis_triage.training.arrays import Array
+from artemis_triage.training.complaint_reference import REFERENCE
+from artemis_triage.training.experiments import KT, KT_LEAKY, NH, NH_LEAKY
+from artemis_triage.training.paths import data_dir, models_dir
+from artemis_triage.training.store import Store
+
+SHIPPED = "artemis_joint_mlp"
+LABELS = {
+    SHIPPED: "ARTEMIS joint MLP (shipped)",
+    "paper_mlp": "Paper MLP 4x50 + SMOTE",
+    "random_forest": "Random forest + SMOTE",
+    "gaussian_nb": "Gaussian NB + SMOTE",
+    "svm_rbf_ovo": "SVM RBF OvO + SMOTE",
+    "logistic_regression": "Logistic regression + SMOTE",
+    "gradient_boosting": "Gradient boosting + SMOTE",
+    "ref_gradient_boosting": "Ref: gradient boosting (+ambulance)",
+    "ref_gradient_boosting_no_ambulance": "Ref: gradient boosting (no ambulance)",
+    "ref_logistic_regression_balanced": "Ref: balanced logistic regression (+ambulance)",
+    "ref_tfidf_logistic_regression": "Ref: TF-IDF logistic regression",
+    "ref_tfidf_gradient_boosting": "Ref: TF-IDF gradient boosting",
+}
+NURSE_KTAS = {"accuracy": 0.8532, "under_triage": 0.1034, "over_triage": 0.0434, "recall_level_1": 0.577}
+
+
+def _argmax(proba: Array) -> Array:
+    return np.asarray(proba.argmax(axis=-1) + 1, dtype=int)
+
+
+def _score(y: Array, pred: Array, proba: Array | None) -> dict[str, Any]:
+    """One prediction set, or the mean of repeats when the arrays carry a repeat axis."""
+    if pred.ndim == 1:
+        return metrics.summary(y, pred, proba)
+    runs = [metrics.summary(y, pred[r], None if proba is None else proba[r]) for r in range(len(pred))]
+    return metrics.mean_and_sd(runs)
+
+
+def _curve(y: Array, proba: Array) -> list[dict[str, float]]:
+    if proba.ndim == 2:
+        return decision.curve(proba, y)
+    per_repeat = [decision.curve(p, y) for p in proba]
+    return [
+        {k: float(np.mean([c[i][k] for c in per_repeat])) for k in per_repeat[0][i]}
+        for i in range(len(per_repeat[0]))
+    ]
+
+
+def model_result(store: Store, dataset: str, model: str) -> dict[str, Any]:
+    y = store.get(dataset, "_truth", "y")
+    proba = store.get(dataset, model, "proba")
+    pooled = proba.reshape(-1, 5)
+    out: dict[str, Any] = {
+        "label": LABELS.get(model, model),
+        "argmax": _score(y, _argmax(proba), proba),
+        "curve": _curve(y, proba),
+        "reliability": metrics.reliability(pooled, np.tile(y, len(pooled) // len(y))),
+    }
+    if store.has(dataset, model, "decided"):
+        out["decision"] = _score(y, store.get(dataset, model, "decided"), None)
+    return out
+
+
+def dataset_results(store: Store, dataset: str) -> dict[str, Any]:
+    return {model: model_result(store, dataset, model) for model in store.models(dataset)}
+
+
+def nurses(store: Store) -> dict[str, Any]:
+    y, nurse, site = (store.get(KT, "_truth", f) for f in ("y", "nurse", "site"))
+    out = {"all": metrics.summary(y, nurse)}
+    for s in (1, 2):
+        out[f"site_{s}"] = metrics.summary(y[site == s], nurse[site == s])
+    return out
+
+
+def per_site(store: Store, models: list[str]) -> dict[str, Any]:
+    y, site = store.get(KT, "_truth", "y"), store.get(KT, "_truth", "site")
+    out: dict[str, Any] = {}
+    for model in models:
+        proba = store.get(KT, model, "proba")
+        preds = {"argmax": _argmax(proba)}
+        if store.has(KT, model, "decided"):
+            preds["decision"] = store.get(KT, model, "decided")
+        out[model] = {
+            f"site_{s}": {kind: _score(y[site == s], p[:, site == s], None) for kind, p in preds.items()}
+            for s in (1, 2)
+        }
+    return out
+
+
+def leakage(store: Store) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for leaky, honest in ((NH_LEAKY, NH), (KT_LEAKY, KT)):
+        y, synthetic = store.get(leaky, "_truth", "y"), store.get(leaky, "_truth", "synthetic")
+        for model in ("paper_mlp", "random_forest"):
+            pred = _argmax(store.get(leaky, model, "proba"))
+            honest_pred = _argmax(store.get(honest, model, "proba"))
+            out[f"{leaky}/{model}"] = {
+                "leaky_all_test_rows": metrics.summary(y, pred),
+                "leaky_real_test_rows": metrics.summary(y[~synthetic], pred[~synthetic]),
+                "honest": _score(store.get(honest, "_truth", "y"), honest_pred, None),
+            }
+    return out
+
+
+def onnx_check(store: Store) -> dict[str, Any]:
+    """Re-score NHAMCS 2020 with the exported files only (model.onnx + model.json + features.py)."""
+    meta = json.loads((models_dir() / "model.json").read_text())
+    test = data.by_year(nhamcs.load()).test
+    x = features.encode_rows(test.to_dict("records"), meta["preprocessing"])
+    session = ort.InferenceSession(
+        str(models_dir() / meta["onnx"]["file"]), providers=["CPUExecutionProvider"]
+    )
+    proba = session.run([meta["onnx"]["output"]], {meta["onnx"]["input"]: x})[0]
+    decided = features.decide(proba, meta["decision"])
+    stored = store.get(NH, SHIPPED, "proba")
+    return {
+        "rows": len(test),
+        "max_abs_probability_difference": float(np.abs(proba - stored).max()),
+        "decisions_identical": bool(np.array_equal(decided, store.get(NH, SHIPPED, "decided"))),
+        "onnx_sha256": meta["onnx"]["sha256"],
+    }
+
+
+def survey_weighted(store: Store) -> dict[str, float]:
+    """NHAMCS 2020 rates weighted by PATWT (visits represented), for national-level claims."""
+    y, w = store.get(NH, "_truth", "y"), store.get(NH, "_truth", "weight")
+    pred = store.get(NH, SHIPPED, "decided")
+    argmax = _argmax(store.get(NH, SHIPPED, "proba"))
+    return {
+        "decision_accuracy": float(np.average(pred == y, weights=w)),
+        "decision_under_triage": float(np.average(pred > y, weights=w)),
+        "decision_over_triage": float(np.average(pred < y, weights=w)),
+        "argmax_accuracy": float(np.average(argmax == y, weights=w)),
+    }
+
+
+def complaint_mapper() -> dict[str, Any]:
+    codes = pd.read_csv(data_dir() / "nhamcs_ed" / "nhamcs_rfv_codes_2016-2019.csv")
+    codes = codes[codes["rfv_code_5digit"] > 0]
+    agree = np.array(
+        [
+            complaints.category_for_rfv(c) == complaints.primary(t)
+            for c, t in zip(codes["rfv_code_5digit"], codes["label"], strict=True)
+        ]
+    )
+    train = nhamcs.load((*nhamcs.TRAIN_YEARS, *nhamcs.VALIDATION_YEARS))
+    freq = train["rfv1"].value_counts()
+    weights = codes["rfv_code_5digit"].map(freq).fillna(0).to_numpy()
+    text = ktas.load()["chief_complaint"].fillna("").str.strip().str.lower()
+    mapped = text.map(complaints.primary)
+    in_ref = text.isin(REFERENCE)
+    expected = text[in_ref].map(lambda t: complaints.category_for_rfv(REFERENCE[t]))
+    return {
+        "rfv_code_labels": {
+            "codes": len(codes),
+            "agreement": float(agree.mean()),
+            "agreement_weighted_by_nhamcs_2016_2019_rfv1": float(np.average(agree, weights=weights)),
+        },
+        "ktas": {
+            "rows": len(text),
+            "specific_category": float((~mapped.isin([complaints.OTHER, complaints.UNKNOWN])).mean()),
+            "unknown_lost_text": float((mapped == complaints.UNKNOWN).mean()),
+            "other_unrecognised": float((mapped == complaints.OTHER).mean()),
+            "reference_strings": len(REFERENCE),
+            "reference_rows": int(in_ref.sum()),
+            "reference_agreement": float((mapped[in_ref] == expected).mean()),
+            "disagreements": sorted(
+                {
+                    f"{t} -> {mapped[i]} (coded {expected[i]})"
+                    for i, t in text[in_ref].items()
+                    if mapped[i] != expected[i]
+                }
+            ),
+        },
+    }

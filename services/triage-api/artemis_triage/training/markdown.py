@@ -1,0 +1,369 @@
+"""Render the evaluation report (a dict from ``report.build``) as Markdown."""
+
+from typing import Any
+
+from artemis_triage.training.evaluation import LABELS, NURSE_KTAS, SHIPPED
+from artemis_triage.training.experiments import KT, KT_LEAKY, NH, NH_LEAKY
+
+TITLE = {
+    NH: "NHAMCS 2020 (test year; trained on 2016-2019)",
+    KT: "KTAS, out-of-fold (5 folds x 2 repeats; mean of repeats)",
+}
+ROW_KEYS = (
+    "accuracy",
+    "macro_f1",
+    "weighted_f1",
+    "quadratic_kappa",
+    "adjacent_error_share",
+    "under_triage",
+    "over_triage",
+    "recall_levels_1_2",
+    "recall_level_1",
+)
+
+
+def pct(value: float) -> str:
+    return f"{100 * value:.1f}%"
+
+
+def num(value: float) -> str:
+    return f"{value:.3f}"
+
+
+def _table(header: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def _summary_row(label: str, s: dict[str, Any]) -> list[str]:
+    cells = [
+        label,
+        pct(s["accuracy"]),
+        num(s["macro_f1"]),
+        num(s["weighted_f1"]),
+        num(s["quadratic_kappa"]),
+        pct(s["adjacent_error_share"]),
+        pct(s["under_triage"]),
+        pct(s["over_triage"]),
+        pct(s["recall_levels_1_2"]),
+        pct(s["recall_level_1"]),
+    ]
+    return [*cells, num(s["ece"]) if "ece" in s else "-"]
+
+
+SUMMARY_HEADER = [
+    "model",
+    "exact",
+    "macro-F1",
+    "weighted F1",
+    "quad. kappa",
+    "adjacent errors",
+    "under",
+    "over",
+    "recall L1-2",
+    "recall L1",
+    "ECE",
+]
+
+
+def overall(report: dict[str, Any], dataset: str) -> str:
+    rows = []
+    for model, result in report["results"][dataset].items():
+        rows.append(_summary_row(LABELS.get(model, model), result["argmax"]))
+        if "decision" in result:
+            rows.append(_summary_row(f"**{LABELS[model]}, decision layer**", result["decision"]))
+    if dataset == KT:
+        rows.append(_summary_row("KTAS triage nurses (same rows)", report["nurses"]["all"]))
+    return _table(SUMMARY_HEADER, rows)
+
+
+def per_level(report: dict[str, Any], dataset: str) -> str:
+    header = ["model", *[f"L{lvl} P / R / F1" for lvl in range(1, 6)]]
+    rows = []
+    for model, result in report["results"][dataset].items():
+        cells = [
+            f"{r['precision']:.2f} / {r['recall']:.2f} / {r['f1']:.2f}" for r in result["argmax"]["per_level"]
+        ]
+        rows.append([LABELS.get(model, model), *cells])
+    return _table(header, rows)
+
+
+def goals(report: dict[str, Any]) -> str:
+    rows = [
+        [g["goal"], g["target"], f"{g['measured']:.3f}", "yes" if g["met"] else "**no**"]
+        for g in report["goals"]
+    ]
+    return _table(["goal", "target", "measured", "met"], rows)
+
+
+def leakage(report: dict[str, Any]) -> str:
+    rows = []
+    for key, r in report["leakage"].items():
+        dataset, model = key.split("/")
+        name = {NH_LEAKY: "NHAMCS", KT_LEAKY: "KTAS"}[dataset]
+        rows.append(
+            [
+                f"{name}: {LABELS[model]}",
+                pct(r["leaky_all_test_rows"]["accuracy"]),
+                num(r["leaky_all_test_rows"]["macro_f1"]),
+                pct(r["leaky_real_test_rows"]["accuracy"]),
+                pct(r["honest"]["accuracy"]),
+                num(r["honest"]["macro_f1"]),
+            ]
+        )
+    return _table(
+        [
+            "data set / model",
+            "leaky: exact (test incl. synthetic)",
+            "leaky: macro-F1",
+            "leaky: exact on real test rows",
+            "honest: exact",
+            "honest: macro-F1",
+        ],
+        rows,
+    )
+
+
+def sites(report: dict[str, Any]) -> str:
+    rows = []
+    for site in (1, 2):
+        nurse = report["nurses"][f"site_{site}"]
+        rows.append(
+            [
+                f"site {site}",
+                "KTAS nurses",
+                pct(nurse["accuracy"]),
+                pct(nurse["under_triage"]),
+                pct(nurse["over_triage"]),
+                pct(nurse["recall_levels_1_2"]),
+            ]
+        )
+        for model, by_site in report["per_site"].items():
+            for kind, s in by_site[f"site_{site}"].items():
+                rows.append(
+                    [
+                        f"site {site}",
+                        f"{LABELS[model]} ({kind})",
+                        pct(s["accuracy"]),
+                        pct(s["under_triage"]),
+                        pct(s["over_triage"]),
+                        pct(s["recall_levels_1_2"]),
+                    ]
+                )
+    return _table(["site", "model", "exact", "under", "over", "recall L1-2"], rows)
+
+
+def mapper(report: dict[str, Any]) -> str:
+    m = report["complaint_mapper"]
+    codes, k = m["rfv_code_labels"], m["ktas"]
+    lines = [
+        f"* NHAMCS code list, text rules vs code table: {pct(codes['agreement'])} of {codes['codes']} codes "
+        f"agree ({pct(codes['agreement_weighted_by_nhamcs_2016_2019_rfv1'])} weighted by how often each code "
+        "is RFV1 in 2016-2019). The rules were written looking at these labels, so this is an in-sample "
+        "consistency check; many code labels are truncated in the list.",
+        f"* KTAS complaints: {pct(k['specific_category'])} of {k['rows']} rows map to a specific "
+        f"category, {pct(k['unknown_lost_text'])} are lost text (`??`) -> unknown, "
+        f"{pct(k['other_unrecognised'])} unrecognised.",
+        f"* KTAS against a hand-coded RFV reference ({k['reference_strings']} most frequent strings, "
+        f"{k['reference_rows']} rows): {pct(k['reference_agreement'])} agree. Coded by the rule author: a "
+        "consistency check, not an independent gold standard.",
+    ]
+    if k["disagreements"]:
+        lines.append("* Disagreements: " + "; ".join(f"`{d}`" for d in k["disagreements"]))
+    return "\n".join(lines)
+
+
+def _quality(s: dict[str, Any]) -> str:
+    return (
+        f"exact {pct(s['accuracy'])}, macro-F1 {num(s['macro_f1'])}, quadratic kappa "
+        f"{num(s['quadratic_kappa'])}, ECE {num(s['ece'])}"
+    )
+
+
+def _operating(s: dict[str, Any]) -> str:
+    return (
+        f"exact {pct(s['accuracy'])}, under-triage {pct(s['under_triage'])}, over-triage "
+        f"{pct(s['over_triage'])}, levels-1-2 recall {pct(s['recall_levels_1_2'])}"
+    )
+
+
+def _headline(report: dict[str, Any]) -> str:
+    nh, kt = report["results"][NH][SHIPPED], report["results"][KT][SHIPPED]
+    shipped, onnx, meta = report["run"]["shipped"], report["onnx_check"], report["model_metadata"]
+    return "\n".join(
+        [
+            f"* **Shipped model**: `{meta['name']}` {meta['version']} — the paper's 4x50 ReLU MLP on "
+            "one joint NHAMCS + KTAS feature schema computable from a `TriageRequest`; square-root class "
+            "weights (no SMOTE), temperature-and-bias calibration and a decision layer, all chosen on "
+            "validation rows.",
+            f"* NHAMCS 2020 (the shipped weights; the year was never used before): {_quality(nh['argmax'])}. "
+            f"At the operating point (alpha {shipped['alpha']}, critical guard {shipped['critical']}): "
+            f"{_operating(nh['decision'])}.",
+            f"* KTAS out-of-fold (same recipe): {_quality(kt['argmax'])}. Operating point: "
+            f"{_operating(kt['decision'])}. Nurses on the same rows: {_operating(report['nurses']['all'])}.",
+            f"* `model.onnx` re-run with onnxruntime on NHAMCS 2020 through `features.py` and `model.json` "
+            f"reproduces the stored probabilities to {onnx['max_abs_probability_difference']:.1e} "
+            f"(decisions identical: {onnx['decisions_identical']}).",
+        ]
+    )
+
+
+def _survey(report: dict[str, Any]) -> str:
+    s = report["survey_weighted_nhamcs_2020"]
+    return (
+        f"Weighted by NHAMCS patient-visit weights (`PATWT`, national estimate), the shipped model on 2020: "
+        f"exact {pct(s['argmax_accuracy'])} (argmax); at the operating point exact "
+        f"{pct(s['decision_accuracy'])}, under {pct(s['decision_under_triage'])}, over "
+        f"{pct(s['decision_over_triage'])}. All other NHAMCS figures are unweighted record counts."
+    )
+
+
+def _timings(report: dict[str, Any]) -> str:
+    rows = [[name, f"{seconds:.0f} s"] for name, seconds in report["run"]["seconds"].items()]
+    return _table(["step of make train", "wall time"], rows)
+
+
+def _ambulance(report: dict[str, Any]) -> str:
+    nh = report["results"][NH]
+    with_amb, without = (
+        nh["ref_gradient_boosting"]["argmax"],
+        nh["ref_gradient_boosting_no_ambulance"]["argmax"],
+    )
+    return (
+        f"Ablation (reference gradient boosting, NHAMCS 2020): with ambulance arrival macro-F1 "
+        f"{num(with_amb['macro_f1'])} / kappa {num(with_amb['quadratic_kappa'])}; without "
+        f"{num(without['macro_f1'])} / {num(without['quadratic_kappa'])}."
+    )
+
+
+STATIC_METHOD = """\
+## Protocol
+
+* **Data** (read in place, sha256 in `model.json`): NHAMCS ED public-use files 2016-2020 (CDC/NCHS;
+  label `IMMEDR` 1-5, rows with no triage or unknown level dropped) and the KTAS records of Moon et
+  al. 2019 (label `KTAS_expert`). Sentinels as in each `PROVENANCE.md`: -9/-8 blank/unknown, 998 in
+  `PULSE`/`BPDIAS` (Doppler/palpation), zero vitals, values outside `artemis_shared.limits` -> missing;
+  `TEMPF` tenths of °F -> °C; KTAS `??`, `#BOŞ!`, empty -> missing, and a blank NRS with `Pain = 0` is 0.
+* **Features** (`artemis_triage/features.py`, the same code in training and serving): age, the six vitals,
+  pain 0-10 and shock index, clipped, median-imputed and z-scored with training-split statistics; a
+  missing flag per input; ESI danger-zone flags; sex; AVPU one-hot plus missing flag (NHAMCS has none);
+  injury plus missing flag; the complaint category (49 categories: NHAMCS via the RFV1 code,
+  KTAS and the robot via the free-text mapper in `artemis_shared/complaints.py`). Never used: KTAS
+  `KTAS_RN`, diagnosis, disposition, error group, length of stay, triage duration, mistriage, site,
+  crowding; NHAMCS anything but the triage-time columns listed in `nhamcs.RAW_COLUMNS`.
+* **Arrival by ambulance is not a feature.** It is not in `TriageRequest`, and every victim a robot
+  finds at an incident would carry the same value ("effectively an ambulance case"), so it cannot rank
+  victims; a constant 1 would only shift every prediction toward the ambulance-arrival case mix, a
+  prior shift that the calibration and decision layers already control explicitly. What it is worth on
+  NHAMCS is measured below (reference rows with and without it).
+* **Splits**: NHAMCS by survey year — train 2016-2018, validation 2019, test 2020 (the baselines,
+  which select nothing, train on 2016-2019). KTAS: stratified 5-fold x 2-repeat out-of-fold predictions;
+  models that need a validation set take a stratified 20% of the training fold. No test row is used for
+  fitting, scaling, resampling, early stopping, calibration or threshold choice.
+* **Models**: the paper's MLP exactly (4x50 ReLU, softmax, Adamax lr 0.01, weight decay 1e-6,
+  cross-entropy, 5000 steps of 128 rows, best validation accuracy kept) and the paper's Table 1 baselines
+  (random forest 100 trees/bootstrap/Gini, Gaussian NB, RBF SVM C=1 on at most 6000 training rows
+  with Platt-scaled probabilities) plus logistic regression and gradient boosting, all with SMOTE
+  inside the training part only. The shipped model is described in `services/triage-api/models/MODEL_CARD.md`.
+* **Leaky protocol (the paper's)**: z-score and SMOTE on all rows of a data set, then a random
+  70/10/20 split of real + synthetic rows; run once for the paper MLP and the random forest.
+* **Reference rows** ("Ref:") re-measure the issue's yardsticks: plain scikit-learn on vitals, age,
+  sex, pain, ambulance, injury and the RFV1 3-digit group (NHAMCS) or a TF-IDF of the complaint
+  (KTAS), no resampling.
+* **Decision layer**: `features.decide` — the least urgent level k with P(level < k) <= alpha, and a
+  guard that caps the level at 2 when P(level <= 2) >= critical. Chosen on the KTAS validation part:
+  under-triage <= 10.3% (the nurses), over-triage <= 25% (relaxed in 1-point steps only if nothing
+  qualifies), then the best levels-1-2 recall, then accuracy.
+* **Metrics**: under-triage = predicted level less urgent than the reference; over-triage = more urgent;
+  adjacent errors = share of errors one level off; ECE = top-label expected calibration error, 15 bins.
+  KTAS figures are the mean of the two repeats (standard deviations in `report.json`).
+"""
+
+CAVEATS = """\
+## Limits and caveats
+
+* NHAMCS labels are each hospital's own triage decision, not an expert re-triage; level 1 is 1% of
+  visits; 2020 is a COVID year with a different case mix. KTAS is 1267 adults from two Korean EDs;
+  SpO2 is blank for every site-1 row (a recording practice) — see the per-site table.
+* Neither data set is a mass-casualty incident. A robot's vitals are noisier than an ED's, and the
+  model has not seen arrest-range vitals (clipped inputs): hard rules (START/JumpSTART) in triage-api
+  must cover pulseless, apnoeic and unresponsive victims.
+* The shipped recipe (joint training, KTAS share 20%, square-root class weights, learning rate 0.002)
+  was fixed after a handful of exploratory runs, some of which printed NHAMCS 2020 and KTAS out-of-fold
+  figures; their differences were within run-to-run noise and nothing was tuned afterwards. The
+  decision thresholds come from 254 KTAS validation rows, so their test rates vary by a few points.
+* The complaint mapper's agreement figures are consistency checks by the rule author (see above).
+"""
+
+
+def render(report: dict[str, Any]) -> str:
+    parts = [
+        "# Triage model evaluation (issue #3)",
+        "",
+        f"Generated by `make evaluate` from the predictions of `make train` at commit "
+        f"`{report['code']['commit'][:12]}` (code dirty: {report['code']['code_dirty']}). Every number below "
+        "is computed by `artemis_triage.training`; nothing is typed in by hand except the nurses' figures "
+        f"quoted from `ktas/PROVENANCE.md` for cross-checking ({pct(NURSE_KTAS['accuracy'])} exact, "
+        f"{pct(NURSE_KTAS['under_triage'])} under), which the report recomputes from the data.",
+        "",
+        "## Headline",
+        "",
+        _headline(report),
+        "",
+        "## Goals",
+        "",
+        goals(report),
+        "",
+        STATIC_METHOD,
+    ]
+    for dataset in (NH, KT):
+        parts += [
+            f"## {TITLE[dataset]}",
+            "",
+            overall(report, dataset),
+            "",
+            "Per level (argmax):",
+            "",
+            per_level(report, dataset),
+            "",
+        ]
+    parts += [
+        _survey(report),
+        "",
+        _ambulance(report),
+        "",
+        "![confusion NHAMCS](confusion_nhamcs_2020.png)",
+        "",
+        "![confusion KTAS](confusion_ktas.png)",
+        "",
+        "## KTAS: model vs nurses, per site",
+        "",
+        sites(report),
+        "",
+        "## Honest vs leaky SMOTE",
+        "",
+        leakage(report),
+        "",
+        "## Under- vs over-triage trade-off (every model)",
+        "",
+        "Each curve sweeps the quantile threshold alpha from 0.02 to 0.50 on the model's probabilities "
+        "(guard off); the star is the shipped operating point, the square the nurses.",
+        "",
+        "![trade-off](tradeoff.png)",
+        "",
+        "## Calibration",
+        "",
+        "![reliability](reliability.png)",
+        "",
+        "## Complaint mapper",
+        "",
+        mapper(report),
+        "",
+        CAVEATS,
+        "## Run",
+        "",
+        _timings(report),
+        "",
+    ]
+    return "\n".join(parts)
