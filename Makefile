@@ -36,3 +36,15 @@ bench: setup
 
 clean:
 	rm -rf var bench-results test-artifacts .pytest_cache .mypy_cache .ruff_cache
+
+# --- triage model (issue #3): every experiment, the shipped model, the report ----------------
+.PHONY: train evaluate augment
+
+train: setup
+	$(PY) -m artemis_triage.training train
+
+evaluate: setup
+	$(PY) -m artemis_triage.training evaluate
+
+augment: setup
+	$(PY) -m artemis_triage.training augment
