@@ -120,3 +120,20 @@ def test_a_victim_who_talks_but_does_not_obey_is_verbal(
     asked = [(t.question_id, t.responded) for t in sink.of(Transcript)]
     assert asked == [("hear_me", False), ("hear_me.2", True), ("raise_arm", True), ("raise_arm.2", True)]
     assert report.mental_status is MentalStatus.VERBAL and report.follows_commands is False
+
+
+def test_build_assessment_wires_the_scene_sensor_and_the_configured_engine(
+    talking_backend: Any, pacing: Pacing
+) -> None:
+    from artemis_robot.mission.assessment import build_assessment
+    from artemis_robot.speech.stt import SttSettings
+    from artemis_sim.scene import Scene
+
+    scene = Scene(name="s", seed=0, width_m=8, height_m=4, rubble=[], victims=[victim(responsive=False)])
+    online_but_unused = SttSettings(engine="google", allow_online=True)
+    handler = build_assessment("inc", scene=scene, stt=online_but_unused, pacing=pacing)
+    sink = Sink()
+    handler.handle(talking_backend(lambda _q: None, obeys=False), encounter(), sink.publish, sink.next_seq)
+    (vitals,) = sink.of(VitalsReading)
+    assert vitals.sensor == "sim-noisy-record" and vitals.heart_rate_bpm is not None
+    assert {t.stt_engine for t in sink.of(Transcript)} == {"google"}  # silence: never sent anywhere
