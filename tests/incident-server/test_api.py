@@ -265,3 +265,23 @@ def test_the_hub_names_its_incident_and_streams_site_changes(client: TestClient)
     client.put("/api/v1/incidents/inc/site", json=site, headers=bearer(ADMIN))
     events = client.get("/api/v1/events", headers=bearer(EMS)).json()
     assert [e["payload"]["height_m"] for e in events if e["kind"] == "site"] == [30]
+
+
+def test_splitting_off_a_merged_report_closes_its_merge(client: TestClient) -> None:
+    seed(client)
+    headers = bearer(RESPONDER)
+    client.post(
+        "/api/v1/victims/1/merge", json={"other_victim_id": 3, "reason": "same person"}, headers=headers
+    )
+    observation = next(
+        o
+        for o in client.get("/api/v1/victims/1", headers=headers).json()["observations"]
+        if o["encounter_id"] == "r1-c"
+    )
+    client.post(
+        "/api/v1/victims/1/split",
+        json={"observation_id": observation["id"], "reason": "two people"},
+        headers=headers,
+    )
+    merges = client.get("/api/v1/victims/1", headers=headers).json()["merges"]
+    assert all(m["undone_at"] is not None for m in merges)  # nothing left for an "undo" to move back

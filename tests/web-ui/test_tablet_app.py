@@ -301,3 +301,25 @@ def test_merge_a_double_report_then_split_it_again(
     detail.locator(".message", has_text="split off").wait_for()
     wait_until(lambda: len(list_ids(page)) == len(site.victims()), 5, "the split-off person in the list")
     assert len(site.victim_detail(seeded.c)["observations"]) == 1
+
+
+def test_a_merge_is_undone_from_the_victim_it_was_merged_into(
+    site: Any, seeded: Seeded, new_page: Any, shoot: Any
+) -> None:
+    twin = site.victim("r2", "carol-twin", 27, 10, ago_s=100, complaint="hard to breathe")
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    page.click(f'.victim-row[data-victim-id="{seeded.c}"]')
+    detail = page.locator("#detail")
+    detail.locator("#merge-other").select_option(str(twin))
+    detail.locator("#dup-reason").fill("same person")
+    detail.locator("text=Merge into this victim").click()
+    undo = detail.locator(".observation", has_text=f"#{twin} merged in").locator("text=Undo merge")
+    undo.wait_for()
+    detail.locator("#dup-reason").fill("not the same person")
+    undo.click()
+    detail.locator(".message", has_text="Merge undone").wait_for()
+    wait_until(lambda: twin in list_ids(page), 5, "the restored victim back in the list")
+    assert site.victim_detail(twin)["merged_into_id"] is None
+    merges = [m for m in site.victim_detail(seeded.c)["merges"] if m["absorbed_id"] == twin]
+    assert merges and all(m["undone_at"] is not None for m in merges)

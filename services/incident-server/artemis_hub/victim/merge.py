@@ -4,7 +4,7 @@ A merge only moves observations (and the acuity history stays with each victim i
 back exactly what was moved.
 """
 
-from datetime import timedelta
+from datetime import datetime, timedelta
 
 from sqlalchemy import or_, select
 from sqlalchemy.orm import Session
@@ -115,6 +115,7 @@ def split_observation(session: Session, victim: Victim, observation_id: int, *, 
     if len(victim.observations) < 2:
         raise MergeError("a victim with one observation cannot be split")
     now = utc_now()
+    _forget_in_merges(session, victim, observation_id, actor, now)
     twin = Victim(
         incident_id=victim.incident_id,
         state=victim.state,
@@ -142,6 +143,18 @@ def split_observation(session: Session, victim: Victim, observation_id: int, *, 
     session.add(record)  # recorded as an undone merge, so the pair is never auto-merged again
     _after_change(session, victim, twin)
     return twin
+
+
+def _forget_in_merges(
+    session: Session, victim: Victim, observation_id: int, actor: str, now: datetime
+) -> None:
+    """A split-off observation leaves the merges that brought it in; an emptied merge is done."""
+    active = session.scalars(select(Merge).where(Merge.survivor_id == victim.id, Merge.undone_at.is_(None)))
+    for record in active:
+        if observation_id in record.observation_ids:
+            record.observation_ids = [i for i in record.observation_ids if i != observation_id]
+            if not record.observation_ids:
+                record.undone_at, record.undone_by = now, actor
 
 
 def _after_change(session: Session, *victims: Victim) -> None:

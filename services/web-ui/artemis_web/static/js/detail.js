@@ -417,6 +417,27 @@ export class VictimDetail {
             ),
           )
         : [h("p", {}, "One report only: nothing to split.")];
+    const undos = (v.merges ?? [])
+      .filter((m) => m.survivor_id === v.id && !m.undone_at)
+      .map((m) =>
+        h(
+          "div",
+          { class: "observation" },
+          h("span", {}, `#${m.absorbed_id} merged in by ${m.actor} at ${clockTime(m.at)}: ${m.reason}`),
+          h(
+            "button",
+            {
+              type: "button",
+              class: "btn",
+              onclick: () => {
+                const text = needReason();
+                if (text) this.act("split", { merge_id: m.id, reason: text }, `Merge undone: #${m.absorbed_id} is separate again.`);
+              },
+            },
+            "Undo merge",
+          ),
+        ),
+      );
     return h(
       "section",
       {},
@@ -426,6 +447,8 @@ export class VictimDetail {
       h("div", { class: "merge-row" }, select, merge),
       h("h4", {}, "Reports of this victim"),
       splits,
+      undos.length ? h("h4", {}, "Merged into this victim") : null,
+      undos,
     );
   }
 }

@@ -44,7 +44,7 @@ export class Store {
     this.notify({ victims: true, robots: true, tracks: true, site: true, alerts: [] });
   }
 
-  /** The site map has no stream event: it is read on every (re)connect. */
+  /** The site map is read on every (re)connect, and "site" events keep it current in between. */
   async loadIncident() {
     const incidents = await getJson("/incidents");
     this.incident = pickIncident(incidents, [...this.victims.values(), ...this.robots.values()]);
@@ -85,6 +85,10 @@ export class Store {
       case "merge":
         change.victims = true; // both victims' own events follow; this only asks the detail to refresh
         change.victimIds = [payload.survivor_id, payload.absorbed_id];
+        break;
+      case "site":
+        if (this.incident) this.incident = { ...this.incident, site: payload };
+        change.site = true;
         break;
       default:
         return; // a kind this version does not know: ignore rather than break
