@@ -26,10 +26,10 @@ from artemis_robot.control.approach import (
 from artemis_robot.localisation.dead_reckoning import DeadReckoner, Pose, gyro_bias
 from artemis_robot.localisation.victim import location_uncertainty_m, victim_position
 from artemis_robot.mission.encounter import ArrivalHandler, Encounter, NextSeq, Publish
-from artemis_robot.navigation.goto import Goto, GotoConfig
+from artemis_robot.navigation.follow import FollowConfig, PathFollower, mark_echo
 from artemis_robot.perception.detector import PersonDetector, Sighting, region_for_bearing, snapshot_jpeg
-from artemis_robot.perception.geometry import site_point
 from artemis_robot.search.coverage import CoverageMap
+from artemis_robot.search.driver import DriverConfig, SearchDriver
 from artemis_robot.search.planners import Planner
 from artemis_robot.search.shared import CoverageShare
 from artemis_shared.messages import (
@@ -55,11 +55,11 @@ _MODES = {
 @dataclass(frozen=True)
 class AgentConfig:
     approach: ApproachConfig = field(default_factory=ApproachConfig)
-    goto: GotoConfig = field(default_factory=GotoConfig)
+    follow: FollowConfig = field(default_factory=FollowConfig)
     see_range_m: float = 5.0  # camera footprint: detection is reliable out to here (bench_detection)
     report_period_s: float = 1.0  # status and track batches (simulated/body time)
     calibrate_s: float = 1.0  # stand still this long at the start to learn the gyro bias
-    goal_timeout_s: float = 45.0
+    driver: DriverConfig = field(default_factory=DriverConfig)
     revisit_radius_m: float = 1.5  # a line of sight this near a reported person is that person
     near_m: float = 2.5  # nearer than this, look at the whole frame
     max_duration_s: float = 3600.0
@@ -95,13 +95,11 @@ class SearchMission:
         self._incident_id, self._robot_id = ids
         self.config = config or AgentConfig()
         self.reckoner = DeadReckoner(start)
-        self._goto = Goto(self.config.goto)
+        self._driver = SearchDriver(planner, PathFollower(self.config.follow), self.config.driver)
         self._share = share
         self.state = ApproachState()
         self.found: list[Found] = []
         self.done = False
-        self._goal: tuple[float, float] | None = None
-        self._goal_since = 0.0
         self._cmd = STOP
         self._best: tuple[Sighting, CameraFrame, Pose] | None = None
         self._track: list[PoseSample] = []
@@ -165,8 +163,8 @@ class SearchMission:
         self.coverage.mark_footprint(here, frame.horizontal_fov_rad, self.config.see_range_m)
         if self._share is not None:
             self._share.add(here)
-        if range_m is not None and range_m < self.config.goto.obstacle_m and self.state.phase is Phase.SEARCH:
-            self.coverage.mark_blocked(*site_point(here, 0.0, range_m + 0.35))
+        if self.state.phase is Phase.SEARCH:  # while approaching, the echo may be the person
+            mark_echo(self.coverage, pose, range_m, self.config.follow)
 
     def _look(self, frame: CameraFrame, pose: Pose) -> Sighting | None:
         if self.state.phase is Phase.APPROACH:
@@ -202,21 +200,11 @@ class SearchMission:
         return False
 
     def _search_command(self, pose: Pose, range_m: float | None) -> VelocityCommand:
-        here = (pose.x_m, pose.y_m)
-        if self._goal is not None:
-            cell = self.coverage.cell_of(*self._goal)
-            seen = cell is not None and bool(self.coverage.seen[cell]) and self.planner.name == "fps"
-            late = self.t - self._goal_since > self.config.goal_timeout_s
-            if late and cell is not None:
-                self.coverage.blocked[cell] = True
-            if seen or late or self._goto.reached(pose, self._goal):
-                self._goal = None
-        if self._goal is None:
-            self._goal, self._goal_since = self.planner.next_goal(here, self.coverage), self.t
-            if self._goal is None:
-                self.done = True
-                return STOP
-        return self._goto.command(self.t, pose, self._goal, range_m)
+        cmd = self._driver.command(self.t, pose, range_m, self.coverage)
+        if cmd is None:
+            self.done = True
+            return STOP
+        return cmd
 
     def _arrive(self, pose: Pose, range_m: float | None) -> None:
         reach = range_m if range_m is not None else self.config.approach.arrive_range_m
@@ -237,7 +225,8 @@ class SearchMission:
         self.handler.handle(self.backend, encounter, self._publish, self._next_seq)
         self.found.append(Found(encounter_id, (x, y), self.t))
         self.state = next_search(self.state)
-        self._goal, self._best = None, None
+        self._driver.drop_goal()
+        self._best = None
 
     def _detection(
         self, encounter_id: str, pose: Pose, range_m: float, where: tuple[float, float]

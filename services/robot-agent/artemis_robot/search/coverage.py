@@ -1,8 +1,9 @@
 """A coverage map of the site: which ground the camera has seen, and where the ranger hit rubble.
 
 Cells are marked seen inside the camera's footprint (a sector of the field of view out to the range
-at which detection is reliable, measured by bench/bench_detection.py). Occlusion by rubble is not
-modelled: the footprint is an optimistic upper bound, which is why the search stops at a fraction.
+at which detection is reliable, measured by bench/bench_detection.py), except cells hidden behind
+rubble already on the map (a line of sight through a blocked cell). Rubble not yet found does not
+hide anything, so the footprint is still an upper bound, which is why the search stops at a fraction.
 """
 
 import math
@@ -43,9 +44,25 @@ class CoverageMap:
         dist = np.hypot(dx, dy)
         angle = np.abs(np.remainder(np.arctan2(dy, dx) - yaw + math.pi, math.tau) - math.pi)
         inside = (dist <= reach_m) & ((angle <= fov_rad / 2) | (dist <= self.cell_m))
-        new = int(np.count_nonzero(inside & ~self.seen))
-        self.seen |= inside
-        return new
+        rows, cols = np.nonzero(inside & ~self.seen)
+        if len(rows) and self.blocked.any():
+            visible = ~self._hidden(x, y, rows, cols)
+            rows, cols = rows[visible], cols[visible]
+        self.seen[rows, cols] = True
+        return len(rows)
+
+    def _hidden(
+        self, x: float, y: float, rows: npt.NDArray[np.intp], cols: npt.NDArray[np.intp]
+    ) -> npt.NDArray[np.bool_]:
+        """Cells whose line of sight from (x, y) crosses a blocked cell before reaching them."""
+        samples = np.linspace(0.1, 1.0, 16, endpoint=False)[:, None]  # a third of a cell apart at 5 m
+        px = x + samples * (self._cx[rows, cols] - x)
+        py = y + samples * (self._cy[rows, cols] - y)
+        r = np.clip((py // self.cell_m).astype(int), 0, self.shape[0] - 1)
+        c = np.clip((px // self.cell_m).astype(int), 0, self.shape[1] - 1)
+        own = (r == int(y // self.cell_m)) & (c == int(x // self.cell_m))  # not the robot's own cell
+        crossed = self.blocked[r, c] & ~((r == rows) & (c == cols)) & ~own  # rubble's near face is seen
+        return np.asarray(crossed.any(axis=0), dtype=bool)
 
     def mark_blocked(self, x_m: float, y_m: float) -> None:
         cell = self.cell_of(x_m, y_m)

@@ -2,7 +2,9 @@
 
 * ``FarthestPointPlanner`` — the paper's strategy: the unexplored cell farthest from everything
   seen so far (a distance transform of the coverage map), traded off against the walk to get there
-  with ``travel_weight`` (0 = pure farthest-point sampling).
+  with ``travel_weight`` (0 = pure farthest-point sampling). The walk is the grid path around the
+  rubble known so far (a wavefront, ``navigation.grid_path``), so ground that cannot be reached
+  is never chosen.
 * ``SweepPlanner`` — a boustrophedon (lawn-mower) sweep in lanes two footprints apart.
 * ``RandomWalkPlanner`` — random goals a few metres away.
 
@@ -14,8 +16,10 @@ import random
 from typing import Protocol
 
 import numpy as np
+import numpy.typing as npt
 from scipy.ndimage import distance_transform_edt
 
+from artemis_robot.navigation.grid_path import inflate, nearest_free, wavefront
 from artemis_robot.search.coverage import CoverageMap
 
 Point = tuple[float, float]
@@ -30,9 +34,12 @@ class Planner(Protocol):
 class FarthestPointPlanner:
     name = "fps"
 
-    def __init__(self, stop_fraction: float = 0.9, travel_weight: float = 0.5) -> None:
+    def __init__(
+        self, stop_fraction: float = 0.9, travel_weight: float = 1.0, robot_radius_cells: int = 1
+    ) -> None:
         self.stop_fraction = stop_fraction
         self.travel_weight = travel_weight
+        self.robot_radius_cells = robot_radius_cells
 
     def next_goal(self, here: Point, coverage: CoverageMap) -> Point | None:
         open_ground = coverage.unexplored()
@@ -40,11 +47,26 @@ class FarthestPointPlanner:
             return None
         # Distance (m) of every cell from the nearest seen cell: the farthest-point criterion.
         from_seen = distance_transform_edt(open_ground) * coverage.cell_m
-        xs, ys = coverage.cell_centres()
-        travel = np.hypot(xs - here[0], ys - here[1])
-        score = np.where(open_ground, from_seen - self.travel_weight * travel, -np.inf)
+        travel = self._walking_distance(here, coverage)
+        reachable = np.isfinite(travel)
+        walk = np.where(reachable, travel, 0.0)
+        score = np.where(open_ground & reachable, from_seen - self.travel_weight * walk, -np.inf)
+        if not np.isfinite(score).any():
+            return None  # what is left cannot be reached around the known rubble
         row, col = np.unravel_index(int(np.argmax(score)), score.shape)
         return coverage.centre_of(int(row), int(col))
+
+    def _walking_distance(self, here: Point, coverage: CoverageMap) -> npt.NDArray[np.float64]:
+        """Metres to walk from here to every cell around the known rubble (inf: unreachable)."""
+        free = ~inflate(coverage.blocked, self.robot_radius_cells)
+        cell = coverage.cell_of(*here)
+        start = nearest_free(free, cell, 3) if cell is not None else None
+        if start is None:
+            xs, ys = coverage.cell_centres()
+            return np.asarray(np.hypot(xs - here[0], ys - here[1]), dtype=np.float64)
+        free[start] = True
+        dist, _pred = wavefront(free, start)
+        return np.asarray(dist * coverage.cell_m, dtype=np.float64)
 
 
 class SweepPlanner:

@@ -1,0 +1,62 @@
+"""Drive the search: ask the planner for a goal, walk to it along a grid path, drop it when done.
+
+Shared by the agent (mission/agent.py) and the search benchmark, so both run the same navigation.
+A goal is finished when it is reached, when (for farthest-point sampling) the camera has already
+seen it on the way, or after ``goal_timeout_s`` (then it is marked blocked so it is not chosen
+again). A goal with no known path around the rubble is skipped at once.
+"""
+
+from dataclasses import dataclass
+
+from artemis_robot.backend.base import VelocityCommand
+from artemis_robot.localisation.dead_reckoning import Pose
+from artemis_robot.navigation.follow import PathFollower
+from artemis_robot.search.coverage import CoverageMap
+from artemis_robot.search.planners import Planner
+
+Point = tuple[float, float]
+TURN_ON_THE_SPOT = VelocityCommand(0.0, 0.0, 0.5)
+
+
+@dataclass(frozen=True)
+class DriverConfig:
+    goal_timeout_s: float = 45.0
+    goals_per_tick: int = 20  # goals with no known path tried in one tick before turning on the spot
+
+
+class SearchDriver:
+    def __init__(self, planner: Planner, follower: PathFollower, config: DriverConfig | None = None) -> None:
+        self.planner, self.follower = planner, follower
+        self.config = config or DriverConfig()
+        self.goal: Point | None = None
+        self._goal_since = 0.0
+
+    def drop_goal(self) -> None:
+        self.goal = None
+
+    def command(
+        self, t: float, pose: Pose, range_m: float | None, coverage: CoverageMap
+    ) -> VelocityCommand | None:
+        """The next search command; None when the planner says the search is complete."""
+        self._finish_goal(t, pose, coverage)
+        for _ in range(self.config.goals_per_tick):
+            if self.goal is None:
+                self.goal, self._goal_since = self.planner.next_goal((pose.x_m, pose.y_m), coverage), t
+                if self.goal is None:
+                    return None
+            cmd = self.follower.command(t, pose, self.goal, range_m, coverage)
+            if cmd is not None:
+                return cmd
+            self.goal = None
+        return TURN_ON_THE_SPOT  # every goal tried was cut off: turning finds more of the rubble
+
+    def _finish_goal(self, t: float, pose: Pose, coverage: CoverageMap) -> None:
+        if self.goal is None:
+            return
+        cell = coverage.cell_of(*self.goal)
+        seen = cell is not None and bool(coverage.seen[cell]) and self.planner.name == "fps"
+        late = t - self._goal_since > self.config.goal_timeout_s
+        if late and cell is not None:
+            coverage.blocked[cell] = True
+        if seen or late or self.follower.reached(pose, self.goal):
+            self.goal = None

@@ -1,0 +1,162 @@
+"""Grid paths, the path follower and the search driver, without the simulator."""
+
+import itertools
+import math
+from collections import deque
+
+import numpy as np
+
+from artemis_robot.backend.base import VelocityCommand
+from artemis_robot.localisation.dead_reckoning import Pose
+from artemis_robot.navigation.follow import FollowConfig, PathFollower, mark_echo
+from artemis_robot.navigation.grid_path import (
+    inflate,
+    line_is_free,
+    nearest_free,
+    path_from,
+    simplify,
+    wavefront,
+)
+from artemis_robot.search.coverage import CoverageMap
+from artemis_robot.search.driver import SearchDriver
+from artemis_robot.search.planners import FarthestPointPlanner
+
+
+def _wall_grid() -> np.ndarray:  # type: ignore[type-arg]
+    free = np.ones((12, 12), dtype=bool)
+    free[2:12, 6] = False  # a wall from the bottom edge up to row 2: the way round is at the top
+    return free
+
+
+def _bfs_steps(free: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> int | None:  # type: ignore[type-arg]
+    """4-connected breadth-first search: a brute-force reference for reachability."""
+    seen, queue = {start}, deque([(start, 0)])
+    while queue:
+        (r, c), d = queue.popleft()
+        if (r, c) == goal:
+            return d
+        for nr, nc in ((r + 1, c), (r - 1, c), (r, c + 1), (r, c - 1)):
+            if 0 <= nr < free.shape[0] and 0 <= nc < free.shape[1] and free[nr, nc] and (nr, nc) not in seen:
+                seen.add((nr, nc))
+                queue.append(((nr, nc), d + 1))
+    return None
+
+
+def test_wavefront_goes_round_the_wall_and_matches_brute_force_reachability() -> None:
+    free = _wall_grid()
+    dist, pred = wavefront(free, (10, 2))
+    path = path_from(pred, (12, 12), (10, 2), (10, 10))
+    assert path is not None and path[0] == (10, 2) and path[-1] == (10, 10)
+    assert all(free[cell] for cell in path) and min(r for r, _ in path) <= 1  # over the top of the wall
+    for r, c in zip(*np.nonzero(free), strict=True):
+        assert math.isfinite(dist[r, c]) == (_bfs_steps(free, (10, 2), (int(r), int(c))) is not None)
+    steps = _bfs_steps(free, (10, 2), (10, 10))
+    assert steps is not None and dist[10, 10] <= steps  # diagonals make it no longer than 4-connected
+
+
+def test_no_path_through_a_closed_wall_and_no_corner_cutting() -> None:
+    free = _wall_grid()
+    free[0:2, 6] = False  # now closed
+    _dist, pred = wavefront(free, (10, 2))
+    assert path_from(pred, (12, 12), (10, 2), (10, 10)) is None
+    diagonal = np.ones((2, 2), dtype=bool)
+    diagonal[0, 1] = diagonal[1, 0] = False  # two blocked cells touching at a corner
+    dist, _ = wavefront(diagonal, (0, 0))
+    assert math.isinf(dist[1, 1])
+
+
+def test_simplified_path_keeps_straight_free_legs_only() -> None:
+    free = _wall_grid()
+    _dist, pred = wavefront(free, (10, 2))
+    path = path_from(pred, (12, 12), (10, 2), (10, 10))
+    assert path is not None
+    short = simplify(path, free)
+    assert short[0] == path[0] and short[-1] == path[-1] and len(short) < len(path)
+    assert all(line_is_free(free, a, b) for a, b in itertools.pairwise(short))
+    assert not line_is_free(free, (10, 2), (10, 10))
+
+
+def test_inflate_and_nearest_free() -> None:
+    blocked = np.zeros((7, 7), dtype=bool)
+    blocked[3, 3] = True
+    grown = inflate(blocked, 1)
+    assert grown[2:5, 2:5].all() and not grown[0, 0] and grown.sum() == 9
+    assert nearest_free(~grown, (3, 3), 3) in {(1, 3), (3, 1), (5, 3), (3, 5)}
+    assert nearest_free(np.zeros((5, 5), dtype=bool), (2, 2), 2) is None
+
+
+def test_footprint_is_hidden_behind_known_rubble() -> None:
+    cov = CoverageMap(20, 20, cell_m=0.5)
+    cov.mark_blocked(12.0, 10.0)
+    cov.mark_footprint((10.0, 10.0, 0.0), math.radians(60), 5.0)
+    assert cov.seen[cov.cell_of(11.0, 10.0)]  # in front of the rubble
+    assert not cov.seen[cov.cell_of(14.0, 10.0)]  # behind it
+    assert cov.seen[cov.cell_of(14.0, 11.5)]  # beside it
+
+
+def _walk(
+    pose: Pose, cmd: VelocityCommand, dt: float, blocked_box: tuple[float, float, float, float]
+) -> Pose:
+    yaw = pose.yaw_rad + cmd.yaw_rate_rad_s * dt
+    x = pose.x_m + (math.cos(yaw) * cmd.vx_m_s - math.sin(yaw) * cmd.vy_m_s) * dt
+    y = pose.y_m + (math.sin(yaw) * cmd.vx_m_s + math.cos(yaw) * cmd.vy_m_s) * dt
+    x0, y0, x1, y1 = blocked_box
+    inside = x0 - 0.3 <= x <= x1 + 0.3 and y0 - 0.3 <= y <= y1 + 0.3
+    return Pose(pose.x_m, pose.y_m, yaw) if inside else Pose(x, y, yaw)
+
+
+def _echo(pose: Pose, box: tuple[float, float, float, float]) -> float | None:
+    for k in range(1, 40):
+        d = 0.1 * k
+        x, y = pose.x_m + (0.33 + d) * math.cos(pose.yaw_rad), pose.y_m + (0.33 + d) * math.sin(pose.yaw_rad)
+        if box[0] <= x <= box[2] and box[1] <= y <= box[3]:
+            return d
+    return None
+
+
+def test_follower_walks_round_an_unknown_wall_it_discovers_with_the_ranger() -> None:
+    wall = (5.0, 0.0, 5.6, 7.0)  # across the straight line from start to goal, open at the top
+    cov, follower, pose = CoverageMap(10, 10), PathFollower(), Pose(2.0, 3.0, 0.0)
+    goal, t = (8.0, 3.0), 0.0
+    while t < 120.0 and not follower.reached(pose, goal):
+        cmd = follower.command(t, pose, goal, _echo(pose, wall), cov)
+        assert cmd is not None
+        pose, t = _walk(pose, cmd, 0.1, wall), t + 0.1
+    assert follower.reached(pose, goal)
+    assert cov.blocked[cov.cell_of(5.2, 3.0)]  # the ranger put the wall on the map
+
+
+def test_follower_reports_an_unreachable_goal_and_backs_off_when_too_close() -> None:
+    cov = CoverageMap(10, 10)
+    cov.blocked[:, 10] = True  # a closed wall at x = 5 m
+    follower = PathFollower()
+    assert follower.command(0.0, Pose(2.0, 3.0, 0.0), (8.0, 3.0), None, cov) is None
+    backing = follower.command(0.0, Pose(2.0, 3.0, 0.0), (1.0, 3.0), 0.2, cov)
+    assert backing is not None and backing.vx_m_s < 0
+
+
+def test_echo_is_put_on_the_map_only_when_near_enough_to_place() -> None:
+    cov, cfg = CoverageMap(10, 10), FollowConfig()
+    assert mark_echo(cov, Pose(2.0, 2.0, 0.0), 1.0, cfg)
+    assert cov.blocked[cov.cell_of(2.0 + 1.0 + cfg.ranger_ahead_m + 0.25, 2.0)]
+    assert not mark_echo(cov, Pose(2.0, 2.0, 0.0), 3.5, cfg)
+    assert not mark_echo(cov, Pose(2.0, 2.0, 0.0), None, cfg)
+
+
+def test_farthest_point_never_picks_ground_it_cannot_reach() -> None:
+    cov = CoverageMap(20, 20, cell_m=0.5)
+    cov.blocked[:, 20] = True  # a closed wall at x = 10 m: the east half cannot be reached
+    cov.seen[:, :18] = True
+    goal = FarthestPointPlanner(stop_fraction=0.99, travel_weight=0.0).next_goal((1.0, 1.0), cov)
+    assert goal is not None and goal[0] < 10.0
+
+
+def test_driver_skips_cut_off_goals_and_finishes_when_the_planner_does() -> None:
+    cov = CoverageMap(10, 10)
+    cov.blocked[:, 10] = True
+    cov.seen[:, :10] = True  # the west is seen; only the cut-off east is left
+    driver = SearchDriver(FarthestPointPlanner(stop_fraction=0.99), PathFollower())
+    assert driver.command(0.0, Pose(2.0, 3.0, 0.0), None, cov) is None  # nothing reachable is left
+    cov.seen[:, :] = False
+    cmd = driver.command(1.0, Pose(2.0, 3.0, 0.0), None, cov)
+    assert cmd is not None and driver.goal is not None and driver.goal[0] < 5.0
