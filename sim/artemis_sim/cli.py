@@ -15,6 +15,13 @@ def main(argv: list[str] | None = None) -> None:
     scene.add_argument("--victims", type=int, default=10)
     scene.add_argument("--size", type=float, default=40.0, help="site width and height in metres")
     scene.add_argument("--rubble", type=int, default=25, help="number of rubble boxes")
+    scene.add_argument(
+        "--records",
+        choices=["ktas", "nhamcs2020"],
+        default=None,
+        help="bind each victim to a real patient record (read from ARTEMIS_DATA_DIR); "
+        "the file must then go to var/ or a temporary folder",
+    )
     scene.add_argument("--out", type=Path, required=True)
     commands.add_parser(
         "world", help="run the simulated site (see `artemis-sim world --help`)", add_help=False
@@ -38,5 +45,17 @@ def main(argv: list[str] | None = None) -> None:
         raise SystemExit(world_cli.main(rest))
     parser.parse_args(argv)
     generated = generate_scene(args.seed, args.victims, args.size, args.size, args.rubble)
+    if args.records is not None:
+        from artemis_sim.records import RecordsUnavailableError, bind_records, check_output_path
+
+        try:
+            check_output_path(args.out)
+            generated = bind_records(generated, args.records)
+        except (RecordsUnavailableError, ValueError) as exc:
+            parser.exit(2, f"artemis-sim scene: {exc}\n")
     generated.save(args.out)
-    print(f"wrote {args.out}: {len(generated.victims)} victims, {len(generated.rubble)} rubble boxes")
+    bound = sum(v.record is not None for v in generated.victims)
+    print(
+        f"wrote {args.out}: {len(generated.victims)} victims ({bound} with records), "
+        f"{len(generated.rubble)} rubble boxes"
+    )

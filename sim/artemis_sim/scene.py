@@ -43,7 +43,9 @@ class PatientRecord(BaseModel):
     systolic_bp_mmhg: float | None = None
     diastolic_bp_mmhg: float | None = None
     temperature_c: float | None = None
-    complaint: str | None = None
+    complaint: str | None = None  # KTAS: the chief complaint as written; NHAMCS: its complaint category
+    mental_status: str | None = None  # AVPU as recorded (KTAS only)
+    arrived_by_ambulance: bool | None = None
 
 
 class SceneVictim(BaseModel):

@@ -1,0 +1,115 @@
+"""Bind scene victims to real patient records (NHAMCS 2020, the triage model's test year, or KTAS).
+
+Rows come through the triage package's loaders (``artemis_triage.training.nhamcs.load_year`` and
+``ktas.load``), which read the data in place from ``ARTEMIS_DATA_DIR`` (default ``../shared/data``)
+and cache only under the ignored ``.cache/``. A bound scene holds patient values, so it is written
+only to ``var/`` or a temporary folder, never into the tracked tree (``check_output_path``).
+
+What the record decides about the figure, and why:
+* cannot answer: KTAS mental status "pain" or "unresponsive" (AVPU P/U do not respond to voice);
+  NHAMCS records no mental status, so its victims keep the scene's own draw.
+* walks: a walk-in arrival (not by ambulance) with acuity 3-5, the START "walking wounded"
+  proxy; a victim who walks stands, one who cannot answer lies.
+NHAMCS 2020 is the held-out year; KTAS rows are all used in the model's cross-validation, so a
+KTAS-bound scene tests the robot, not the model's generalisation.
+"""
+
+import math
+import random
+import tempfile
+from pathlib import Path
+from typing import Any, Literal
+
+from artemis_sim.scene import PatientRecord, Scene, SceneVictim
+
+RecordSource = Literal["ktas", "nhamcs2020"]
+REPO_ROOT = Path(__file__).resolve().parents[2]
+_VITALS = (
+    "heart_rate_bpm",
+    "resp_rate_per_min",
+    "spo2_pct",
+    "systolic_bp_mmhg",
+    "diastolic_bp_mmhg",
+    "temperature_c",
+)
+
+
+class RecordsUnavailableError(RuntimeError):
+    """The triage loaders or the data they read are not usable here."""
+
+
+def _frame(source: RecordSource) -> Any:
+    try:
+        if source == "ktas":
+            from artemis_triage.training import ktas
+
+            return ktas.load()
+        from artemis_triage.training import nhamcs
+
+        return nhamcs.load_year(2020)
+    except (ImportError, OSError, KeyError, ValueError) as exc:
+        raise RecordsUnavailableError(
+            f"cannot read {source} records through artemis_triage.training ({type(exc).__name__}: {exc}); "
+            "install the 'train' extra and check ARTEMIS_DATA_DIR"
+        ) from exc
+
+
+def _number(value: Any) -> float | None:
+    return None if value is None or (isinstance(value, float) and math.isnan(value)) else float(value)
+
+
+def _text(value: Any) -> str | None:
+    return None if value is None or (isinstance(value, float) and math.isnan(value)) else str(value)
+
+
+def record_from_row(source: RecordSource, index: int, row: dict[str, Any]) -> PatientRecord:
+    complaint = row.get("chief_complaint") if source == "ktas" else row.get("complaint_category")
+    ambulance = _number(row.get("arrived_by_ambulance"))
+    return PatientRecord(
+        source=f"ktas:row {index}" if source == "ktas" else f"nhamcs:2020:row {index}",
+        acuity=int(row["label"]),
+        age_years=_number(row.get("age_years")),
+        complaint=_text(complaint),
+        mental_status=_text(row.get("mental_status")),
+        arrived_by_ambulance=None if ambulance is None else ambulance > 0.5,
+        **{name: _number(row.get(name)) for name in _VITALS},
+    )
+
+
+def load_records(source: RecordSource, count: int, seed: int) -> list[PatientRecord]:
+    """count distinct rows drawn with a seeded generator (the same seed gives the same patients)."""
+    frame = _frame(source)
+    if count > len(frame):
+        raise ValueError(f"{source} has only {len(frame)} rows")
+    rows = random.Random(f"{seed}:{source}:records").sample(range(len(frame)), count)
+    return [record_from_row(source, i, frame.iloc[i].to_dict()) for i in rows]
+
+
+def _bound(victim: SceneVictim, record: PatientRecord) -> SceneVictim:
+    responsive = victim.responsive
+    if record.mental_status is not None:
+        responsive = record.mental_status in ("alert", "verbal")
+    walks = responsive and record.arrived_by_ambulance is False and record.acuity >= 3
+    posture = "standing" if walks else ("lying" if not responsive else victim.posture)
+    if posture == "standing" and not walks and record.acuity <= 2:
+        posture = "sitting"  # an emergent patient who cannot walk is not on their feet
+    return victim.model_copy(
+        update={"record": record, "responsive": responsive, "walks": walks, "posture": posture}
+    )
+
+
+def bind_records(scene: Scene, source: RecordSource) -> Scene:
+    records = load_records(source, len(scene.victims), scene.seed)
+    victims = [_bound(v, r) for v, r in zip(scene.victims, records, strict=True)]
+    return scene.model_copy(update={"victims": victims, "name": f"{scene.name}-{source}"})
+
+
+def check_output_path(path: Path) -> None:
+    """A scene with patient records may go to var/, .cache/ or outside the repository only."""
+    target = path.resolve()
+    allowed = [REPO_ROOT / "var", REPO_ROOT / ".cache", Path(tempfile.gettempdir()).resolve()]
+    inside_repo = target.is_relative_to(REPO_ROOT)
+    if inside_repo and not any(target.is_relative_to(a) for a in allowed):
+        raise ValueError(
+            f"{path}: scenes with patient records go to var/ or a temporary folder, never the tree"
+        )
