@@ -8,7 +8,8 @@ that audio with its own speech recogniser: no text is handed over.
 What victims say:
 - unresponsive victims say nothing, to anything;
 - "can you hear me" -> "Yes, I can hear you. Please help me.";
-- "what happened / where does it hurt" -> "It is <the record's complaint>, please help me."
+- "what happened / where does it hurt" -> "It is <the record's complaint>, please help me." (or the
+  complaint itself when it is already a sentence: "My leg is broken, please help me.")
   (shorthand spelled out: "abd pain" -> "abdominal pain"); "I am hurt." when the record has none;
 - "how bad is the pain" -> "Eight out of ten." Records carry no pain score, so the simulator derives one
   from the record's acuity (1 -> 9 ... 5 -> 2): a simulator assumption, not data;
@@ -82,8 +83,7 @@ def answer_text(victim: SceneVictim, question: str) -> str | None:
         return "Yes, I can hear you. Please help me."
     if topic == "complaint":
         complaint = normalise(record.complaint) if record and record.complaint else ""
-        # A sentence, not a bare "chest pain": Whisper hears two words alone far worse (bench_speech).
-        return f"It is {complaint}, please help me." if complaint else "I am hurt."
+        return _complaint_sentence(complaint) if complaint else "I am hurt."
     if topic == "pain":
         pain = PAIN_BY_ACUITY[record.acuity] if record else 5
         return f"{_WORDS[pain].capitalize()} out of ten."
@@ -96,6 +96,13 @@ def answer_text(victim: SceneVictim, question: str) -> str | None:
     if topic == "walk":
         return "Yes, I can walk." if victim.walks else "No, I can't walk."
     return "I don't understand."
+
+
+def _complaint_sentence(complaint: str) -> str:
+    """A whole sentence, not a bare "chest pain": Whisper hears two words alone far worse."""
+    if re.match(r"(my|i|i m|im|it|there|someone|something) ", complaint):
+        return f"{complaint.capitalize()}, please help me."  # already a sentence: "my leg is broken"
+    return f"It is {complaint}, please help me."
 
 
 def voice_for(victim_id: str) -> str:

@@ -52,6 +52,8 @@ def test_a_responsive_victim_answers_from_its_record() -> None:
     assert answer_text(person, "Can you walk?") == "Yes, I can walk."
     assert answer_text(victim(walks=False), "Can you walk?") == "No, I can't walk."
     assert answer_text(victim(record=None), "What happened?") == "I am hurt."
+    in_words = victim(record=PatientRecord(source="t", acuity=3, complaint="My leg is broken"))
+    assert answer_text(in_words, "What happened?") == "My leg is broken, please help me."
 
 
 def test_an_unresponsive_victim_says_nothing_to_anything() -> None:
