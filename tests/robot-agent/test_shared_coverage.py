@@ -1,0 +1,62 @@
+"""Two robots share coverage over real Zenoh on 127.0.0.1: the second does not search the first's ground."""
+
+import math
+import time
+from collections.abc import Callable
+
+from helpers.processes import free_port
+
+from artemis_robot.search.coverage import CoverageMap
+from artemis_robot.search.planners import FarthestPointPlanner
+from artemis_robot.search.shared import CoverageShare, coverage_key
+from artemis_shared.zenoh_session import ZenohSettings, close_session, open_session
+
+FOV, REACH = math.radians(72), 5.0
+
+
+def _until(condition: Callable[[], bool], timeout_s: float = 10.0) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_a_peer_marks_what_the_other_robot_saw_and_plans_elsewhere() -> None:
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    first = open_session(ZenohSettings(listen=[endpoint]))
+    second = open_session(ZenohSettings(connect=[endpoint]))
+    map_a, map_b = CoverageMap(20, 20), CoverageMap(20, 20)
+    share_a = CoverageShare(first, "t", "ra", map_a, FOV, REACH)
+    share_b = CoverageShare(second, "t", "rb", map_b, FOV, REACH)
+    try:
+        west = [(1.0, y, 0.0) for y in range(1, 20, 2)] + [(6.0, y, 0.0) for y in range(1, 20, 2)]
+        for pose in west:
+            map_a.mark_footprint(pose, FOV, REACH)
+
+        def delivered() -> bool:
+            for pose in west:
+                share_a.add(pose)
+            share_a.exchange()
+            return share_b.exchange() > 0
+
+        assert _until(delivered)  # peers need a moment to meet; a lost batch is just resent poses
+        assert share_a.exchange() == 0  # a robot never applies its own poses
+        assert map_b.seen[map_b.cell_of(8.0, 10.0)] and not map_b.seen[map_b.cell_of(18.0, 10.0)]
+        assert map_b.fraction_seen() > 0.3
+        goal = FarthestPointPlanner(stop_fraction=0.99, travel_weight=0.0).next_goal((10.0, 10.0), map_b)
+        assert goal is not None and goal[0] > 11.0  # robot b heads for the ground nobody has seen
+
+        time.sleep(0.3)
+        share_b.exchange()  # the batches the retries above still had in flight
+        before = map_b.seen.copy()
+        second.put(coverage_key("t", "rx"), b'{"poses": [["not", "a", "pose"]]}')  # a malformed batch
+        first.put(coverage_key("t", "rx"), b'{"poses": [["not", "a", "pose"]]}')
+        time.sleep(0.3)
+        assert share_b.exchange() == 0 and (map_b.seen == before).all()
+    finally:
+        share_a.close()
+        share_b.close()
+        close_session(second)
+        close_session(first)
