@@ -1,7 +1,9 @@
 """Detection on rendered frames and the agent loop's speed (issue #6).
 
 * recall of BlazePose (whole frame + zoomed horizon tiles) vs distance and posture, on frames the
-  MuJoCo world renders of every photo, facing the robot and turned 45 degrees away;
+  MuJoCo world renders of every photo, facing the robot and turned 45 degrees away; on the same
+  frames, recall of OpenCV's HOG people detector (horizon band at 2x) alone and of "either", its
+  false alarms on frames of rubble with nobody in them, and its time per frame;
 * frames per second of the whole agent loop (render + detect + control) in lockstep, one robot;
 * localisation error of the people it reached, and dead-reckoning drift per 100 m, in that run.
 
@@ -13,6 +15,7 @@ import itertools
 import json
 import math
 import os
+import statistics
 import time
 from pathlib import Path
 from typing import Any
@@ -22,6 +25,7 @@ from artemis_robot.localisation.dead_reckoning import Pose
 from artemis_robot.mission.agent import AgentConfig, SearchMission
 from artemis_robot.mission.location_report import LocationOnlyHandler
 from artemis_robot.perception.detector import PersonDetector
+from artemis_robot.perception.hog import HogPeopleDetector
 from artemis_robot.search.coverage import CoverageMap
 from artemis_robot.search.planners import FarthestPointPlanner
 from artemis_sim.figures import PHOTOS
@@ -34,9 +38,7 @@ DISTANCES = (1.5, 3.0, 5.0, 7.0, 9.0)
 POSTURES = ("standing", "sitting", "lying")
 
 
-def _frame_has_person(
-    detector: PersonDetector, posture: str, photo: str, distance: float, turn: float
-) -> bool:
+def _render(posture: str, photo: str, distance: float, turn: float) -> tuple[Any, float]:
     victim = SceneVictim(
         victim_id="v",
         x_m=1.0 + 0.33 + distance,
@@ -50,23 +52,51 @@ def _frame_has_person(
     scene = Scene(name="bench", seed=0, width_m=30, height_m=20, rubble=[], victims=[victim])
     world = World(scene, [RobotStart("r1", 1.0, 10.0, 0.0)])
     try:
-        frame = world.render("r1")
+        return world.render("r1"), world.camera_fov_rad()
     finally:
         world.close()
-    return detector.detect_any(frame, world.camera_fov_rad()) is not None
 
 
-def recall_table(detector: PersonDetector, distances: tuple[float, ...]) -> dict[str, dict[str, float]]:
-    table: dict[str, dict[str, float]] = {}
-    for posture in POSTURES:
-        table[posture] = {}
-        for d in distances:
-            hits = [
-                _frame_has_person(detector, posture, photo, d, turn)
-                for photo, turn in itertools.product(PHOTOS, (0.0, math.radians(45)))
-            ]
-            table[posture][f"{d:g}"] = round(sum(hits) / len(hits), 3)
-    return table
+class Detectors:
+    def __init__(self, blazepose: PersonDetector) -> None:
+        self.blazepose, self.hog = blazepose, HogPeopleDetector()
+        self.hog_seconds: list[float] = []
+
+    def hits(self, frame: Any, fov: float) -> dict[str, bool]:
+        pose = self.blazepose.detect_any(frame, fov) is not None
+        began = time.perf_counter()
+        hog = self.hog.detect(frame) is not None
+        self.hog_seconds.append(time.perf_counter() - began)
+        return {"blazepose": pose, "hog": hog, "either": pose or hog}
+
+
+def recall_tables(
+    detectors: Detectors, distances: tuple[float, ...]
+) -> dict[str, dict[str, dict[str, float]]]:
+    """recall[detector][posture][distance] over every photo, facing and turned away."""
+    tables: dict[str, dict[str, dict[str, float]]] = {"blazepose": {}, "hog": {}, "either": {}}
+    for posture, d in itertools.product(POSTURES, distances):
+        hits = [
+            detectors.hits(*_render(posture, photo, d, turn))
+            for photo, turn in itertools.product(PHOTOS, (0.0, math.radians(45)))
+        ]
+        for name, table in tables.items():
+            table.setdefault(posture, {})[f"{d:g}"] = round(sum(h[name] for h in hits) / len(hits), 3)
+    return tables
+
+
+def hog_false_alarms(detectors: Detectors, frames: int) -> int:
+    """HOG boxes on frames of rubble and walls with nobody in the scene."""
+    scene = generate_scene(11, 0, width_m=20, height_m=20, rubble=12)
+    alarms = 0
+    for k in range(frames):
+        start = RobotStart("r1", 1.0 + 3.0 * (k % 6), 1.0 + 6.0 * (k // 6), 0.3 + 0.9 * k)
+        world = World(scene, [start])
+        try:
+            alarms += detectors.hog.detect(world.render("r1")) is not None
+        finally:
+            world.close()
+    return alarms
 
 
 def loop_run(detector: PersonDetector, ticks: int) -> dict[str, Any]:
@@ -113,10 +143,16 @@ def run() -> dict[str, Any]:
     detector = PersonDetector()
     try:
         distances = (1.5, 5.0, 9.0) if quick else DISTANCES
+        detectors = Detectors(detector)
         began = time.perf_counter()
-        table = recall_table(detector, distances)
+        tables = recall_tables(detectors, distances)
+        table = tables["blazepose"]
         figures: dict[str, Any] = {"recall_by_posture_and_distance_m": table, "frames": len(distances) * 18}
         figures["recall_seconds"] = round(time.perf_counter() - began, 1)
+        figures["hog_recall_by_posture_and_distance_m"] = tables["hog"]
+        figures["either_recall_by_posture_and_distance_m"] = tables["either"]
+        figures["hog_ms_per_frame_median"] = round(1000 * statistics.median(detectors.hog_seconds), 1)
+        figures["hog_false_alarms_on_empty_frames"] = f"{hog_false_alarms(detectors, 12)}/12"
         figures["loop"] = loop_run(detector, 150 if quick else 450)
     finally:
         detector.close()
