@@ -1,4 +1,4 @@
-"""When the hub answers again after a silence, the robot sends its backlog at once (no back-off wait)."""
+"""Link and outbox details: the backlog goes out as soon as the hub answers again; the disk bound."""
 
 import sqlite3
 import time
@@ -6,10 +6,11 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import pytest
 from helpers.processes import wait_until
 
 from artemis_robot.reporting.link import HubLink
-from artemis_robot.reporting.outbox import Outbox
+from artemis_robot.reporting.outbox import Outbox, OutboxFullError
 from artemis_shared.messages import HubAck, RobotStatus
 
 
@@ -78,3 +79,17 @@ def test_an_ack_after_a_silence_sends_the_backlog_before_its_back_off(
     finally:
         link.stop()
         outbox.close()
+
+
+def test_the_outbox_is_bounded_in_bytes_too(
+    tmp_path: Path, status_factory: Callable[..., RobotStatus]
+) -> None:
+    outbox = Outbox(tmp_path / "o.sqlite", 100_000, max_bytes=64 * 1024)
+    with pytest.raises(OutboxFullError, match="bytes"):
+        for seq in range(10_000):
+            outbox.put(status_factory(seq, last_error="x" * 400))
+    kept = outbox.pending_count()
+    assert 0 < kept < 10_000 and (tmp_path / "o.sqlite").stat().st_size < 256 * 1024
+    outbox.acknowledge(list(range(kept)))
+    outbox.put(status_factory(kept, last_error="x" * 400))  # acknowledged rows make room again
+    outbox.close()

@@ -35,8 +35,11 @@ class Pending:
     attempts: int
 
 
+DEFAULT_MAX_BYTES = 1 << 30  # 1 GiB: room for ~2000 full-size snapshots while the link is down
+
+
 class Outbox:
-    def __init__(self, path: Path, max_messages: int) -> None:
+    def __init__(self, path: Path, max_messages: int, max_bytes: int = DEFAULT_MAX_BYTES) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
         self._db = sqlite3.connect(path, check_same_thread=False, isolation_level=None)
         self._db.execute("PRAGMA journal_mode=WAL")
@@ -44,6 +47,7 @@ class Outbox:
         self._db.executescript(_SCHEMA)
         self._lock = threading.Lock()
         self._max = max_messages
+        self._max_bytes = max_bytes
 
     def next_seq(self) -> int:
         with self._lock:
@@ -56,9 +60,12 @@ class Outbox:
         with self._lock:
             if self._count() >= self._max:
                 raise OutboxFullError(f"outbox holds {self._max} unacknowledged messages")
+            payload = encode_message(message)
+            if self._used_bytes() + len(payload) > self._max_bytes:
+                raise OutboxFullError(f"outbox would exceed {self._max_bytes} bytes on disk")
             self._db.execute(
                 "INSERT INTO outbox (seq, key, payload, kind, next_attempt) VALUES (?, ?, ?, ?, ?)",
-                (message.seq, key_for(message), encode_message(message), message.kind, time.time()),
+                (message.seq, key_for(message), payload, message.kind, time.time()),
             )
 
     def due(self, now: float, limit: int = 200) -> list[Pending]:
@@ -90,6 +97,13 @@ class Outbox:
     def pending_count(self) -> int:
         with self._lock:
             return self._count()
+
+    def _used_bytes(self) -> int:
+        """Pages in use (free pages of deleted rows are reused), so the check costs no table scan."""
+        (pages,) = self._db.execute("PRAGMA page_count").fetchone()
+        (free,) = self._db.execute("PRAGMA freelist_count").fetchone()
+        (size,) = self._db.execute("PRAGMA page_size").fetchone()
+        return (int(pages) - int(free)) * int(size)
 
     def _count(self) -> int:
         return int(self._db.execute("SELECT COUNT(*) FROM outbox").fetchone()[0])
