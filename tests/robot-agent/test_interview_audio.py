@@ -137,3 +137,24 @@ def test_build_assessment_wires_the_scene_sensor_and_the_configured_engine(
     (vitals,) = sink.of(VitalsReading)
     assert vitals.sensor == "sim-noisy-record" and vitals.heart_rate_bpm is not None
     assert {t.stt_engine for t in sink.of(Transcript)} == {"google"}  # silence: never sent anywhere
+
+
+class BrokenSensor:
+    name = "broken-sensor"
+
+    def read(self, _encounter: Encounter) -> Any:
+        raise OSError("sensor cable cut")
+
+
+def test_a_broken_vitals_sensor_still_gives_a_report(talking_backend: Any, pacing: Pacing) -> None:
+    from artemis_robot.speech.stt import SttSettings, make_recognizer
+    from artemis_shared.messages import AbsentReason
+
+    never_used = make_recognizer(SttSettings(engine="google", allow_online=True))  # the victim is silent
+    handler = Assessment("inc", never_used, BrokenSensor(), pacing=pacing)
+    sink = Sink()
+    handler.handle(talking_backend(lambda _q: None, obeys=False), encounter(), sink.publish, sink.next_seq)
+    (report,) = sink.of(VictimReport)
+    (vitals,) = report.vitals
+    assert vitals.sensor == "broken-sensor"
+    assert vitals.heart_rate_bpm is not None and vitals.heart_rate_bpm.absent_reason is AbsentReason.ERROR

@@ -108,3 +108,15 @@ def test_hearing_after_the_end_is_an_error() -> None:
     interview.hear(said("yes"))
     with pytest.raises(ValueError, match="already over"):
         interview.hear(said("yes"))
+
+
+def test_a_voice_the_engine_failed_on_is_a_response_not_silence() -> None:
+    failed = Recognition(None, None, "test", error="RequestError: no network")
+    interview = Interview((HEAR_ME, AGE))
+    interview.hear(failed)
+    again = current(interview)
+    assert again.question is HEAR_ME and again.wording.startswith(HEAR_ME.reask_unclear)
+    interview.hear(failed)
+    interview.hear(failed)
+    assert current(interview).question is AGE  # not the silent path (the lone command)
+    assert interview.outcome.spoke

@@ -12,6 +12,7 @@ from artemis_robot.speech.models import COMPLETE_MARKER, ModelNotInstalledError,
 from artemis_robot.speech.stt import (
     OnlineEngineRefusedError,
     SttSettings,
+    VoiceGate,
     make_recognizer,
     resolve_model_folder,
 )
@@ -104,3 +105,18 @@ def test_the_engine_is_chosen_by_environment(monkeypatch: pytest.MonkeyPatch) ->
     monkeypatch.setenv("ARTEMIS_ROBOT_STT_ENGINE", "vosk")
     with pytest.raises(ValueError, match="engine"):
         SttSettings()
+
+
+class BrokenEngine:
+    name = "broken"
+
+    def recognise(self, clip: AudioClip) -> Any:
+        raise RuntimeError("engine unavailable")
+
+
+def test_a_failing_engine_is_reported_as_a_voice_not_as_silence() -> None:
+    gate = VoiceGate(BrokenEngine())
+    heard = gate.recognise(padded(synthesize("Help me"), 3.0))
+    assert heard.text is None and heard.spoke and "engine unavailable" in (heard.error or "")
+    quiet = gate.recognise(silence(3.0))
+    assert not quiet.spoke and quiet.error is None  # silence never reached the broken engine

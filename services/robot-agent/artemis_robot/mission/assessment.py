@@ -7,6 +7,7 @@ VictimReport (detection with its snapshot, transcripts, vitals, complaint, menta
 of it is lost if the link is down.
 """
 
+import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -24,15 +25,20 @@ from artemis_robot.mission.encounter import Encounter, NextSeq, Publish
 from artemis_robot.speech.stt import SpeechRecognizer, SttSettings, make_recognizer
 from artemis_robot.vitals.sensor import SimVitalsSensor, VitalsSensor, nearest_record
 from artemis_shared import complaints
+from artemis_shared.limits import VITAL_LIMITS
 from artemis_shared.messages import (
+    AbsentReason,
     ChiefComplaint,
     Landmark,
+    Measurement,
     MentalStatus,
     Transcript,
     VictimReport,
     VitalsReading,
 )
 from artemis_sim.scene import Scene
+
+log = logging.getLogger(__name__)
 
 
 class _Sighting(Protocol):
@@ -111,7 +117,11 @@ class Assessment:
     def _read_vitals(self, envelope: "_Envelope", encounter: Encounter) -> list[VitalsReading]:
         if self._vitals is None:
             return []
-        signs = self._vitals.read(encounter)
+        try:
+            signs = self._vitals.read(encounter)
+        except Exception:  # a broken sensor must not cost the victim their report
+            log.exception("vitals sensor %s failed for %s", self._vitals.name, encounter.encounter_id)
+            signs = {vital: Measurement(absent_reason=AbsentReason.ERROR) for vital in VITAL_LIMITS}
         if not signs:
             return []
         return [VitalsReading(**envelope.fields(), sensor=self._vitals.name, **signs)]

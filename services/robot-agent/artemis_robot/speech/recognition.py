@@ -5,10 +5,12 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Recognition:
-    text: str | None  # None: no speech was heard
+    text: str | None  # None: no words were recognised
     confidence: float | None  # 0..1 when the engine gives one
     engine: str
+    error: str | None = None  # a voice was heard but the engine failed on it
 
     @property
     def spoke(self) -> bool:
-        return bool(self.text)
+        """The person answered: words, or a voice the engine could not turn into words."""
+        return bool(self.text) or self.error is not None

@@ -10,6 +10,7 @@ Every engine sits behind a voice gate: a clip with no voice in it is "no respons
 the engine, which would otherwise hallucinate words into silence.
 """
 
+import logging
 import math
 import os
 import threading
@@ -24,6 +25,8 @@ from artemis_robot.backend.base import AudioClip
 from artemis_robot.speech.audio import voice_activity
 from artemis_robot.speech.models import SPLIT_MODELS, model_dir
 from artemis_robot.speech.recognition import Recognition
+
+log = logging.getLogger(__name__)
 
 Engine = Literal["faster-whisper", "sphinx", "google"]
 ONLINE_ENGINES: frozenset[str] = frozenset({"google"})
@@ -133,7 +136,11 @@ class VoiceGate:
     def recognise(self, clip: AudioClip) -> Recognition:
         if not voice_activity(clip).speech:
             return Recognition(None, None, self.name)
-        return self._inner.recognise(clip)
+        try:
+            return self._inner.recognise(clip)
+        except Exception as exc:  # a voice was there: never let a broken engine pass for silence
+            log.exception("speech engine %s failed", self.name)
+            return Recognition(None, None, self.name, error=f"{type(exc).__name__}: {exc}"[:300])
 
 
 def make_recognizer(settings: SttSettings) -> SpeechRecognizer:
