@@ -1,15 +1,18 @@
 """Search strategies over 20 seeded 40x40 m scenes, fast mode (issue #6).
 
 Rendering + BlazePose for every scene would take hours on this CPU, so each robot here is a
-kinematic body among the scene's rubble (the same planners, coverage map and walking controller as
-the agent, a ray-cast ranger) and a person in the camera's field of view is detected with the
-probability measured on rendered frames by bench_detection (bench-results/detection_model.json,
-recall vs distance and posture), used identically for every strategy. A detected person is walked
-to; arrival counts as found.
+kinematic body among the scene's rubble (the same planners, coverage map, path follower and echo
+mapping as the agent, a ray-cast ranger cone) and a person in the camera's field of view and line
+of sight (rubble hides people) is detected with the per-frame probability measured on rendered
+frames by bench_detection (bench-results/detection_model.json, recall vs distance and posture),
+used identically for every strategy. A detected person is walked to along the grid path; arrival
+within 1.4 m counts as found; a person not reached within 30 s is given up (the agent's lost rule).
 
-Figures per strategy: median time to find all (s, scenes where all were found), median time to the
-first level-1/2 victim (needs records bound to the scene; null when scenes carry none), coverage at
-2, 5 and 10 min, share of victims missed within 15 min.
+Figures per strategy: median time to find all over the 20 scenes (a scene where someone was missed
+within the 15 min limit counts as longer than the limit), the per-scene times, median time to the
+first level-1/2 victim (victims are bound to NHAMCS 2020 records when the data is readable here),
+coverage at 2, 5 and 10 min, share of victims missed; and in how many scenes FPS found everyone
+sooner than each baseline.
 """
 
 import itertools
@@ -22,10 +25,11 @@ from typing import Any
 
 from artemis_robot.backend.base import VelocityCommand
 from artemis_robot.localisation.dead_reckoning import Pose
-from artemis_robot.navigation.goto import Goto
+from artemis_robot.navigation.follow import PathFollower
 from artemis_robot.search.coverage import CoverageMap
+from artemis_robot.search.driver import SearchDriver
 from artemis_robot.search.planners import FarthestPointPlanner, Planner, RandomWalkPlanner, SweepPlanner
-from artemis_sim.mjcf import RANGE_MAX_M, horizontal_fov_rad
+from artemis_sim.mjcf import RANGE_CONE_DEG, RANGE_MAX_M, horizontal_fov_rad
 from artemis_sim.scene import Scene, SceneVictim, generate_scene
 
 RESULTS = Path(__file__).resolve().parent.parent / "bench-results"
@@ -61,7 +65,7 @@ def itertools_pairs(
     return list(itertools.pairwise(points))
 
 
-def ray_range(scene: Scene, x: float, y: float, yaw: float) -> float | None:
+def _ray(scene: Scene, x: float, y: float, yaw: float) -> float | None:
     c, s = math.cos(yaw), math.sin(yaw)
     for k in range(1, int(RANGE_MAX_M / 0.1)):
         px, py = x + (0.33 + 0.1 * k) * c, y + (0.33 + 0.1 * k) * s
@@ -71,66 +75,109 @@ def ray_range(scene: Scene, x: float, y: float, yaw: float) -> float | None:
     return None
 
 
+def ray_range(scene: Scene, x: float, y: float, yaw: float) -> float | None:
+    """The nearest echo of the ranger's three rays (centre and +-10 degrees), as in the world."""
+    cone = math.radians(RANGE_CONE_DEG)
+    hits = [r for d in (0.0, cone, -cone) if (r := _ray(scene, x, y, yaw + d)) is not None]
+    return min(hits) if hits else None
+
+
 def blocked(scene: Scene, x: float, y: float) -> bool:
     inside = 0.3 < x < scene.width_m - 0.3 and 0.3 < y < scene.height_m - 0.3
     return not inside or any(b.contains(x, y, margin=0.3) for b in scene.rubble)
 
 
-def visible(victim: SceneVictim, pose: Pose) -> float | None:
+def in_sight(scene: Scene, pose: Pose, x: float, y: float) -> bool:
+    """No rubble box (all are taller than the 0.5 m camera) between the camera and (x, y)."""
+    d = math.hypot(x - pose.x_m, y - pose.y_m)
+    for k in range(1, max(2, int(d / 0.2))):
+        f = k * 0.2 / d
+        if any(
+            b.contains(pose.x_m + f * (x - pose.x_m), pose.y_m + f * (y - pose.y_m)) for b in scene.rubble
+        ):
+            return False
+    return True
+
+
+def visible(scene: Scene, victim: SceneVictim, pose: Pose) -> float | None:
     d = math.hypot(victim.x_m - pose.x_m, victim.y_m - pose.y_m)
     bearing = math.remainder(
         math.atan2(victim.y_m - pose.y_m, victim.x_m - pose.x_m) - pose.yaw_rad, math.tau
     )
-    return d if abs(bearing) <= FOV / 2 else None
+    if abs(bearing) > FOV / 2 or d > 12.0 or not in_sight(scene, pose, victim.x_m, victim.y_m):
+        return None
+    return d
+
+
+class Run:
+    """One robot's search of one scene with one planner."""
+
+    def __init__(
+        self, scene: Scene, planner: Planner, model: dict[str, list[tuple[float, float]]], seed: int
+    ):
+        self.scene, self.planner, self.model = scene, planner, model
+        self.rng = random.Random(seed)
+        self.pose, self.follower = Pose(1.0, 1.0, 0.785), PathFollower()
+        self.cov = CoverageMap(scene.width_m, scene.height_m)
+        self.found: dict[str, float] = {}
+        self.driver = SearchDriver(planner, self.follower)
+        self.target: SceneVictim | None = None
+        self.coverage_at: dict[str, float] = {}
+        self.t, self.since = 0.0, 0.0  # since: when the current goal or target was chosen
+
+    def detect(self) -> None:
+        for v in self.scene.victims:
+            if v.victim_id in self.found:
+                continue
+            d = visible(self.scene, v, self.pose)
+            if d is not None and self.rng.random() < p_detect(self.model, v.posture, d):
+                self.target, self.since = v, self.t
+                return
+
+    def approach(self, rng_m: float | None) -> VelocityCommand | None:
+        assert self.target is not None
+        aim = (self.target.x_m, self.target.y_m)
+        if math.dist(aim, (self.pose.x_m, self.pose.y_m)) < 1.4:
+            self.found[self.target.victim_id], self.target = self.t, None
+            self.driver.drop_goal()
+            return VelocityCommand(0.0, 0.0, 0.0)
+        cmd = self.follower.command(self.t, self.pose, aim, rng_m, self.cov)
+        if cmd is None or self.t - self.since > 30.0:
+            self.target = None  # given up, as the agent's approach does when it cannot get there
+        return cmd
+
+    def search(self, rng_m: float | None) -> VelocityCommand | None:
+        return self.driver.command(self.t, self.pose, rng_m, self.cov)
+
+    def tick(self) -> bool:
+        """One step; False when the planner has nothing left to search."""
+        self.cov.mark_footprint((self.pose.x_m, self.pose.y_m, self.pose.yaw_rad), FOV, SEE_M)
+        for mark in (120, 300, 600):
+            if self.t >= mark and f"{mark}" not in self.coverage_at:
+                self.coverage_at[f"{mark}"] = round(self.cov.fraction_seen(), 3)
+        rng_m = ray_range(self.scene, self.pose.x_m, self.pose.y_m, self.pose.yaw_rad)
+        if self.target is None:
+            self.detect()
+        cmd = self.approach(rng_m) if self.target is not None else None
+        if cmd is None and self.target is None:
+            cmd = self.search(rng_m)
+            if cmd is None:
+                return False
+        if cmd is not None:
+            self.pose = move(self.scene, self.pose, cmd)
+        self.t += DT
+        return True
 
 
 def simulate(
     scene: Scene, planner: Planner, model: dict[str, list[tuple[float, float]]], seed: int
 ) -> dict[str, Any]:
-    rng = random.Random(seed)
-    pose, goto, cov = Pose(1.0, 1.0, 0.785), Goto(), CoverageMap(scene.width_m, scene.height_m)
-    found: dict[str, float] = {}
-    goal: tuple[float, float] | None = None
-    target: SceneVictim | None = None
-    coverage_at: dict[str, float] = {}
-    t, since = 0.0, 0.0  # since: when the current goal or target was chosen (the agent's timeouts)
-    while t < LIMIT_S and len(found) < len(scene.victims):
-        cov.mark_footprint((pose.x_m, pose.y_m, pose.yaw_rad), FOV, SEE_M)
-        for mark in (120, 300, 600):
-            if t >= mark and f"{mark}" not in coverage_at:
-                coverage_at[f"{mark}"] = round(cov.fraction_seen(), 3)
-        rng_m = ray_range(scene, pose.x_m, pose.y_m, pose.yaw_rad)
-        if target is None:
-            for v in scene.victims:
-                d = visible(v, pose)
-                if (
-                    v.victim_id not in found
-                    and d is not None
-                    and rng.random() < p_detect(model, v.posture, d)
-                ):
-                    target, since = v, t
-                    break
-        if target is not None and t - since > 30.0:
-            target = None  # given up, as the agent's approach does when it cannot get there
-        if target is not None:
-            aim = (target.x_m, target.y_m)
-            if math.dist(aim, (pose.x_m, pose.y_m)) < 1.4:
-                found[target.victim_id], target, goal = t, None, None
-                continue
-            cmd = goto.command(t, pose, aim, None if (rng_m or 9) > 1.5 else rng_m)
-        else:
-            late = goal is not None and t - since > 45.0
-            if late and goal is not None and (cell := cov.cell_of(*goal)) is not None:
-                cov.blocked[cell] = True
-            seen = goal is not None and planner.name == "fps" and bool(cov.seen[cov.cell_of(*goal) or (0, 0)])
-            if goal is None or late or seen or goto.reached(pose, goal):
-                goal, since = planner.next_goal((pose.x_m, pose.y_m), cov), t
-                if goal is None:
-                    break
-            cmd = goto.command(t, pose, goal, rng_m)
-        pose = move(scene, pose, cmd)
-        t += DT
-    return {"found": found, "t_end": t, "coverage_at": coverage_at}
+    run = Run(scene, planner, model, seed)
+    while run.t < LIMIT_S and len(run.found) < len(scene.victims) and run.tick():
+        pass
+    for mark in ("120", "300", "600"):  # a robot that stopped early keeps the coverage it ended with
+        run.coverage_at.setdefault(mark, round(run.cov.fraction_seen(), 3))
+    return {"found": run.found, "t_end": run.t, "coverage_at": run.coverage_at}
 
 
 def move(scene: Scene, pose: Pose, cmd: VelocityCommand) -> Pose:
@@ -149,31 +196,75 @@ def planners(scene: Scene, seed: int) -> list[Planner]:
     ]
 
 
+def scenes() -> tuple[list[Scene], str]:
+    """The 20 seeded scenes, bound to NHAMCS 2020 records when the data can be read here."""
+    generated = [generate_scene(100 + seed, 8, rubble=25) for seed in range(20)]
+    try:
+        from artemis_sim.records import RecordsUnavailableError, bind_records
+    except ImportError:
+        return generated, "none (artemis_sim.records not importable)"
+    try:
+        return [bind_records(scene, "nhamcs2020") for scene in generated], "nhamcs2020"
+    except RecordsUnavailableError as exc:
+        return generated, f"none ({exc})"
+
+
+def time_to_find_all(run: dict[str, Any], victims: int) -> float:
+    return max(run["found"].values()) if len(run["found"]) == victims else math.inf
+
+
+def first_urgent(run: dict[str, Any], scene: Scene) -> float | None:
+    urgent = {v.victim_id for v in scene.victims if v.record is not None and v.record.acuity <= 2}
+    times = [t for vid, t in run["found"].items() if vid in urgent]
+    return min(times) if times else None
+
+
+def summary(runs: list[dict[str, Any]], sites: list[Scene]) -> dict[str, Any]:
+    victims_total = sum(len(s.victims) for s in sites)
+    all_times = [time_to_find_all(r, len(s.victims)) for r, s in zip(runs, sites, strict=True)]
+    finished = [t for t in all_times if math.isfinite(t)]
+    censored = statistics.median(all_times)  # unfinished scenes count as longer than the limit
+    urgent = [u for r, s in zip(runs, sites, strict=True) if (u := first_urgent(r, s)) is not None]
+    return {
+        "scenes_all_found": len(finished),
+        "median_time_to_find_all_s": round(censored, 1) if math.isfinite(censored) else f"> {LIMIT_S:.0f}",
+        "median_time_to_find_all_where_found_s": round(statistics.median(finished), 1) if finished else None,
+        "time_to_find_all_s_per_scene": [round(t, 1) if math.isfinite(t) else None for t in all_times],
+        "median_time_to_first_found_s": round(
+            statistics.median([min(r["found"].values()) for r in runs if r["found"]]), 1
+        ),
+        "median_time_to_first_level_1_2_s": round(statistics.median(urgent), 1) if urgent else None,
+        "scenes_with_a_level_1_2_found": len(urgent),
+        "missed_share": round(1 - sum(len(r["found"]) for r in runs) / victims_total, 3),
+        "median_coverage_at_s": {
+            k: statistics.median([r["coverage_at"][k] for r in runs]) for k in ("120", "300", "600")
+        },
+    }
+
+
 def run() -> dict[str, Any]:
     model, source = detection_model()
+    sites, records = scenes()
     per: dict[str, list[dict[str, Any]]] = {"fps": [], "sweep": [], "random": []}
-    victims_total = 0
-    for seed in range(20):
-        scene = generate_scene(100 + seed, 8, rubble=25)
-        victims_total += len(scene.victims)
+    for seed, scene in enumerate(sites):
         for planner in planners(scene, seed):
             per[planner.name].append(simulate(scene, planner, model, seed))
-    figures: dict[str, Any] = {"detection_model": source, "scenes": 20, "victims": victims_total}
+    figures: dict[str, Any] = {
+        "detection_model": source,
+        "records": records,
+        "scenes": len(sites),
+        "victims": sum(len(s.victims) for s in sites),
+        "limit_s": LIMIT_S,
+    }
     for name, runs in per.items():
-        all_found = [max(r["found"].values()) for r in runs if len(r["found"]) == 8]
-        figures[name] = {
-            "scenes_all_found": len(all_found),
-            "median_time_to_find_all_s": round(statistics.median(all_found), 1) if all_found else None,
-            "median_time_to_first_found_s": round(
-                statistics.median([min(r["found"].values()) for r in runs if r["found"]]), 1
-            ),
-            "time_to_first_level_1_2_s": None,  # the scenes carry no bound records yet
-            "missed_share": round(1 - sum(len(r["found"]) for r in runs) / victims_total, 3),
-            "median_coverage_at_s": {
-                k: statistics.median([r["coverage_at"].get(k, 1.0) for r in runs])
-                for k in ("120", "300", "600")
-            },
-        }
+        figures[name] = summary(runs, sites)
+    for other in ("sweep", "random"):
+        pairs = [
+            (time_to_find_all(a, len(s.victims)), time_to_find_all(b, len(s.victims)))
+            for a, b, s in zip(per["fps"], per[other], sites, strict=True)
+        ]
+        figures[f"fps_faster_than_{other}_scenes"] = sum(a < b for a, b in pairs)
+        figures[f"fps_slower_than_{other}_scenes"] = sum(a > b for a, b in pairs)
     return figures
 
 

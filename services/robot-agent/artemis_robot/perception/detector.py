@@ -3,8 +3,12 @@
 BlazePose squeezes the frame to 224 px before it looks for a person, so a person beyond about 3 m
 is too small for it (stack-notes; measured again on our rendered frames). The far-person detector
 here runs the same BlazePose on three overlapping half-size tiles of the horizon band, which is a
-2x zoom: on rendered frames it finds people out to about 7 m, where OpenCV's HOG people detector
-found our figures only sporadically (see bench/bench_detection.py). One BlazePose call per frame
+2x zoom. OpenCV's HOG people detector (perception/hog.py, the horizon band at 2x) was measured
+beside it on the same rendered frames (bench/bench_detection.py, ARTEMIS_BENCH_QUICK=1): it found
+no figure at 9 m in any posture, added only sitting figures at 5 m (either-recall 0.67 vs 0.33),
+had no false alarm on 12 empty rubble frames, and took about 220 ms a frame on this CPU, so it
+would cost the loop its frame rate for no far-person gain: the agent runs BlazePose only and labels
+its detections "blazepose". One BlazePose call per frame
 keeps the loop fast: while searching, the regions take turns; while approaching, the region that
 holds the target is used.
 
