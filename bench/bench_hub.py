@@ -58,11 +58,21 @@ def _get(url: str) -> Any:
 class Hub:
     def __init__(self, database_url: str, batch_max: int, log: Path) -> None:
         self.port, self.zenoh_port = _free_port(), _free_port()
-        env = {**os.environ, "DATABASE_URL": database_url, "ARTEMIS_TOKENS": f"admin:bench:{ADMIN}",
-               "ARTEMIS_ZENOH__LISTEN": f'["tcp/127.0.0.1:{self.zenoh_port}"]', "ARTEMIS_INCIDENT_ID": "bench",
-               "ARTEMIS_INGEST_BATCH_MAX": str(batch_max), "ARTEMIS_TRIAGE_URL": f"http://127.0.0.1:{_free_port()}"}
-        self.process = subprocess.Popen([str(BIN / "artemis-hub"), "--port", str(self.port)], env=env,
-                                        stdout=log.open("wb"), stderr=subprocess.STDOUT)
+        env = {
+            **os.environ,
+            "DATABASE_URL": database_url,
+            "ARTEMIS_TOKENS": f"admin:bench:{ADMIN}",
+            "ARTEMIS_ZENOH__LISTEN": f'["tcp/127.0.0.1:{self.zenoh_port}"]',
+            "ARTEMIS_INCIDENT_ID": "bench",
+            "ARTEMIS_INGEST_BATCH_MAX": str(batch_max),
+            "ARTEMIS_TRIAGE_URL": f"http://127.0.0.1:{_free_port()}",
+        }
+        self.process = subprocess.Popen(
+            [str(BIN / "artemis-hub"), "--port", str(self.port)],
+            env=env,
+            stdout=log.open("wb"),
+            stderr=subprocess.STDOUT,
+        )
         self._wait(lambda: _get(self.url("/healthz")), 30)
 
     def url(self, path: str) -> str:
@@ -93,8 +103,13 @@ def _message(robot: str, seq: int) -> RobotMessage:
     if seq % 5 == 3:
         return TrackSample(**ids, samples=[PoseSample(t=utc_now(), pose=pose)] * 10)
     if seq % 5 == 4:
-        return VitalsReading(**ids, encounter_id=f"{robot}-e{seq // 50}", sensor="bench",
-                             heart_rate_bpm=Measurement(value=60 + seq % 60), spo2_pct=Measurement(value=95))
+        return VitalsReading(
+            **ids,
+            encounter_id=f"{robot}-e{seq // 50}",
+            sensor="bench",
+            heart_rate_bpm=Measurement(value=60 + seq % 60),
+            spo2_pct=Measurement(value=95),
+        )
     return RobotStatus(**ids, pose=pose, battery_pct=90, mode="searching")
 
 
@@ -104,7 +119,9 @@ def _publish(zenoh_port: int, robot: str, count: int) -> None:
         time.sleep(0.5)  # let the session meet the hub
         for seq in range(count):
             message = _message(robot, seq)
-            session.put(key_for(message), encode_message(message), congestion_control=zenoh.CongestionControl.BLOCK)
+            session.put(
+                key_for(message), encode_message(message), congestion_control=zenoh.CongestionControl.BLOCK
+            )
     finally:
         close_session(session)
 
@@ -113,13 +130,21 @@ def ingest_rate(database_url: str, robots: int, per_robot: int, batch_max: int, 
     hub = Hub(database_url, batch_max, log)
     try:
         total = robots * per_robot
-        threads = [threading.Thread(target=_publish, args=(hub.zenoh_port, f"r{i}", per_robot)) for i in range(robots)]
+        threads = [
+            threading.Thread(target=_publish, args=(hub.zenoh_port, f"r{i}", per_robot))
+            for i in range(robots)
+        ]
         started = time.perf_counter()
         for thread in threads:
             thread.start()
         hub._wait(lambda: hub.stored() >= total, timeout_s=240)
         elapsed = time.perf_counter() - started - 0.5  # less the publishers' connection pause
-        return {"messages": total, "robots": robots, "seconds": round(elapsed, 2), "msgs_per_s": round(total / elapsed)}
+        return {
+            "messages": total,
+            "robots": robots,
+            "seconds": round(elapsed, 2),
+            "msgs_per_s": round(total / elapsed),
+        }
     finally:
         hub.stop()
 
@@ -144,14 +169,22 @@ def ws_latency(database_url: str, robots: int, rate_hz: float, seconds: float, l
     listener = threading.Thread(target=listen)
     listener.start()
     time.sleep(1.0)
-    sessions = [open_session(ZenohSettings(connect=[f"tcp/127.0.0.1:{hub.zenoh_port}"])) for _ in range(robots)]
+    sessions = [
+        open_session(ZenohSettings(connect=[f"tcp/127.0.0.1:{hub.zenoh_port}"])) for _ in range(robots)
+    ]
     time.sleep(0.5)
     try:
         seq, deadline = 0, time.monotonic() + seconds
         while time.monotonic() < deadline:
             for index, session in enumerate(sessions):
-                status = RobotStatus(incident_id="bench", robot_id=f"r{index}", seq=seq,
-                                     pose=Pose2D(x_m=1, y_m=1, yaw_rad=0), battery_pct=80, mode="searching")
+                status = RobotStatus(
+                    incident_id="bench",
+                    robot_id=f"r{index}",
+                    seq=seq,
+                    pose=Pose2D(x_m=1, y_m=1, yaw_rad=0),
+                    battery_pct=80,
+                    mode="searching",
+                )
                 session.put(key_for(status), encode_message(status))
             seq += 1
             time.sleep(1 / rate_hz)
@@ -163,9 +196,13 @@ def ws_latency(database_url: str, robots: int, rate_hz: float, seconds: float, l
             close_session(session)
         hub.stop()
     ordered = sorted(latencies)
-    return {"robots": robots, "rate_hz_per_robot": rate_hz, "events": len(ordered),
-            "p50_ms": round(statistics.median(ordered) * 1000, 1),
-            "p99_ms": round(ordered[int(0.99 * (len(ordered) - 1))] * 1000, 1)}
+    return {
+        "robots": robots,
+        "rate_hz_per_robot": rate_hz,
+        "events": len(ordered),
+        "p50_ms": round(statistics.median(ordered) * 1000, 1),
+        "p99_ms": round(ordered[int(0.99 * (len(ordered) - 1))] * 1000, 1),
+    }
 
 
 def _epoch(iso: str) -> float:
@@ -191,16 +228,25 @@ def run() -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         for label, batch_max, per_robot in (("batched", 500, 1000), ("naive_commit_per_message", 1, 150)):
-            figures[f"sqlite_{label}"] = ingest_rate(f"sqlite:///{work / f'{label}.db'}", 20, per_robot, batch_max,
-                                                     work / f"{label}.log")
+            figures[f"sqlite_{label}"] = ingest_rate(
+                f"sqlite:///{work / f'{label}.db'}", 20, per_robot, batch_max, work / f"{label}.log"
+            )
             name, url = _postgres_database()
             try:
-                figures[f"postgres_{label}"] = ingest_rate(url, 20, per_robot, batch_max, work / f"pg-{label}.log")
+                figures[f"postgres_{label}"] = ingest_rate(
+                    url, 20, per_robot, batch_max, work / f"pg-{label}.log"
+                )
             finally:
                 _drop(name)
-        figures["websocket_latency_sqlite"] = ws_latency(f"sqlite:///{work / 'ws.db'}", 20, 5.0, 10.0, work / "ws.log")
+        figures["websocket_latency_sqlite"] = ws_latency(
+            f"sqlite:///{work / 'ws.db'}", 20, 5.0, 10.0, work / "ws.log"
+        )
     figures["sqlite_batched_vs_naive"] = round(
-        figures["sqlite_batched"]["msgs_per_s"] / figures["sqlite_naive_commit_per_message"]["msgs_per_s"], 1)
+        figures["sqlite_batched"]["msgs_per_s"] / figures["sqlite_naive_commit_per_message"]["msgs_per_s"], 1
+    )
     figures["postgres_batched_vs_naive"] = round(
-        figures["postgres_batched"]["msgs_per_s"] / figures["postgres_naive_commit_per_message"]["msgs_per_s"], 1)
+        figures["postgres_batched"]["msgs_per_s"]
+        / figures["postgres_naive_commit_per_message"]["msgs_per_s"],
+        1,
+    )
     return figures
