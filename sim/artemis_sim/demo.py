@@ -95,6 +95,18 @@ def robot_starts(scene: Scene, robots: int) -> list[tuple[str, float, float, flo
     return [(f"robot-{i + 1}", *spots[i % len(spots)]) for i in range(robots)]
 
 
+def _generate(args: argparse.Namespace, path: Path) -> None:
+    """A seeded scene whose victims carry real held-out NHAMCS 2020 records (their ground truth)."""
+    from artemis_sim.records import RecordsUnavailableError, bind_records
+
+    scene = generate_scene(args.seed, args.victims, args.size, args.size, rubble=int(args.size))
+    try:
+        scene = bind_records(scene, "nhamcs2020")
+    except RecordsUnavailableError as exc:
+        print(f"demo: victims carry no patient records ({exc})", file=sys.stderr)
+    scene.save(path)
+
+
 def demo_tokens() -> dict[str, str]:
     """Fresh random tokens for this run only: the hub has no default token to fall back on."""
     return {role: secrets.token_urlsafe(24) for role in ("responder", "ems-read", "admin")}
@@ -179,7 +191,7 @@ def main(argv: list[str] | None = None) -> int:
         stale.unlink()  # each demo starts a fresh incident
     scene_path = args.scene or var / "scene.json"
     if args.scene is None:
-        generate_scene(args.seed, args.victims, args.size, args.size, rubble=int(args.size)).save(scene_path)
+        _generate(args, scene_path)
     scene = Scene.load(scene_path)
     starts = robot_starts(scene, args.robots)
     fleet = Fleet(var)
