@@ -1,17 +1,35 @@
-"""The Go1 backend against a fake Go1 controller: a UDP socket on 127.0.0.1 that reads HighCmd."""
+"""The Go1 backend against a fake Go1 controller on 127.0.0.1.
 
+The fake reads the backend's ``HighCmd`` datagrams, "walks" as commanded and answers each with a
+``HighState`` in the real layout. The state's CRC is written and encrypted by the installed SDK
+itself (``UDP.SetSend(bytes)`` then ``SetSend("[encryptCRC]")``, sent to a socket of ours), so the
+backend's ``Recv`` accepts it exactly as it would a Go1's; every field is then read back through the
+SDK's own ``HighState``, which proves the layout below field by field.
+"""
+
+import math
 import socket
 import struct
+import threading
 import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field, replace
 
 import pytest
 
 from artemis_robot.backend.base import VelocityCommand
 
 sdk = pytest.importorskip("unitree_legged_sdk.robot_interface")
-from artemis_robot.backend.go1 import Go1Backend  # noqa: E402
+from artemis_robot.backend.go1 import (  # noqa: E402
+    HIGH_CMD_BYTES,
+    HIGH_STATE_BYTES,
+    TROT_GAIT,
+    WALK_MODE,
+    Go1Backend,
+    Go1StateTimeoutError,
+)
 
-HIGH_CMD_BYTES = 129  # sizeof(HighCmd) in the Go1 SDK 3.8
+LIFETIME_S = 15.0  # the fake controller stops by itself after this, whatever the test does
 
 
 def unitree_crc32(words: tuple[int, ...]) -> int:
@@ -27,51 +45,292 @@ def unitree_crc32(words: tuple[int, ...]) -> int:
     return crc
 
 
-def free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
+def packet_crc(packet: bytes) -> int:
+    n = len(packet) // 4 - 1
+    return unitree_crc32(struct.unpack(f"<{n}I", packet[: 4 * n]))
 
 
-def receive_until(peer: socket.socket, wanted: bytes, timeout_s: float) -> bytes:
+@dataclass
+class FakeState:
+    quaternion: tuple[float, float, float, float] = (0.9238795, 0.0, 0.0, 0.3826834)
+    gyro: tuple[float, float, float] = (0.11, -0.22, 0.33)
+    accel: tuple[float, float, float] = (0.5, -0.6, 9.8)
+    rpy: tuple[float, float, float] = (0.01, -0.02, 0.785)
+    imu_temperature: int = 31
+    soc: int = 77
+    current_ma: int = -1500
+    cells_mv: tuple[int, ...] = tuple(range(3300, 3310))
+    foot_force: tuple[int, int, int, int] = (101, 99, 87, 120)
+    mode: int = 1
+    gait: int = 0
+    position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    yaw_speed: float = 0.0
+    range_obstacle: tuple[float, float, float, float] = (0.9, 1.2, 0.6, 0.0)
+
+
+def pack_high_state(s: FakeState) -> bytes:
+    """A HighState in the SDK 3.8 layout (packed); the CRC word is left for the SDK to write."""
+    imu = struct.pack("<4f3f3f3fb", *s.quaternion, *s.gyro, *s.accel, *s.rpy, s.imu_temperature)
+    motor = struct.pack("<B7fb2I", 10, *([0.0] * 7), 25, 0, 0)
+    bms = struct.pack("<4BiH2b2b10H", 1, 2, 3, s.soc, s.current_ma, 42, 20, 21, 30, 31, *s.cells_mv)
+    body = struct.pack(
+        "<4h4hBfBf3ff3ff4f",
+        *s.foot_force,
+        *s.foot_force,
+        s.mode,
+        0.0,
+        s.gait,
+        0.08,
+        *s.position,
+        0.28,
+        *s.velocity,
+        s.yaw_speed,
+        *s.range_obstacle,
+    )
+    head = b"\xfe\xef\xee\x00" + struct.pack("<2I2IH", 1, 2, 3, 4, 5)
+    packet = head + imu + motor * 20 + bms + body + bytes(48 + 48 + 40) + struct.pack("<II", 0, 0)
+    assert len(packet) == HIGH_STATE_BYTES
+    return packet
+
+
+class SdkSealer:
+    """Seals a raw HighState as a Go1 does, with the SDK's own CRC and encryption code."""
+
+    def __init__(self) -> None:
+        self._catch = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self._catch.bind(("127.0.0.1", 0))
+        self._catch.settimeout(1.0)
+        port = self._catch.getsockname()[1]
+        self._udp = sdk.UDP(
+            0, "127.0.0.1", port, HIGH_STATE_BYTES, HIGH_CMD_BYTES, False, sdk.RecvEnum.nonBlock
+        )
+
+    def seal(self, raw: bytes, *, encrypt: bool = True) -> bytes:
+        self._udp.SetSend(raw)  # writes the plain CRC into the last word
+        if encrypt:
+            self._udp.SetSend("[encryptCRC]")  # encrypts the CRC of what is queued
+        self._udp.Send()
+        data, _ = self._catch.recvfrom(4096)
+        return data
+
+    def close(self) -> None:
+        self._catch.close()
+
+
+@dataclass(frozen=True)
+class Command:
+    mode: int
+    gait: int
+    vx: float
+    vy: float
+    yaw: float
+    crc_ok: bool
+    header_ok: bool
+
+
+@dataclass
+class FakeGo1:
+    """A Go1 controller on 127.0.0.1: answers each valid HighCmd with a sealed HighState."""
+
+    encrypt_crc: bool = True
+    state: FakeState = field(default_factory=FakeState)
+    answering: bool = True
+    commands: list[Command] = field(default_factory=list)
+    answers: int = 0
+
+    def __post_init__(self) -> None:
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.settimeout(0.1)
+        self.port = int(self.sock.getsockname()[1])
+        self._sealer = SdkSealer()
+        self._stop = threading.Event()
+        self._lock = threading.Lock()
+        self._thread = threading.Thread(target=self._serve, daemon=True)
+        self._thread.start()
+
+    def _serve(self) -> None:
+        deadline, last = time.monotonic() + LIFETIME_S, time.monotonic()
+        while not self._stop.is_set() and time.monotonic() < deadline:
+            try:
+                packet, sender = self.sock.recvfrom(4096)
+            except TimeoutError:
+                continue
+            if len(packet) != HIGH_CMD_BYTES:
+                continue
+            mode, gait = packet[22], packet[23]
+            vx, vy, yaw = struct.unpack_from("<3f", packet, 53)
+            ok = packet_crc(packet) == struct.unpack("<I", packet[-4:])[0]
+            cmd = Command(mode, gait, vx, vy, yaw, ok, packet[:3] == b"\xfe\xef\xee")
+            now, dt = time.monotonic(), time.monotonic() - last
+            last = now
+            with self._lock:
+                self.commands.append(cmd)
+                if ok and mode == WALK_MODE:  # walk as told: body frame, yaw from the state's rpy
+                    s = self.state
+                    c, sn = math.cos(s.rpy[2]), math.sin(s.rpy[2])
+                    x, y, z = s.position
+                    self.state = replace(
+                        s,
+                        mode=mode,
+                        gait=gait,
+                        velocity=(vx, vy, 0.0),
+                        yaw_speed=yaw,
+                        gyro=(s.gyro[0], s.gyro[1], yaw),
+                        position=(x + (c * vx - sn * vy) * dt, y + (sn * vx + c * vy) * dt, z),
+                    )
+                raw = pack_high_state(self.state)
+                answer = self.answering
+            if answer:
+                self.sock.sendto(self._sealer.seal(raw, encrypt=self.encrypt_crc), sender)
+                self.answers += 1
+
+    def set(self, **changes: object) -> None:
+        with self._lock:
+            self.state = replace(self.state, **changes)  # type: ignore[arg-type]
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2)
+        self.sock.close()
+        self._sealer.close()
+
+
+def until(predicate: Callable[[], bool], timeout_s: float = 3.0) -> None:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        data, _ = peer.recvfrom(4096)
-        if wanted in data:
-            return data
-    raise AssertionError(f"no HighCmd carrying {wanted!r} within {timeout_s} s")
+        if predicate():
+            return
+        time.sleep(0.01)
+    raise AssertionError(f"not within {timeout_s} s")
 
 
-def test_velocity_commands_reach_the_robot_as_valid_high_cmd_packets() -> None:
-    peer = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    peer.bind(("127.0.0.1", 0))
-    peer.settimeout(2.0)
-    backend = Go1Backend(
-        "go1-test", robot_ip="127.0.0.1", robot_port=peer.getsockname()[1], local_port=free_udp_port()
+@pytest.fixture
+def fake() -> Iterator[FakeGo1]:
+    robot = FakeGo1()
+    yield robot
+    robot.close()
+
+
+def connect(robot: FakeGo1) -> Go1Backend:
+    return Go1Backend(
+        "go1-test", robot_ip="127.0.0.1", robot_port=robot.port, local_port=0, state_timeout_s=0.5
     )
+
+
+def test_the_sdk_seals_a_state_with_the_encrypted_crc32() -> None:
+    sealer = SdkSealer()
+    try:
+        raw = pack_high_state(FakeState())
+        plain, encrypted = sealer.seal(raw, encrypt=False), sealer.seal(raw)
+    finally:
+        sealer.close()
+    assert plain[:-4] == raw[:-4] == encrypted[:-4]
+    crc = packet_crc(plain)
+    assert struct.unpack("<I", plain[-4:])[0] == crc
+    b = bytearray(struct.pack("<I", crc ^ 0xEDCAB9DE))  # then bytes 1<->2, 0<->3, 0<->2
+    for i, j in ((1, 2), (0, 3), (0, 2)):
+        b[i], b[j] = b[j], b[i]
+    assert encrypted[-4:] == bytes(b)
+
+
+def test_velocity_commands_reach_the_robot_as_valid_high_cmd_packets(fake: FakeGo1) -> None:
+    backend = connect(fake)
     try:
         backend.command(VelocityCommand(0.3, -0.1, 0.25))
-        packet = receive_until(peer, struct.pack("<3f", 0.3, -0.1, 0.25), timeout_s=3.0)
-        assert len(packet) == HIGH_CMD_BYTES
-        words = struct.unpack(f"<{len(packet) // 4 - 1}I", packet[: (len(packet) // 4 - 1) * 4])
-        assert unitree_crc32(words) == struct.unpack("<I", packet[-4:])[0]
-        assert packet[0:2] == b"\xfe\xef" and packet[2] == 0xEE  # header and HIGHLEVEL flag
+        wanted = Command(WALK_MODE, TROT_GAIT, 0.3, -0.1, 0.25, True, True)
+        f32 = struct.unpack("<3f", struct.pack("<3f", 0.3, -0.1, 0.25))
+        until(lambda: any((c.vx, c.vy, c.yaw) == f32 and c.crc_ok for c in fake.commands))
+        sent = next(c for c in fake.commands if (c.vx, c.vy, c.yaw) == f32)
+        assert (sent.mode, sent.gait, sent.crc_ok, sent.header_ok) == (wanted.mode, wanted.gait, True, True)
     finally:
         backend.close()
     # Closing sends a stop, so the robot does not walk on when the agent goes away.
-    receive_until(peer, struct.pack("<3f", 0.0, 0.0, 0.0), timeout_s=3.0)
-    peer.close()
+    until(lambda: fake.commands[-1].crc_ok and (fake.commands[-1].vx, fake.commands[-1].yaw) == (0.0, 0.0))
 
 
-def test_no_state_from_the_robot_reads_as_nothing_in_range() -> None:
+def test_imu_range_and_battery_are_parsed_from_the_robots_high_state(fake: FakeGo1) -> None:
+    backend = connect(fake)
+    try:
+        imu = backend.imu()
+        assert imu.gyro_rad_s == pytest.approx((0.11, -0.22, 0.0), abs=1e-6)  # stands: commanded yaw 0
+        assert imu.accel_m_s2 == pytest.approx((0.5, -0.6, 9.8), abs=1e-6)
+        assert backend.range().range_m == pytest.approx(0.9, abs=1e-6)
+        assert backend.battery_pct() == 77.0
+        state = backend.state()
+        assert state.quaternion_wxyz == pytest.approx((0.9238795, 0.0, 0.0, 0.3826834), abs=1e-6)
+        assert state.rpy_rad == pytest.approx((0.01, -0.02, 0.785), abs=1e-6)
+        assert state.foot_force == (101, 99, 87, 120)
+        assert state.range_obstacle_m == pytest.approx((0.9, 1.2, 0.6, 0.0), abs=1e-6)
+        assert (state.battery_current_ma, state.cell_voltage_mv) == (-1500, tuple(range(3300, 3310)))
+        assert (state.mode, state.gait_type) == (WALK_MODE, TROT_GAIT)  # it walks once commanded
+        assert time.monotonic() - imu.t < 1.0  # readings carry the state's arrival time
+    finally:
+        backend.close()
+
+
+@pytest.mark.parametrize("front_m", [0.0, 1.6, 4.0])
+def test_a_range_outside_the_ultrasonic_reach_reads_as_nothing(fake: FakeGo1, front_m: float) -> None:
+    fake.set(range_obstacle=(front_m, 0.5, 0.5, 0.0))
+    backend = connect(fake)
+    try:
+        until(lambda: backend.state().range_obstacle_m[0] == pytest.approx(front_m))
+        assert backend.range().range_m is None
+    finally:
+        backend.close()
+
+
+def test_the_commanded_velocity_comes_back_in_the_robots_state(fake: FakeGo1) -> None:
+    backend = connect(fake)
+    try:
+        backend.command(VelocityCommand(0.3, -0.1, 0.25))
+        until(lambda: backend.state().velocity_m_s[:2] == pytest.approx((0.3, -0.1), abs=1e-6))
+        state = backend.state()
+        assert state.yaw_speed_rad_s == pytest.approx(0.25, abs=1e-6)
+        assert backend.imu().gyro_rad_s[2] == pytest.approx(0.25, abs=1e-6)
+        until(lambda: backend.state().position_m[0] > 0.01)  # the fake's odometry moved it forward
+        backend.command(VelocityCommand(0.0, 0.0, 0.0))
+        until(lambda: backend.state().velocity_m_s == (0.0, 0.0, 0.0))
+    finally:
+        backend.close()
+
+
+def test_a_state_with_a_plain_crc_is_rejected_by_the_sdk() -> None:
+    robot = FakeGo1(encrypt_crc=False)
+    backend = connect(robot)
+    try:
+        until(lambda: robot.answers >= 5)
+        with pytest.raises(Go1StateTimeoutError, match="never"):
+            backend.imu()
+    finally:
+        backend.close()
+        robot.close()
+
+
+def test_a_controller_that_falls_silent_makes_readings_fail_not_freeze(fake: FakeGo1) -> None:
+    backend = connect(fake)
+    try:
+        assert backend.battery_pct() == 77.0
+        fake.answering = False
+        time.sleep(0.6)  # longer than state_timeout_s
+        with pytest.raises(Go1StateTimeoutError, match="s ago"):
+            backend.range()
+        fake.answering = True
+        assert backend.imu().accel_m_s2[2] == pytest.approx(9.8, abs=1e-6)  # it recovers
+    finally:
+        backend.close()
+
+
+def test_no_robot_at_all_reads_as_a_timeout() -> None:
     peer = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     peer.bind(("127.0.0.1", 0))
     backend = Go1Backend(
-        "go1-test", robot_ip="127.0.0.1", robot_port=peer.getsockname()[1], local_port=free_udp_port()
+        "go1-test", robot_ip="127.0.0.1", robot_port=peer.getsockname()[1], local_port=0, state_timeout_s=0.2
     )
     try:
-        assert backend.range().range_m is None
-        assert backend.imu().gyro_rad_s == (0.0, 0.0, 0.0)
+        with pytest.raises(Go1StateTimeoutError, match="never"):
+            backend.imu()
     finally:
         backend.close()
         peer.close()

@@ -7,13 +7,33 @@ background thread keeps that exchange going at ``rate_hz`` (the controller stops
 commands stop arriving). Only the high-level interface is used, exactly the level the simulated body
 offers. Speech uses espeak-ng and arecord on the robot's computer.
 
-Tested only against a fake UDP peer on 127.0.0.1 (tests/robot-agent/test_go1_backend.py).
+What the installed binding does with a ``HighState`` (read from its machine code and checked by
+tests/robot-agent/test_go1_backend.py against its own ``Recv``):
+
+* a packet is ``HIGH_STATE_LENGTH`` = 1087 bytes, packed (no padding): head ``FE EF``, levelFlag
+  ``EE``, SN, version, bandWidth, IMU (quaternion w x y z, gyroscope, accelerometer, rpy, int8
+  temperature), 20 motor states of 38 bytes, BMS (34 bytes: SOC at +3, current, cycle, NTCs, 10 cell
+  voltages), footForce[4] and footForceEst[4] (int16), mode, progress, gaitType, footRaiseHeight,
+  position[3], bodyHeight, velocity[3], yawSpeed, rangeObstacle[4], footPosition2Body[4],
+  footSpeed2Body[4], wirelessRemote[40], reserve, crc;
+* the CRC (CRC-32/MPEG-2 over the first 270 little-endian words) of a high-level packet is stored
+  *encrypted* (xor 0xEDCAB9DE and three byte swaps; ``SetSend("[encryptCRC]")`` does it). A state
+  with a plain CRC is rejected (``Recv`` returns -3) and never reaches ``GetRecv``; ``Recv``
+  returns 0 only when it accepted a new packet, -1 when none was waiting. The commands we send
+  carry a plain CRC, as the SDK's ``SetSend(HighCmd)`` writes it.
+
+Readings come from the latest accepted state and carry the time it arrived. When no state newer
+than ``state_timeout_s`` arrives within ``state_timeout_s``, a reading raises
+``Go1StateTimeoutError``: a silent controller must not look like a robot that stands still.
+
+Tested only against a fake Go1 controller on 127.0.0.1 (tests/robot-agent/test_go1_backend.py).
 """
 
 import shutil
 import subprocess
 import threading
 import time
+from dataclasses import dataclass
 from typing import Any
 
 import cv2
@@ -22,9 +42,68 @@ import numpy as np
 from artemis_robot.backend.base import AudioClip, CameraFrame, ImuReading, RangeReading, VelocityCommand
 
 HIGHLEVEL = 0xEE
+HIGH_STATE_BYTES, HIGH_CMD_BYTES = 1087, 129  # the SDK's HIGH_STATE_LENGTH / HIGH_CMD_LENGTH
 WALK_MODE, TROT_GAIT = 2, 1
 GO1_RANGE_MAX_M = 1.5  # rangeObstacle reports up to about this; beyond it is "nothing"
 CAMERA_FOV_RAD = 1.74  # the Go1 head fisheye stereo pair, about 100 degrees after rectification
+_DRAIN_MAX = 64  # Recv takes one datagram a call; read at most this many per exchange
+
+
+class Go1StateTimeoutError(RuntimeError):
+    pass
+
+
+@dataclass(frozen=True)
+class Go1State:
+    """One accepted HighState, decoded."""
+
+    t: float  # monotonic time it arrived
+    mode: int
+    gait_type: int
+    position_m: tuple[float, float, float]  # the controller's own odometry
+    velocity_m_s: tuple[float, float, float]
+    yaw_speed_rad_s: float
+    quaternion_wxyz: tuple[float, float, float, float]
+    rpy_rad: tuple[float, float, float]
+    gyro_rad_s: tuple[float, float, float]
+    accel_m_s2: tuple[float, float, float]
+    foot_force: tuple[int, int, int, int]
+    range_obstacle_m: tuple[float, float, float, float]
+    battery_soc_pct: int
+    battery_current_ma: int
+    cell_voltage_mv: tuple[int, ...]
+
+
+def _floats3(values: Any) -> tuple[float, float, float]:
+    v = [float(x) for x in values]
+    return v[0], v[1], v[2]
+
+
+def _floats4(values: Any) -> tuple[float, float, float, float]:
+    v = [float(x) for x in values]
+    return v[0], v[1], v[2], v[3]
+
+
+def decode_state(state: Any, t: float) -> Go1State:
+    """Copy an ``sdk.HighState`` into plain Python values."""
+    foot = [int(x) for x in state.footForce]
+    return Go1State(
+        t=t,
+        mode=int(state.mode),
+        gait_type=int(state.gaitType),
+        position_m=_floats3(state.position),
+        velocity_m_s=_floats3(state.velocity),
+        yaw_speed_rad_s=float(state.yawSpeed),
+        quaternion_wxyz=_floats4(state.imu.quaternion),
+        rpy_rad=_floats3(state.imu.rpy),
+        gyro_rad_s=_floats3(state.imu.gyroscope),
+        accel_m_s2=_floats3(state.imu.accelerometer),
+        foot_force=(foot[0], foot[1], foot[2], foot[3]),
+        range_obstacle_m=_floats4(state.rangeObstacle),
+        battery_soc_pct=int(state.bms.SOC),
+        battery_current_ma=int(state.bms.current),
+        cell_voltage_mv=tuple(int(x) for x in state.bms.cell_vol),
+    )
 
 
 class Go1Backend:
@@ -38,6 +117,7 @@ class Go1Backend:
         camera_source: int | str = 0,
         camera_fov_rad: float = CAMERA_FOV_RAD,
         rate_hz: float = 100.0,
+        state_timeout_s: float = 0.5,
     ) -> None:
         from unitree_legged_sdk import robot_interface as sdk  # type: ignore[import-untyped]  # only where a Go1 is really driven
 
@@ -48,7 +128,10 @@ class Go1Backend:
         self._state = sdk.HighState()
         self._udp.InitCmdData(self._cmd)
         self._lock = threading.Lock()
-        self._state_t = 0.0
+        self._arrived = threading.Condition(self._lock)
+        self._latest: Go1State | None = None
+        self._state_timeout = state_timeout_s
+        self._robot = f"{robot_ip}:{robot_port}"
         self._period = 1.0 / rate_hz
         self._stop = threading.Event()
         self._camera_source = camera_source
@@ -60,18 +143,34 @@ class Go1Backend:
 
     def _exchange(self) -> None:
         while not self._stop.is_set():
-            with self._lock:
-                self._udp.Recv()
-                before = self._udp_state_count()
-                self._udp.GetRecv(self._state)
-                if before is None or self._udp_state_count() != before:
-                    self._state_t = time.monotonic()
+            with self._arrived:
+                fresh = False
+                for _ in range(_DRAIN_MAX):
+                    if self._udp.Recv() != 0:
+                        break
+                    fresh = True
+                if fresh:
+                    self._udp.GetRecv(self._state)
+                    self._latest = decode_state(self._state, time.monotonic())
+                    self._arrived.notify_all()
                 self._udp.SetSend(self._cmd)
                 self._udp.Send()
             self._stop.wait(self._period)
 
-    def _udp_state_count(self) -> int | None:
-        return None  # the binding exposes no receive counter; GetRecv copies the last good packet
+    def state(self) -> Go1State:
+        """The latest state, waiting up to ``state_timeout_s`` for one that is not older than that."""
+
+        def fresh() -> bool:
+            return self._latest is not None and time.monotonic() - self._latest.t <= self._state_timeout
+
+        with self._arrived:
+            if not self._arrived.wait_for(fresh, self._state_timeout):
+                age = "never" if self._latest is None else f"{time.monotonic() - self._latest.t:.2f} s ago"
+                raise Go1StateTimeoutError(
+                    f"no HighState from the Go1 at {self._robot} within {self._state_timeout} s (last: {age})"
+                )
+            assert self._latest is not None
+            return self._latest
 
     # --- RobotBackend -----------------------------------------------------------------------
 
@@ -84,20 +183,17 @@ class Go1Backend:
         return CameraFrame(time.monotonic(), cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), self._fov)
 
     def range(self) -> RangeReading:
-        with self._lock:
-            front = float(self._state.rangeObstacle[0])
+        state = self.state()
+        front = state.range_obstacle_m[0]
         value = front if 0.0 < front < GO1_RANGE_MAX_M else None
-        return RangeReading(time.monotonic(), value, GO1_RANGE_MAX_M)
+        return RangeReading(state.t, value, GO1_RANGE_MAX_M)
 
     def imu(self) -> ImuReading:
-        with self._lock:
-            g = list(self._state.imu.gyroscope)
-            a = list(self._state.imu.accelerometer)
-        return ImuReading(time.monotonic(), (g[0], g[1], g[2]), (a[0], a[1], a[2]))
+        state = self.state()
+        return ImuReading(state.t, state.gyro_rad_s, state.accel_m_s2)
 
     def battery_pct(self) -> float:
-        with self._lock:
-            return float(min(100, max(0, self._state.bms.SOC)))
+        return float(min(100, max(0, self.state().battery_soc_pct)))
 
     def command(self, cmd: VelocityCommand) -> None:
         with self._lock:
