@@ -16,7 +16,6 @@ KTAS-bound scene tests the robot, not the model's generalisation.
 
 import math
 import random
-import tempfile
 from pathlib import Path
 from typing import Any, Literal
 
@@ -107,9 +106,10 @@ def bind_records(scene: Scene, source: RecordSource) -> Scene:
 def check_output_path(path: Path) -> None:
     """A scene with patient records may go to var/, .cache/ or outside the repository only."""
     target = path.resolve()
-    allowed = [REPO_ROOT / "var", REPO_ROOT / ".cache", Path(tempfile.gettempdir()).resolve()]
-    inside_repo = target.is_relative_to(REPO_ROOT)
-    if inside_repo and not any(target.is_relative_to(a) for a in allowed):
+    # Only the tree matters: outside it (a temporary folder, a field laptop's disk) anything goes. The
+    # repository itself may live under /tmp (a CI clone), so "under the temp folder" proves nothing.
+    allowed = [REPO_ROOT / "var", REPO_ROOT / ".cache"]
+    if target.is_relative_to(REPO_ROOT) and not any(target.is_relative_to(a) for a in allowed):
         raise ValueError(
             f"{path}: scenes with patient records go to var/ or a temporary folder, never the tree"
         )

@@ -56,7 +56,7 @@ def _hello(factory: sessionmaker[Session], settings: HubSettings, who: str, role
 @router.websocket("/stream")
 async def stream(
     websocket: WebSocket,
-    after: Annotated[int | None, Query(ge=0)] = None,
+    after: Annotated[int | None, Query(ge=0, le=MAX_SEQ)] = None,
     token: Annotated[str | None, Query()] = None,
 ) -> None:
     app = websocket.app

@@ -9,7 +9,7 @@ from artemis_hub.assessment import service as assessments
 from artemis_hub.auth.models import Principal
 from artemis_hub.config import HubSettings
 from artemis_hub.database.core import transaction
-from artemis_hub.deps import Actor, FactoryDep, Reader, RowId, SessionDep, SettingsDep
+from artemis_hub.deps import MAX_ID, Actor, FactoryDep, Reader, RowId, SessionDep, SettingsDep
 from artemis_hub.fhir.service import bundle, victim_resources
 from artemis_hub.observation.models import DetectionRecord
 from artemis_hub.victim import merge as merges
@@ -46,7 +46,7 @@ def read_victims(
     _who: Reader,
     state: Annotated[list[VictimState] | None, Query(description="only these states")] = None,
     limit: Annotated[int, Query(ge=1, le=500)] = 100,
-    offset: Annotated[int, Query(ge=0)] = 0,
+    offset: Annotated[int, Query(ge=0, le=MAX_ID)] = 0,
 ) -> Page[VictimSummary]:
     victims, total = list_victims(session, settings.incident_id, states=state, limit=limit, offset=offset)
     return Page(items=[summary(session, v) for v in victims], total=total, limit=limit, offset=offset)
