@@ -48,7 +48,7 @@ def export_all(where: Path | None = None) -> Path:
         "seed": data.SEED,
         "smote": "imblearn SMOTE, k_neighbors=5, all levels up to the largest",
         **export.git_commit(),
-        "sources": {**nhamcs.data_files(), **ktas.data_files()},
+        "sources": {**nhamcs.data_files(train_years), **ktas.data_files()},
     }
     for name, frame in (("nhamcs_2016_2019_smote", nhamcs.load(train_years)), ("ktas_smote", ktas.load())):
         augmented, facts = _augment(frame)

@@ -32,7 +32,7 @@ FACTORIES: dict[str, Callable[[], ClassifierMixin]] = {
     "svm_rbf_ovo": lambda: CalibratedClassifierCV(
         SVC(C=1.0, kernel="rbf", gamma="scale", random_state=SEED), method="sigmoid", cv=5, ensemble=False
     ),
-    "logistic_regression": lambda: LogisticRegression(max_iter=2000, C=1.0),
+    "logistic_regression": lambda: LogisticRegression(max_iter=500, C=1.0),
     "gradient_boosting": lambda: HistGradientBoostingClassifier(random_state=SEED),
 }
 

@@ -28,9 +28,11 @@ NH_LEAKY, KT_LEAKY = "nhamcs_leaky", "ktas_leaky"
 
 
 def timed(store: Store, name: str, work: Callable[[], None]) -> None:
-    start = time.perf_counter()
+    """Wall and CPU seconds of one step (CPU counts both cores; the machine may be shared)."""
+    start, cpu = time.perf_counter(), time.process_time()
     work()
     store.facts.setdefault("seconds", {})[name] = round(time.perf_counter() - start, 1)
+    store.facts.setdefault("cpu_seconds", {})[name] = round(time.process_time() - cpu, 1)
 
 
 def paper_mlp(x: Array, y: Array, x_val: Array, y_val: Array, desc: str) -> mlp.Fitted:
@@ -46,7 +48,9 @@ def nhamcs_honest(store: Store, split: data.YearSplit) -> None:
     store.put(NH, "_truth", y=y_test, weight=split.test["weight"].to_numpy())
     xs, ys = data.smote(x_tv, y_tv)
     for name in tqdm(BASELINES, desc="NHAMCS baselines", leave=False):
+        start = time.perf_counter()
         store.put(NH, name, proba=baselines.fit_predict_proba(name, xs, ys, x_test))
+        store.facts.setdefault("model_seconds", {})[f"{NH}/{name}"] = round(time.perf_counter() - start, 1)
     _, (x_tr, x_val, x_te) = data.fit_encode(split.train, split.validation, split.test)
     fitted = paper_mlp(x_tr, data.labels(split.train), x_val, data.labels(split.validation), "paper MLP")
     store.put(NH, "paper_mlp", proba=mlp.proba(fitted.net, x_te))

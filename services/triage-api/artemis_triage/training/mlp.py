@@ -37,10 +37,11 @@ class MlpConfig:
     eval_every: int = 50
     select_on: Literal["accuracy", "nll"] = "accuracy"
     seed: int = 0
+    patience: int | None = None  # stop after this many steps without a better validation score
 
 
 PAPER = MlpConfig()
-ARTEMIS = replace(PAPER, lr=0.002, batch_size=256, steps=3000, select_on="nll")
+ARTEMIS = replace(PAPER, lr=0.002, batch_size=256, steps=3000, select_on="nll", patience=600)
 
 
 def build(n_inputs: int, config: MlpConfig) -> nn.Sequential:
@@ -138,6 +139,8 @@ def train(
             if score > best.best_score:
                 best.best_score, best.best_step = score, step
                 best_state = copy.deepcopy(net.state_dict())
+            elif config.patience is not None and step - best.best_step >= config.patience:
+                break  # the paper's config has no patience: it always runs its 5000 steps
     net.load_state_dict(best_state)
     net.eval()
     return best

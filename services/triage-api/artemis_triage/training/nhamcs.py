@@ -122,6 +122,6 @@ def load(years: tuple[int, ...] = YEARS) -> pd.DataFrame:
     return pd.concat([load_year(y) for y in years], ignore_index=True)
 
 
-def data_files() -> dict[str, str]:
-    """sha256 of every file this loader reads, for the model's metadata."""
-    return {f"nhamcs_ed/{zip_path(y).name}": sha256_of(zip_path(y)) for y in YEARS}
+def data_files(years: tuple[int, ...] = YEARS) -> dict[str, str]:
+    """sha256 of the zips this loader reads for ``years``, for the model's metadata."""
+    return {f"nhamcs_ed/{zip_path(y).name}": sha256_of(zip_path(y)) for y in years}

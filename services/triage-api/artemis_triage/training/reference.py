@@ -3,7 +3,7 @@
 NHAMCS: vitals, age, sex, pain, ambulance arrival, injury and the RFV1 3-digit group (one-hot for
 logistic regression, one categorical column for gradient boosting); gradient boosting and
 class-balanced logistic regression, train 2016-2019, test 2020, no resampling. KTAS: the same
-inputs with a TF-IDF of the free-text complaint (at most 300 uni- and bigrams, to keep boosting
+inputs with a TF-IDF of the free-text complaint (at most 150 uni- and bigrams, to keep boosting
 fast) instead of a coded group, out-of-fold on the same folds as every other KTAS model. These use
 arrival by ambulance, which the robot cannot report: yardsticks, not candidates for shipping.
 """
@@ -103,7 +103,7 @@ def _text(frame: pd.DataFrame) -> pd.Series:
 
 def _ktas_design(train: pd.DataFrame, test: pd.DataFrame) -> tuple[Any, Any]:
     """Scaled numeric inputs beside a TF-IDF of the complaint (word uni- and bigrams), fitted on train."""
-    tfidf = TfidfVectorizer(ngram_range=(1, 2), min_df=2, max_features=300).fit(_text(train))
+    tfidf = TfidfVectorizer(ngram_range=(1, 2), min_df=2, max_features=150).fit(_text(train))
     impute = make_pipeline(SimpleImputer(strategy="median"), StandardScaler()).fit(_numeric(train))
 
     def build(frame: pd.DataFrame) -> Any:
