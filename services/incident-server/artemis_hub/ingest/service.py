@@ -7,7 +7,7 @@ messages are applied, and each changed victim or robot gets one stream event per
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from datetime import timedelta
+from datetime import datetime, timedelta
 from typing import Any, cast
 
 from sqlalchemy import Table, insert
@@ -27,6 +27,7 @@ from artemis_hub.victim.models import Victim
 from artemis_hub.victim.service import emit_victim, inputs_changed, refresh_position
 from artemis_shared.messages import (
     PersonDetection,
+    PoseSample,
     RobotMessage,
     RobotStatus,
     TrackSample,
@@ -53,7 +54,7 @@ class Batch:
     observations: dict[observations.ObservationKey, Observation]
     moved_robots: set[str] = field(default_factory=set)
     victims: list[Victim] = field(default_factory=list)
-    track_rows: list[dict[str, Any]] = field(default_factory=list)
+    tracks: dict[str, list[PoseSample]] = field(default_factory=dict)  # robot -> poses, in seq order
 
     def touched(self, victim: Victim) -> None:
         if not any(v is victim for v in self.victims):
@@ -86,11 +87,10 @@ def store_batch(
         return []
     with session.no_autoflush:
         batch = _load(session, incident_id, fresh)
-        for message in fresh:
+        _touch_robots(session, incident_id, fresh, batch)
+        for message in _newest_status_only(fresh):
             _apply(session, message, batch)
-    if batch.track_rows:
-        # Core executemany, not ORM objects: tracks are a large share of a fleet's traffic.
-        session.execute(insert(_table(TrackPoint)), batch.track_rows)
+    _store_tracks(session, incident_id, batch)
     _settle(session, incident_id, batch, policy or MergePolicy())
     return fresh
 
@@ -149,35 +149,27 @@ def _payload(message: RobotMessage) -> dict[str, Any]:
     return message.model_dump(mode="json")
 
 
+def _touch_robots(session: Session, incident_id: str, messages: Sequence[RobotMessage], batch: Batch) -> None:
+    latest: dict[str, datetime] = {}
+    for message in messages:
+        latest[message.robot_id] = max(latest.get(message.robot_id, message.created_at), message.created_at)
+    for robot_id, seen_at in latest.items():
+        touch_robot(session, batch.robots, incident_id, robot_id, seen_at)
+
+
+def _newest_status_only(messages: Sequence[RobotMessage]) -> list[RobotMessage]:
+    """Every message is logged, but of a robot's statuses in one batch only the newest is applied."""
+    newest = {m.robot_id: m.seq for m in messages if isinstance(m, RobotStatus)}  # sorted by seq already
+    return [m for m in messages if not isinstance(m, RobotStatus) or m.seq == newest[m.robot_id]]
+
+
 def _apply(session: Session, message: RobotMessage, batch: Batch) -> None:
-    robot = touch_robot(session, batch.robots, message.incident_id, message.robot_id, message.created_at)
     match message:
         case RobotStatus():
-            if apply_status(robot, message):
+            if apply_status(batch.robots[message.robot_id], message):
                 batch.moved_robots.add(message.robot_id)
         case TrackSample():
-            rows = [
-                {
-                    "incident_id": message.incident_id,
-                    "robot_id": message.robot_id,
-                    "t": s.t,
-                    "x_m": s.pose.x_m,
-                    "y_m": s.pose.y_m,
-                    "yaw_rad": s.pose.yaw_rad,
-                }
-                for s in message.samples
-            ]
-            batch.track_rows.extend(rows)
-            points = [
-                {"t": s.t.isoformat(), "x_m": s.pose.x_m, "y_m": s.pose.y_m, "yaw_rad": s.pose.yaw_rad}
-                for s in message.samples
-            ]
-            emit(
-                session,
-                message.incident_id,
-                EventKind.TRACK,
-                {"robot_id": message.robot_id, "points": points},
-            )
+            batch.tracks.setdefault(message.robot_id, []).extend(message.samples)
         case PersonDetection() | VitalsReading() | Transcript() | VictimReport():
             _apply_encounter(session, message, batch)
         case _:
@@ -199,6 +191,28 @@ def _apply_encounter(session: Session, message: EncounterMessage, batch: Batch) 
             observations.record_report(session, observation, message)
             inputs_changed(observation.victim)
     batch.touched(observation.victim)
+
+
+def _store_tracks(session: Session, incident_id: str, batch: Batch) -> None:
+    """Core executemany (tracks are a large share of a fleet's traffic); one stream event per robot."""
+    for robot_id, samples in batch.tracks.items():
+        rows = [
+            {
+                "incident_id": incident_id,
+                "robot_id": robot_id,
+                "t": s.t,
+                "x_m": s.pose.x_m,
+                "y_m": s.pose.y_m,
+                "yaw_rad": s.pose.yaw_rad,
+            }
+            for s in samples
+        ]
+        session.execute(insert(_table(TrackPoint)), rows)
+        points = [
+            {"t": s.t.isoformat(), "x_m": s.pose.x_m, "y_m": s.pose.y_m, "yaw_rad": s.pose.yaw_rad}
+            for s in samples
+        ]
+        emit(session, incident_id, EventKind.TRACK, {"robot_id": robot_id, "points": points})
 
 
 def _settle(session: Session, incident_id: str, batch: Batch, policy: MergePolicy) -> None:
