@@ -1,0 +1,203 @@
+"""Where the agent says the people are, and how far its dead-reckoned track drifts (issue #6).
+
+Everything is real except the body: the MuJoCo world in this process (rendered camera, noisy gyro
+and ranger, velocity-actuated base) in lockstep, BlazePose with tiles, Algorithm 1, the farthest-
+point planner, the path follower and the dead reckoner, i.e. ``SearchMission.tick`` unchanged.
+
+* Victims: a few seeded small scenes (10 x 10 m, 3 people, a little rubble); the agent searches each
+  for a bounded number of camera frames. Every reported position (``Encounter.victim_position``, what
+  goes into the VictimReport) is matched to the scene's truth nearest-first, each side once, within
+  ``MATCH_M`` (artemis_sim.scorer.match, as ``artemis-sim score`` does); reports beyond that are
+  false reports. Figures: median and max location error, and how much of each error is the
+  dead-reckoned pose's own error at the moment of arrival (the rest is range, heading and the
+  person's extent).
+* Drift: one longer search of an empty 20 x 20 m site; the dead-reckoned pose against the world's
+  true pose (``World.pose``) every second, per 100 m of commanded travel (the true path length,
+  summed from the true pose every second, is reported beside it). The distance driven is
+  reported beside it: the figure is scaled up from that drive, not measured over 100 m.
+
+The simulated gyro and base are models (artemis_sim.noise, MuJoCo velocity actuators), so the drift
+is the sim's, not a Go1's on rubble. ``ARTEMIS_BENCH_QUICK=1`` uses two scenes and shorter runs.
+"""
+
+import itertools
+import json
+import math
+import os
+import statistics
+import time
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from typing import Any
+
+from artemis_robot.backend.base import RobotBackend
+from artemis_robot.backend.sim import LockstepSimBackend
+from artemis_robot.localisation.dead_reckoning import Pose
+from artemis_robot.mission.agent import AgentConfig, SearchMission
+from artemis_robot.mission.encounter import Encounter, NextSeq, Publish
+from artemis_robot.mission.location_report import LocationOnlyHandler
+from artemis_robot.perception.detector import PersonDetector
+from artemis_robot.search.coverage import CoverageMap
+from artemis_robot.search.planners import FarthestPointPlanner
+from artemis_sim.mjcf import RobotStart
+from artemis_sim.scene import Scene, generate_scene
+from artemis_sim.scorer import ReportedVictim, match
+from artemis_sim.world import World
+
+SCENE_SEEDS = (3, 5, 8)
+SCENE_M, VICTIMS, RUBBLE = 10.0, 3, 2
+MATCH_M = 5.0  # artemis_sim.scorer's default
+CAMERA_HZ = 15.0
+DRIFT_SITE_M = 20.0  # LockstepSimBackend's default: one tick = one frame = 1/15 s of sim time
+
+
+@dataclass
+class Arrival:
+    reported: tuple[float, float]
+    reckoned: tuple[float, float]
+    true_pose: tuple[float, float, float]
+
+
+@dataclass
+class RecordingHandler:
+    """The location-only handler, noting the world's true pose at each arrival."""
+
+    world: World
+    robot_id: str
+    inner: LocationOnlyHandler
+    arrivals: list[Arrival] = field(default_factory=list)
+
+    def handle(
+        self, backend: RobotBackend, encounter: Encounter, publish: Publish, next_seq: NextSeq
+    ) -> None:
+        where, pose = encounter.victim_position, encounter.robot_pose
+        self.arrivals.append(
+            Arrival((where.x_m, where.y_m), (pose.x_m, pose.y_m), self.world.pose(self.robot_id))
+        )
+        self.inner.handle(backend, encounter, publish, next_seq)
+
+
+def _mission(
+    scene: Scene, detector: PersonDetector, start: Pose, seed: int
+) -> tuple[World, SearchMission, RecordingHandler]:
+    world = World(scene, [RobotStart("r1", start.x_m, start.y_m, start.yaw_rad)], seed=seed)
+    handler = RecordingHandler(world, "r1", LocationOnlyHandler("bench", "r1"))
+    seq = itertools.count()
+    mission = SearchMission(
+        LockstepSimBackend(world, "r1", camera_hz=CAMERA_HZ),
+        FarthestPointPlanner(stop_fraction=0.99),
+        detector,
+        handler,
+        CoverageMap(scene.width_m, scene.height_m),
+        ("bench", "r1"),
+        lambda m: None,
+        lambda: next(seq),
+        start=start,
+        config=AgentConfig(),
+    )
+    return world, mission, handler
+
+
+def _drift_m(world: World, mission: SearchMission) -> float:
+    truth = world.pose("r1")
+    return math.dist(truth[:2], (mission.reckoner.pose.x_m, mission.reckoner.pose.y_m))
+
+
+def victims_run(detector: PersonDetector, seed: int, ticks: int) -> dict[str, Any]:
+    scene = generate_scene(seed, VICTIMS, width_m=SCENE_M, height_m=SCENE_M, rubble=RUBBLE)
+    world, mission, handler = _mission(scene, detector, Pose(1.0, 1.0, 0.7), seed)
+    try:
+        mission.calibrate()
+        used = 0
+        while used < ticks and not mission.done and len(mission.found) < len(scene.victims):
+            mission.tick()
+            used += 1
+        reports = [
+            ReportedVictim(i, a.reported[0], a.reported[1], datetime.now(UTC), None, None, None, None)
+            for i, a in enumerate(handler.arrivals)
+        ]
+        matched = match(scene.victims, reports, MATCH_M)
+        truth = {v.victim_id: v for v in scene.victims}
+        errors, pose_errors = [], []
+        for truth_id, report_id in matched.items():
+            arrival, person = handler.arrivals[report_id], truth[truth_id]
+            errors.append(math.dist(arrival.reported, (person.x_m, person.y_m)))
+            pose_errors.append(math.dist(arrival.reckoned, arrival.true_pose[:2]))
+        return {
+            "scene": f"seed-{seed} {SCENE_M:g}x{SCENE_M:g} m, {len(scene.victims)} people, {RUBBLE} rubble",
+            "ticks": used,
+            "sim_seconds": round(world.time_s, 1),
+            "reached": len(matched),
+            "false_reports": len(reports) - len(matched),
+            "location_errors_m": [round(e, 2) for e in errors],
+            "pose_error_at_arrival_m": [round(e, 2) for e in pose_errors],
+            "distance_m": round(mission.reckoner.distance_m, 1),
+            "final_track_drift_m": round(_drift_m(world, mission), 2),
+        }
+    finally:
+        world.close()
+
+
+def drift_run(detector: PersonDetector, ticks: int) -> dict[str, Any]:
+    scene = generate_scene(21, 0, width_m=DRIFT_SITE_M, height_m=DRIFT_SITE_M, rubble=0)
+    world, mission, _ = _mission(scene, detector, Pose(1.0, 1.0, 0.5), 21)
+    samples: list[tuple[float, float]] = []  # (distance travelled, drift)
+    true_path, last = 0.0, world.pose("r1")[:2]
+    try:
+        mission.calibrate()
+        per_second = round(CAMERA_HZ)
+        for k in range(1, ticks + 1):
+            mission.tick()
+            if k % per_second == 0:
+                samples.append((mission.reckoner.distance_m, _drift_m(world, mission)))
+                here = world.pose("r1")[:2]
+                true_path, last = true_path + math.dist(last, here), here
+            if mission.done:
+                break
+        travelled, drift = mission.reckoner.distance_m, _drift_m(world, mission)
+        worst = max(samples, key=lambda s: s[1]) if samples else (travelled, drift)
+        return {
+            "scene": f"seed-21 {DRIFT_SITE_M:g}x{DRIFT_SITE_M:g} m, nobody, no rubble",
+            "ticks": k,
+            "sim_seconds": round(world.time_s, 1),
+            "distance_driven_m": round(travelled, 1),
+            "true_path_m": round(true_path, 1),
+            "final_drift_m": round(drift, 2),
+            "final_drift_per_100m": round(100 * drift / travelled, 2) if travelled > 1 else None,
+            "max_drift_m": round(worst[1], 2),
+            "max_drift_at_distance_m": round(worst[0], 1),
+            "drift_m_every_5_s": [round(d, 2) for _, d in samples[4::5]],
+        }
+    finally:
+        world.close()
+
+
+def run() -> dict[str, Any]:
+    quick = os.environ.get("ARTEMIS_BENCH_QUICK") == "1"
+    seeds = SCENE_SEEDS[:2] if quick else SCENE_SEEDS
+    detector = PersonDetector()
+    began = time.perf_counter()
+    try:
+        scenes = [victims_run(detector, seed, 450 if quick else 1200) for seed in seeds]
+        victims_s = time.perf_counter() - began
+        drift = drift_run(detector, 450 if quick else 1500)
+    finally:
+        detector.close()
+    errors = [e for s in scenes for e in s["location_errors_m"]]
+    total_ticks = sum(s["ticks"] for s in scenes) + drift["ticks"]
+    return {
+        "people_reached": f"{sum(s['reached'] for s in scenes)}/{VICTIMS * len(scenes)}",
+        "false_reports": sum(s["false_reports"] for s in scenes),
+        "location_error_median_m": round(statistics.median(errors), 2) if errors else None,
+        "location_error_max_m": round(max(errors), 2) if errors else None,
+        "location_error_samples": len(errors),
+        "scenes": scenes,
+        "drift": drift,
+        "victim_runs_wall_s": round(victims_s, 1),
+        "wall_s": round(time.perf_counter() - began, 1),
+        "agent_loop_fps": round(total_ticks / (time.perf_counter() - began), 1),
+    }
+
+
+if __name__ == "__main__":
+    print(json.dumps(run(), indent=2))
