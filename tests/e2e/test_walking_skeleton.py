@@ -34,7 +34,11 @@ def _scene(path: Path) -> Path:
 def test_a_robots_victims_arrive_through_zenoh_at_the_hub(processes: Processes, tmp_path: Path) -> None:
     hub, triage, web, zenoh = free_port(), free_port(), free_port(), free_port()
     endpoint = f'["tcp/127.0.0.1:{zenoh}"]'
-    processes.start("triage", "artemis-triage", ["--port", str(triage)], {})
+    # No model here on purpose: the seam of issue #2 (triage-api 503, victim "unassessed") is what is tested.
+    (tmp_path / "no-model").mkdir()
+    processes.start(
+        "triage", "artemis-triage", ["--port", str(triage), "--model-dir", str(tmp_path / "no-model")], {}
+    )
     processes.start(
         "hub",
         "artemis-hub",

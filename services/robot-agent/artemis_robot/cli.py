@@ -9,9 +9,7 @@ from types import FrameType
 
 from artemis_robot.config import RobotSettings
 from artemis_robot.mission.scripted import ScriptedMission
-from artemis_robot.reporting.link import HubLink
-from artemis_robot.reporting.outbox import Outbox
-from artemis_shared.zenoh_session import close_session, open_session
+from artemis_robot.reporting.connection import open_reporting
 from artemis_sim.scene import Scene
 
 log = logging.getLogger("artemis_robot")
@@ -63,36 +61,19 @@ def run(settings: RobotSettings, stop: threading.Event, exit_when_done: bool) ->
         return
     assert settings.scene is not None
     scene = Scene.load(settings.scene)
-    outbox = Outbox(settings.outbox_path(), settings.outbox_max_messages)
-    session = open_session(settings.zenoh)
-    link = HubLink(
-        session,
-        outbox,
-        settings.incident_id,
-        settings.robot_id,
-        first_retry_s=settings.resend_after_s,
-        max_retry_s=settings.resend_max_s,
-    )
-    link.start()
-    mission = ScriptedMission(
-        scene,
-        settings.incident_id,
-        settings.robot_id,
-        outbox.next_seq,
-        link.publish,
-        speed_m_s=settings.speed_m_s,
-        time_scale=settings.time_scale,
-        status_period_s=settings.status_period_s,
-    )
-    log.info("robot %s starting a scripted mission through %d victims", settings.robot_id, len(scene.victims))
-    try:
-        mission.run(stop)
-        while not stop.is_set() and not (exit_when_done and outbox.pending_count() == 0):
-            stop.wait(0.5)
-    finally:
-        log.info(
-            "robot %s stopping; %d messages still unacknowledged", settings.robot_id, outbox.pending_count()
+    with open_reporting(settings) as reporting:
+        mission = ScriptedMission(
+            scene,
+            settings.incident_id,
+            settings.robot_id,
+            reporting.next_seq,
+            reporting.publish,
+            speed_m_s=settings.speed_m_s,
+            time_scale=settings.time_scale,
+            status_period_s=settings.status_period_s,
         )
-        link.stop()
-        close_session(session)
-        outbox.close()
+        log.info(
+            "robot %s starting a scripted mission through %d victims", settings.robot_id, len(scene.victims)
+        )
+        mission.run(stop)
+        reporting.wait_for_acks(stop, exit_when_done)

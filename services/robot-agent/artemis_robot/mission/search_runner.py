@@ -9,8 +9,7 @@ from artemis_robot.localisation.dead_reckoning import Pose
 from artemis_robot.mission.agent import AgentConfig, SearchMission
 from artemis_robot.mission.assessment import build_assessment
 from artemis_robot.perception.detector import PersonDetector
-from artemis_robot.reporting.link import HubLink
-from artemis_robot.reporting.outbox import Outbox
+from artemis_robot.reporting.connection import Reporting, open_reporting
 from artemis_robot.search.coverage import CoverageMap
 from artemis_robot.search.planners import FarthestPointPlanner, Planner, RandomWalkPlanner, SweepPlanner
 from artemis_robot.search.shared import CoverageShare
@@ -41,24 +40,30 @@ def make_planner(name: str, width: float, height: float, stop_fraction: float, s
 
 def run_search(settings: RobotSettings, stop: threading.Event, exit_when_done: bool) -> None:
     width, height = site_extent(settings)
-    outbox = Outbox(settings.outbox_path(), settings.outbox_max_messages)
-    session = open_session(settings.zenoh)
+    with open_reporting(settings) as reporting:
+        _search(settings, reporting, width, height, stop, exit_when_done)
+
+
+def _search(
+    settings: RobotSettings,
+    reporting: Reporting,
+    width: float,
+    height: float,
+    stop: threading.Event,
+    exit_when_done: bool,
+) -> None:
     sim_session = open_session(ZenohSettings(connect=[settings.sim_endpoint]))
-    link = HubLink(
-        session,
-        outbox,
-        settings.incident_id,
-        settings.robot_id,
-        first_retry_s=settings.resend_after_s,
-        max_retry_s=settings.resend_max_s,
-    )
-    link.start()
     backend = ZenohSimBackend(sim_session, settings.robot_id)
     detector = PersonDetector()
     coverage = CoverageMap(width, height)
     config = AgentConfig()
     share = CoverageShare(
-        session, settings.incident_id, settings.robot_id, coverage, horizontal_fov_rad(), config.see_range_m
+        reporting.session,
+        settings.incident_id,
+        settings.robot_id,
+        coverage,
+        horizontal_fov_rad(),
+        config.see_range_m,
     )
     mission = SearchMission(
         backend,
@@ -72,8 +77,8 @@ def run_search(settings: RobotSettings, stop: threading.Event, exit_when_done: b
         ),
         coverage,
         (settings.incident_id, settings.robot_id),
-        link.publish,
-        outbox.next_seq,
+        reporting.publish,
+        reporting.next_seq,
         start=Pose(settings.start_x_m, settings.start_y_m, settings.start_yaw_rad),
         config=config,
         share=share,
@@ -89,13 +94,9 @@ def run_search(settings: RobotSettings, stop: threading.Event, exit_when_done: b
             len(mission.found),
             100 * coverage.fraction_seen(),
         )
-        while not stop.is_set() and not (exit_when_done and outbox.pending_count() == 0):
-            stop.wait(0.5)
+        reporting.wait_for_acks(stop, exit_when_done)
     finally:
         share.close()
         backend.close()
         detector.close()
-        link.stop()
         close_session(sim_session)
-        close_session(session)
-        outbox.close()
