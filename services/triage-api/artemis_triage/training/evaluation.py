@@ -76,7 +76,9 @@ def model_result(store: Store, dataset: str, model: str) -> dict[str, Any]:
 
 
 def dataset_results(store: Store, dataset: str) -> dict[str, Any]:
-    return {model: model_result(store, dataset, model) for model in store.models(dataset)}
+    """Every model of one data set, the shipped one first."""
+    models = sorted(store.models(dataset), key=lambda m: m != SHIPPED)
+    return {model: model_result(store, dataset, model) for model in models}
 
 
 def nurses(store: Store) -> dict[str, Any]:

@@ -36,11 +36,13 @@ def _confusion(ax: Any, matrix: Array, title: str) -> None:
 
 
 def confusion_grid(report: dict[str, Any], dataset: str, path: Path) -> None:
+    results = report["results"][dataset]
+    shipped = results[SHIPPED]
     entries = [
-        (LABELS.get(m, m), np.array(r["argmax"]["confusion"])) for m, r in report["results"][dataset].items()
+        (f"{LABELS[SHIPPED]}, argmax", np.array(shipped["argmax"]["confusion"])),
+        (f"{LABELS[SHIPPED]}, decision layer", np.array(shipped["decision"]["confusion"])),
+        *((LABELS.get(m, m), np.array(r["argmax"]["confusion"])) for m, r in results.items() if m != SHIPPED),
     ]
-    shipped = report["results"][dataset][SHIPPED]
-    entries.insert(1, (f"{LABELS[SHIPPED]}, decision layer", np.array(shipped["decision"]["confusion"])))
     if dataset == KT:
         entries.append(("KTAS nurses", np.array(report["nurses"]["all"]["confusion"])))
     cols = 4
@@ -49,7 +51,8 @@ def confusion_grid(report: dict[str, Any], dataset: str, path: Path) -> None:
         ax.axis("off")
     for ax, (title, matrix) in zip(axes.flat, entries, strict=False):
         _confusion(ax, matrix, title)
-    fig.suptitle(f"{TITLES[dataset]}: rows = reference level, columns = predicted", fontsize=9)
+    counts = "; model counts summed over the 2 repeats, nurses once" if dataset == KT else ""
+    fig.suptitle(f"{TITLES[dataset]}: rows = reference level, columns = predicted{counts}", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
@@ -74,7 +77,7 @@ def tradeoff(report: dict[str, Any], path: Path) -> None:
         ax.set_ylabel("over-triage rate")
         ax.set_title(f"{TITLES[dataset]}: alpha 0.02..0.50", fontsize=9)
         ax.grid(alpha=0.3)
-    axes[1].legend(fontsize=6, loc="upper right")
+        ax.legend(fontsize=5.5, loc="upper right")
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
