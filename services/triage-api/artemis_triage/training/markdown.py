@@ -245,6 +245,60 @@ def _ambulance(report: dict[str, Any]) -> str:
     )
 
 
+def _over_at(curve: list[dict[str, float]], max_under: float) -> tuple[float, float] | None:
+    """The lowest over-triage (and its exact rate) among curve points with under-triage <= max_under."""
+    ok = [(c["over_triage"], c["accuracy"]) for c in curve if c["under_triage"] <= max_under]
+    return min(ok) if ok else None
+
+
+def at_nurse_under(report: dict[str, Any]) -> str:
+    """Descriptive, on the test rows: what each model's curve pays to under-triage no more than the nurses."""
+    rows = []
+    for model in dict.fromkeys([*report["results"][NH], *report["results"][KT]]):
+        cells = [LABELS.get(model, model)]
+        for dataset in (NH, KT):
+            result = report["results"][dataset].get(model)
+            point = _over_at(result["curve"], NURSE_KTAS["under_triage"]) if result else None
+            cells += [pct(point[0]), pct(point[1])] if point else ["-", "-"]
+        rows.append(cells)
+    return _table(["model", "NHAMCS over", "NHAMCS exact", "KTAS over", "KTAS exact"], rows)
+
+
+def _cheapest_safe(results: dict[str, Any]) -> tuple[str, tuple[float, float]]:
+    """The model whose curve keeps under-triage at the nurses' rate with the least over-triage."""
+    points = {m: _over_at(r["curve"], NURSE_KTAS["under_triage"]) for m, r in results.items()}
+    best = min((m for m, p in points.items() if p), key=lambda m: points[m] or (1.0, 0.0))
+    return best, points[best] or (1.0, 0.0)
+
+
+def _why(report: dict[str, Any]) -> str:
+    kt, nh = report["results"][KT], report["results"][NH]
+    best = max(
+        (m for m in kt if m != SHIPPED and not m.startswith("ref_")),
+        key=lambda m: kt[m]["argmax"]["accuracy"],
+    )
+    ours, rival = kt[SHIPPED]["argmax"], kt[best]["argmax"]
+    lines = [
+        "One model for every request: it takes exactly the `TriageRequest` fields (AVPU and the free-text "
+        "complaint, which only KTAS has; the breadth of ages and complaints, which only NHAMCS has), and its "
+        f"probabilities are calibrated (ECE {num(ours['ece'])} on KTAS, {num(nh[SHIPPED]['argmax']['ece'])} "
+        "on NHAMCS 2020), which the decision layer and the responders' display rely on.",
+        f"It is not the best model everywhere. On KTAS, {LABELS[best]}, trained on KTAS alone, is more "
+        f"accurate ({pct(rival['accuracy'])} exact vs {pct(ours['accuracy'])}; macro-F1 "
+        f"{num(rival['macro_f1'])} vs {num(ours['macro_f1'])}) but badly calibrated "
+        f"(ECE {num(rival['ece'])}) and covers no children and no coded complaints.",
+    ]
+    for dataset, name in ((NH, "NHAMCS 2020"), (KT, "KTAS")):
+        rival_m, (over, _) = _cheapest_safe(report["results"][dataset])
+        mine = _over_at(report["results"][dataset][SHIPPED]["curve"], NURSE_KTAS["under_triage"])
+        lines.append(
+            f"At the nurses' under-triage rate, on {name} the cheapest curve is "
+            f"{LABELS.get(rival_m, rival_m)} ({pct(over)} over-triage); the shipped model's is "
+            f"{pct(mine[0]) if mine else '-'}."
+        )
+    return " ".join(lines)
+
+
 STATIC_METHOD = """\
 ## Protocol
 
@@ -336,6 +390,10 @@ def render(report: dict[str, Any]) -> str:
         "",
         goals(report),
         "",
+        "## Why this model ships",
+        "",
+        _why(report),
+        "",
         STATIC_METHOD,
     ]
     for dataset in (NH, KT):
@@ -372,6 +430,12 @@ def render(report: dict[str, Any]) -> str:
         "(guard off); the star is the shipped operating point, the square the nurses.",
         "",
         "![trade-off](tradeoff.png)",
+        "",
+        "Read off each model's curve on the test rows (descriptive only; the shipped thresholds were chosen "
+        "on validation rows): the lowest over-triage, and the exact rate there, with under-triage at or "
+        f"below the KTAS nurses' {pct(NURSE_KTAS['under_triage'])}.",
+        "",
+        at_nurse_under(report),
         "",
         "## Calibration",
         "",
