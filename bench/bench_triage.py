@@ -25,7 +25,6 @@ model nobody ships, so the benchmark reports that and stops. Bounded: about 2 mi
 
 import asyncio
 import json
-import math
 import os
 import socket
 import subprocess
@@ -409,32 +408,11 @@ def _ktas_requests() -> tuple[list[TriageRequest], list[int]]:
     """KTAS rows the contract accepts, and their expert level (``KTAS_expert``)."""
     from artemis_triage.training import ktas
 
-    columns = [
-        "age_years",
-        "sex",
-        "heart_rate_bpm",
-        "resp_rate_per_min",
-        "spo2_pct",
-        "systolic_bp_mmhg",
-        "diastolic_bp_mmhg",
-        "temperature_c",
-        "pain_0_10",
-        "mental_status",
-        "injury",
-        "chief_complaint",
-    ]
     frame = ktas.load()
-    requests, labels = [], []
-    for row, label in zip(frame[columns].to_dict("records"), frame["label"].tolist(), strict=True):
-        fields = {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in row.items()}
-        fields["injury"] = None if fields["injury"] is None else bool(fields["injury"])
-        fields["pain_0_10"] = None if fields["pain_0_10"] is None else int(fields["pain_0_10"])
-        try:
-            requests.append(TriageRequest(**fields))
-        except ValueError:
-            continue  # e.g. diastolic above systolic: refused by the contract, as in the API
-        labels.append(int(label))
-    return requests, labels
+    kept = ktas.contract_rows(frame)
+    bodies = [b for b, ok in zip(ktas.request_bodies(frame), kept, strict=True) if ok]
+    labels = [int(label) for label, ok in zip(frame["label"], kept, strict=True) if ok]
+    return [TriageRequest(**body) for body in bodies], labels
 
 
 def _agreement(predicted: Sequence[int], expert: Sequence[int]) -> dict[str, float]:

@@ -5,7 +5,6 @@ row encoder, a fresh onnxruntime session and ``features.decide``. The API must g
 probabilities and, after the safety floors, the same level.
 """
 
-import math
 from pathlib import Path
 from typing import Any
 
@@ -21,39 +20,17 @@ from artemis_triage.main import create_app
 from artemis_triage.model.metadata import read_metadata
 from artemis_triage.rules import esi
 
-INPUTS = [
-    "age_years",
-    "sex",
-    "heart_rate_bpm",
-    "resp_rate_per_min",
-    "spo2_pct",
-    "systolic_bp_mmhg",
-    "diastolic_bp_mmhg",
-    "temperature_c",
-    "pain_0_10",
-    "mental_status",
-    "injury",
-    "chief_complaint",
-]
 ROWS = 100
 
 
-def json_body(row: dict[str, Any]) -> dict[str, Any]:
-    body = {k: v for k, v in row.items() if not (v is None or (isinstance(v, float) and math.isnan(v)))}
-    if "injury" in body:
-        body["injury"] = bool(body["injury"])
-    if "pain_0_10" in body:
-        body["pain_0_10"] = int(body["pain_0_10"])
-    return body
-
-
 @pytest.fixture(scope="module")
-def ktas_rows() -> list[dict[str, Any]]:
+def ktas_rows() -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """The first 100 usable rows twice: as the loader gives them (NaN for missing), and as JSON bodies."""
     ktas = pytest.importorskip("artemis_triage.training.ktas")
-    rows = ktas.load()[INPUTS].to_dict("records")
+    frame = ktas.load()
     # The contract refuses diastolic above systolic (a few KTAS typos); the API would answer 422.
-    usable = [r for r in rows if not r["diastolic_bp_mmhg"] > r["systolic_bp_mmhg"]]
-    return usable[:ROWS]
+    usable = frame[ktas.contract_rows(frame)].head(ROWS)
+    return usable[list(ktas.REQUEST_COLUMNS)].to_dict("records"), ktas.request_bodies(usable)
 
 
 def direct(model_dir: Path, rows: list[dict[str, Any]]) -> tuple[np.ndarray, np.ndarray]:
@@ -74,11 +51,11 @@ def served_dir(request: pytest.FixtureRequest, model_dir: Path) -> Path:
 
 
 def test_api_equals_direct_onnxruntime_on_real_ktas_rows(
-    served_dir: Path, ktas_rows: list[dict[str, Any]]
+    served_dir: Path, ktas_rows: tuple[list[dict[str, Any]], list[dict[str, Any]]]
 ) -> None:
-    assert len(ktas_rows) == ROWS
-    probabilities, levels = direct(served_dir, ktas_rows)
-    bodies = [json_body(r) for r in ktas_rows]
+    raw, bodies = ktas_rows
+    assert len(raw) == len(bodies) == ROWS
+    probabilities, levels = direct(served_dir, raw)
     with TestClient(create_app(TriageSettings(model_dir=served_dir))) as client:
         assert client.get("/readyz").json()["ready"]
         batch = client.post("/v1/triage/batch", json={"items": bodies}).json()["results"]

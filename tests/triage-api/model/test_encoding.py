@@ -1,6 +1,5 @@
 """The batch encoder builds exactly the vector ``features.encode`` (training's own code) builds."""
 
-import math
 from typing import Any
 
 import numpy as np
@@ -48,27 +47,8 @@ def test_single_request_goes_through_features_encode_unchanged(spec: dict[str, A
 
 def ktas_requests(limit: int) -> list[TriageRequest]:
     ktas = pytest.importorskip("artemis_triage.training.ktas")
-    columns = [
-        "age_years",
-        "sex",
-        "heart_rate_bpm",
-        "resp_rate_per_min",
-        "spo2_pct",
-        "systolic_bp_mmhg",
-        "diastolic_bp_mmhg",
-        "temperature_c",
-        "pain_0_10",
-        "mental_status",
-        "injury",
-        "chief_complaint",
-    ]
-    out = []
-    for row in ktas.load()[columns].head(limit).to_dict("records"):
-        fields = {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in row.items()}
-        fields["injury"] = None if fields["injury"] is None else bool(fields["injury"])
-        fields["pain_0_10"] = None if fields["pain_0_10"] is None else int(fields["pain_0_10"])
-        out.append(TriageRequest(**fields))
-    return out
+    frame = ktas.load().head(limit)
+    return [TriageRequest(**body) for body in ktas.request_bodies(frame)]
 
 
 @pytest.fixture(scope="module")

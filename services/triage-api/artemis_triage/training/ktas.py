@@ -6,7 +6,9 @@ inputs as the human baseline; the other post-triage columns named in ``ktas/PROV
 read. Markers ``??``, ``#BOŞ!`` and empty cells are missing values.
 """
 
+import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -81,3 +83,38 @@ def load() -> pd.DataFrame:
 
 def data_files() -> dict[str, str]:
     return {"ktas/data_utf8.csv": sha256_of(csv_path())}
+
+
+# The KTAS columns a robot could collect, under the TriageRequest field names (issue #3's inputs).
+REQUEST_COLUMNS = (
+    "age_years",
+    "sex",
+    "heart_rate_bpm",
+    "resp_rate_per_min",
+    "spo2_pct",
+    "systolic_bp_mmhg",
+    "diastolic_bp_mmhg",
+    "temperature_c",
+    "pain_0_10",
+    "mental_status",
+    "injury",
+    "chief_complaint",
+)
+
+
+def request_bodies(frame: pd.DataFrame) -> list[dict[str, Any]]:
+    """Each row as a triage request body: missing values left out, flags and scores typed for JSON."""
+    bodies = []
+    for row in frame[list(REQUEST_COLUMNS)].to_dict("records"):
+        body = {k: v for k, v in row.items() if not (v is None or (isinstance(v, float) and math.isnan(v)))}
+        if "injury" in body:
+            body["injury"] = bool(body["injury"])
+        if "pain_0_10" in body:
+            body["pain_0_10"] = int(body["pain_0_10"])
+        bodies.append(body)
+    return bodies
+
+
+def contract_rows(frame: pd.DataFrame) -> list[bool]:
+    """False where the shared contract refuses the row (a few KTAS typos put diastolic above systolic)."""
+    return [not d > s for d, s in zip(frame["diastolic_bp_mmhg"], frame["systolic_bp_mmhg"], strict=True)]
