@@ -275,6 +275,12 @@ def _torch_ops() -> dict[str, Callable[..., Any]]:
         "Identity": lambda x: x,
         "Softmax": lambda x, axis=-1: torch.softmax(x, dim=axis),
         "Transpose": lambda x, perm=None: x.permute(*perm) if perm else x.T,
+        # The shipped ensemble stacks its members' logits and averages them (opset 18 forms).
+        "Unsqueeze": lambda x, axes: x.unsqueeze(int(axes.reshape(-1)[0])),
+        "Concat": lambda *xs, axis: torch.cat(xs, dim=axis),
+        "ReduceMean": lambda x, axes=None, keepdims=1: torch.mean(
+            x, dim=tuple(int(a) for a in axes.reshape(-1)), keepdim=bool(keepdims)
+        ),
     }
 
 
@@ -300,12 +306,19 @@ class TorchReplay:
 
         return {a.name: onnx.helper.get_attribute_value(a) for a in node.attribute}
 
+    @staticmethod
+    def _constant(value: Any) -> npt.NDArray[Any]:
+        """A Constant node's tensor (a TensorProto in exported graphs) as a numpy array."""
+        from onnx import TensorProto, numpy_helper
+
+        return numpy_helper.to_array(value).copy() if isinstance(value, TensorProto) else np.asarray(value)
+
     def __call__(self, matrix: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
         with self.torch.no_grad():
             values = {**self.values, self.input: self.torch.from_numpy(matrix)}
             for op, inputs, outputs, attributes in self.nodes:
                 if op == "Constant":
-                    values[outputs[0]] = self.torch.from_numpy(np.asarray(attributes["value"]))
+                    values[outputs[0]] = self.torch.from_numpy(self._constant(attributes["value"]))
                     continue
                 values[outputs[0]] = self.ops[op](*(values[i] for i in inputs if i), **attributes)
             result: npt.NDArray[np.float32] = values[self.output].numpy()
