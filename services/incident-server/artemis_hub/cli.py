@@ -1,6 +1,7 @@
 """`artemis-hub`: run the incident server."""
 
 import argparse
+import gc
 import logging
 
 import uvicorn
@@ -31,4 +32,7 @@ def main(argv: list[str] | None = None) -> None:
             f"artemis-hub: bad settings: {problems} (tokens: ARTEMIS_TOKENS='role:name:token,…')"
         ) from None
     logging.basicConfig(level=logging.INFO, format="%(asctime)s hub %(levelname)s %(name)s: %(message)s")
-    serve(uvicorn.Config(create_app(settings), host=settings.host, port=settings.port, log_level="info"))
+    app = create_app(settings)
+    gc.collect()
+    gc.freeze()  # the app and its caches live for the process: keep full collections short
+    serve(uvicorn.Config(app, host=settings.host, port=settings.port, log_level="info"))

@@ -1,6 +1,7 @@
 """`artemis-triage`: run triage-api."""
 
 import argparse
+import gc
 import logging
 from pathlib import Path
 
@@ -29,8 +30,13 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     settings = TriageSettings(**{k: v for k, v in vars(args).items() if v is not None})
     logging.basicConfig(level=logging.INFO, format="%(asctime)s triage %(levelname)s %(name)s: %(message)s")
+    app = create_app(settings)
+    # The model, onnxruntime and the app are loaded once and live for the process: moving them out of
+    # the collector's reach keeps full collections (tens of ms) from landing on a request.
+    gc.collect()
+    gc.freeze()
     uvicorn.run(
-        create_app(settings),
+        app,
         host=settings.host,
         port=settings.port,
         log_level="info",
