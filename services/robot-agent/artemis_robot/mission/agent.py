@@ -30,7 +30,9 @@ from artemis_robot.navigation.follow import FollowConfig, PathFollower, mark_ech
 from artemis_robot.perception.detector import PersonDetector, Sighting, region_for_bearing, snapshot_jpeg
 from artemis_robot.search.coverage import CoverageMap
 from artemis_robot.search.driver import DriverConfig, SearchDriver
+from artemis_robot.search.peer_finds import PeerFinds
 from artemis_robot.search.planners import Planner
+from artemis_robot.search.revisit import sight_passes_near
 from artemis_robot.search.shared import CoverageShare
 from artemis_shared.messages import (
     PersonDetection,
@@ -89,6 +91,7 @@ class SearchMission:
         start: Pose,
         config: AgentConfig | None = None,
         share: CoverageShare | None = None,
+        peers: PeerFinds | None = None,
     ) -> None:
         self.backend, self.planner, self.detector, self.handler = backend, planner, detector, handler
         self.coverage, self._publish, self._next_seq = coverage, publish, next_seq
@@ -96,7 +99,7 @@ class SearchMission:
         self.config = config or AgentConfig()
         self.reckoner = DeadReckoner(start)
         self._driver = SearchDriver(planner, PathFollower(self.config.follow), self.config.driver)
-        self._share = share
+        self._share, self._peers = share, peers
         self.state = ApproachState()
         self.found: list[Found] = []
         self.done = False
@@ -184,20 +187,16 @@ class SearchMission:
         return sighting
 
     def _already_found(self, pose: Pose, sighting: Sighting) -> bool:
-        """A sighting whose line of sight passes near a person already reached is that person.
-
-        The image range is too rough close by (shoulders leave the frame), so the whole ray out to
-        a little beyond it is checked rather than one point.
-        """
-        reach = max(sighting.range_from_image_m or 0.0, 4.0)
-        heading = pose.yaw_rad + sighting.bearing_rad
-        ux, uy = math.cos(heading), math.sin(heading)
-        for f in self.found:
-            dx, dy = f.position[0] - pose.x_m, f.position[1] - pose.y_m
-            along = min(reach, max(0.0, dx * ux + dy * uy))
-            if math.hypot(dx - along * ux, dy - along * uy) < self.config.revisit_radius_m:
-                return True
-        return False
+        """A sighting whose line of sight passes near a person already reached, by this robot or a
+        peer, is that person."""
+        reached = [f.position for f in self.found] + (self._peers.positions() if self._peers else [])
+        return sight_passes_near(
+            (pose.x_m, pose.y_m),
+            pose.yaw_rad + sighting.bearing_rad,
+            max(sighting.range_from_image_m or 0.0, 4.0),
+            reached,
+            self.config.revisit_radius_m,
+        )
 
     def _search_command(self, pose: Pose, range_m: float | None) -> VelocityCommand:
         cmd = self._driver.command(self.t, pose, range_m, self.coverage)

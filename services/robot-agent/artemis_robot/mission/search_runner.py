@@ -11,6 +11,7 @@ from artemis_robot.mission.assessment import build_assessment
 from artemis_robot.perception.detector import PersonDetector
 from artemis_robot.reporting.connection import Reporting, open_reporting
 from artemis_robot.search.coverage import CoverageMap
+from artemis_robot.search.peer_finds import PeerFinds
 from artemis_robot.search.planners import FarthestPointPlanner, Planner, RandomWalkPlanner, SweepPlanner
 from artemis_robot.search.shared import CoverageShare
 from artemis_shared.zenoh_session import ZenohSettings, close_session, open_session
@@ -65,6 +66,7 @@ def _search(
         horizontal_fov_rad(),
         config.see_range_m,
     )
+    peers = PeerFinds(reporting.session, settings.incident_id, settings.robot_id)
     mission = SearchMission(
         backend,
         make_planner(settings.planner, width, height, settings.stop_fraction, hash(settings.robot_id) % 1000),
@@ -82,6 +84,7 @@ def _search(
         start=Pose(settings.start_x_m, settings.start_y_m, settings.start_yaw_rad),
         config=config,
         share=share,
+        peers=peers,
     )
     log.info(
         "robot %s searching a %.0f x %.0f m site (%s)", settings.robot_id, width, height, settings.planner
@@ -96,6 +99,7 @@ def _search(
         )
         reporting.wait_for_acks(stop, exit_when_done)
     finally:
+        peers.close()
         share.close()
         backend.close()
         detector.close()
