@@ -18,7 +18,7 @@ from artemis_robot.navigation.grid_path import (
     wavefront,
 )
 from artemis_robot.search.coverage import CoverageMap
-from artemis_robot.search.driver import SearchDriver
+from artemis_robot.search.driver import DriverConfig, SearchDriver
 from artemis_robot.search.planners import FarthestPointPlanner
 
 
@@ -155,8 +155,24 @@ def test_driver_skips_cut_off_goals_and_finishes_when_the_planner_does() -> None
     cov = CoverageMap(10, 10)
     cov.blocked[:, 10] = True
     cov.seen[:, :10] = True  # the west is seen; only the cut-off east is left
-    driver = SearchDriver(FarthestPointPlanner(stop_fraction=0.99), PathFollower())
+    config = DriverConfig(rubble_resets=0)
+    driver = SearchDriver(FarthestPointPlanner(stop_fraction=0.99), PathFollower(), config)
     assert driver.command(0.0, Pose(2.0, 3.0, 0.0), None, cov) is None  # nothing reachable is left
     cov.seen[:, :] = False
     cmd = driver.command(1.0, Pose(2.0, 3.0, 0.0), None, cov)
     assert cmd is not None and driver.goal is not None and driver.goal[0] < 5.0
+
+
+def test_driver_forgets_rubble_that_walls_it_in_before_the_site_is_covered() -> None:
+    cov = CoverageMap(10, 10)
+    cov.blocked[:, 10] = True  # a wall the ranger may have drawn from drifting echoes
+    cov.seen[:, :10] = True
+    driver = SearchDriver(
+        FarthestPointPlanner(stop_fraction=0.99), PathFollower(), DriverConfig(rubble_resets=1)
+    )
+    cmd = driver.command(0.0, Pose(2.0, 3.0, 0.0), None, cov)
+    assert cmd is not None and driver.goal is not None and driver.goal[0] > 5.0  # heads east after all
+    assert not cov.blocked.any()
+    cov.blocked[:, 10] = True  # the wall is real: found again, and no reset is left
+    driver.drop_goal()
+    assert driver.command(1.0, Pose(2.0, 3.0, 0.0), None, cov) is None

@@ -4,8 +4,15 @@ Shared by the agent (mission/agent.py) and the search benchmark, so both run the
 A goal is finished when it is reached, when (for farthest-point sampling) the camera has already
 seen it on the way, or after ``goal_timeout_s`` (then it is marked blocked so it is not chosen
 again). A goal with no known path around the rubble is skipped at once.
+
+When the planner finds no open ground it can reach while the site is not yet covered, the map's
+rubble is forgotten (``rubble_resets`` times) and the search goes on: the rubble on the map is only
+what the ranger hit and where goals timed out, placed by drifting dead reckoning, and in practice
+such marks close phantom walls around the robot far more often than the site is really cut off.
+A robot that stopped at 15% coverage because of them would leave victims unfound.
 """
 
+import logging
 from dataclasses import dataclass
 
 from artemis_robot.backend.base import VelocityCommand
@@ -14,6 +21,7 @@ from artemis_robot.navigation.follow import PathFollower
 from artemis_robot.search.coverage import CoverageMap
 from artemis_robot.search.planners import Planner
 
+log = logging.getLogger(__name__)
 Point = tuple[float, float]
 TURN_ON_THE_SPOT = VelocityCommand(0.0, 0.0, 0.5)
 
@@ -22,6 +30,7 @@ TURN_ON_THE_SPOT = VelocityCommand(0.0, 0.0, 0.5)
 class DriverConfig:
     goal_timeout_s: float = 45.0
     goals_per_tick: int = 20  # goals with no known path tried in one tick before turning on the spot
+    rubble_resets: int = 3  # times the rubble on the map is forgotten when nothing open is reachable
 
 
 class SearchDriver:
@@ -30,6 +39,7 @@ class SearchDriver:
         self.config = config or DriverConfig()
         self.goal: Point | None = None
         self._goal_since = 0.0
+        self._resets_left = self.config.rubble_resets
 
     def drop_goal(self) -> None:
         self.goal = None
@@ -41,7 +51,7 @@ class SearchDriver:
         self._finish_goal(t, pose, coverage)
         for _ in range(self.config.goals_per_tick):
             if self.goal is None:
-                self.goal, self._goal_since = self.planner.next_goal((pose.x_m, pose.y_m), coverage), t
+                self.goal, self._goal_since = self._next_goal((pose.x_m, pose.y_m), coverage), t
                 if self.goal is None:
                     return None
             cmd = self.follower.command(t, pose, self.goal, range_m, coverage)
@@ -49,6 +59,22 @@ class SearchDriver:
                 return cmd
             self.goal = None
         return TURN_ON_THE_SPOT  # every goal tried was cut off: turning finds more of the rubble
+
+    def _next_goal(self, here: Point, coverage: CoverageMap) -> Point | None:
+        goal = self.planner.next_goal(here, coverage)
+        while (
+            goal is None and self._resets_left > 0 and coverage.fraction_seen() < self.planner.stop_fraction
+        ):
+            self._resets_left -= 1
+            log.info(
+                "no open ground reachable at %.0f%% coverage: forgetting %d rubble cells (%d resets left)",
+                100 * coverage.fraction_seen(),
+                int(coverage.blocked.sum()),
+                self._resets_left,
+            )
+            coverage.blocked[:] = False
+            goal = self.planner.next_goal(here, coverage)
+        return goal
 
     def _finish_goal(self, t: float, pose: Pose, coverage: CoverageMap) -> None:
         if self.goal is None:

@@ -27,6 +27,7 @@ Point = tuple[float, float]
 
 class Planner(Protocol):
     name: str
+    stop_fraction: float
 
     def next_goal(self, here: Point, coverage: CoverageMap) -> Point | None: ...
 
