@@ -6,6 +6,7 @@ URLs cannot grow the label set.
 """
 
 import time
+from collections import Counter as TallyCounter
 from collections.abc import Iterable, Mapping
 from typing import Any
 
@@ -55,11 +56,21 @@ class TriageMetrics:
         )
 
     def observe_answers(self, answers: Iterable[Mapping[str, Any]]) -> None:
+        # Tallied first, then one ``labels().inc(n)`` per distinct label: a labelled increment costs
+        # microseconds (label lookup, lock), which for a batch of 1,000 added up to milliseconds.
+        levels: TallyCounter[int] = TallyCounter()
+        categories: TallyCounter[str] = TallyCounter()
+        rules: TallyCounter[str] = TallyCounter()
         for answer in answers:
-            self.predictions.labels(level=str(answer["acuity"])).inc()
-            self.mci.labels(category=str(answer["mci_category"])).inc()
-            for rule in answer["rules_fired"]:
-                self.rules.labels(rule=rule).inc()
+            levels[answer["acuity"]] += 1
+            categories[answer["mci_category"]] += 1
+            rules.update(answer["rules_fired"])
+        for level, count in levels.items():
+            self.predictions.labels(level=str(level)).inc(count)
+        for category, count in categories.items():
+            self.mci.labels(category=str(category)).inc(count)
+        for rule, count in rules.items():
+            self.rules.labels(rule=rule).inc(count)
 
     def render(self) -> bytes:
         return generate_latest(self.registry)
