@@ -1,5 +1,6 @@
 """Engine and sessions. SQLite runs in WAL mode with synchronous=FULL: these are patient records."""
 
+import json
 from collections.abc import Iterator
 from contextlib import contextmanager
 from datetime import UTC, datetime
@@ -13,6 +14,19 @@ class Base(DeclarativeBase):
     pass
 
 
+class EncodedJson(str):
+    """JSON text already encoded (by pydantic, in Rust): a JSON column stores it as it is.
+
+    Ingest writes thousands of payloads a second; dumping a model to a dict and then through
+    json.dumps costs several times more than ``model_dump_json`` for the same JSON.
+    """
+
+
+def dump_json(value: Any) -> str:
+    """The engines' JSON serializer: pre-encoded text as is, anything else through json.dumps."""
+    return str.__str__(value) if isinstance(value, EncodedJson) else json.dumps(value)
+
+
 def _sqlite_pragmas(dbapi_connection: Any, _record: Any) -> None:
     cursor = dbapi_connection.cursor()
     cursor.execute("PRAGMA journal_mode=WAL")
@@ -24,10 +38,10 @@ def _sqlite_pragmas(dbapi_connection: Any, _record: Any) -> None:
 
 def make_engine(url: str) -> Engine:
     if url.startswith("sqlite"):
-        engine = create_engine(url, connect_args={"check_same_thread": False})
+        engine = create_engine(url, connect_args={"check_same_thread": False}, json_serializer=dump_json)
         event.listen(engine, "connect", _sqlite_pragmas)
         return engine
-    return create_engine(url, pool_pre_ping=True)
+    return create_engine(url, pool_pre_ping=True, json_serializer=dump_json)
 
 
 def make_session_factory(engine: Engine) -> sessionmaker[Session]:

@@ -5,9 +5,10 @@ together or not at all. On PostgreSQL a transaction-scoped advisory lock makes e
 order, so a client that has seen id N has seen every event before it (several hubs, one database).
 """
 
-from typing import Any
+from collections.abc import Sequence
+from typing import Any, cast
 
-from sqlalchemy import func, select, text
+from sqlalchemy import Table, func, insert, select, text
 from sqlalchemy.orm import Session
 
 from artemis_hub.event.models import AuditEntry, Event, EventKind
@@ -16,12 +17,30 @@ from artemis_shared.timeutil import utc_now
 _EVENT_ORDER_LOCK = 7_447_001  # any constant: the key of the advisory lock that orders event ids
 
 
-def emit(session: Session, incident_id: str, kind: EventKind, payload: dict[str, Any]) -> None:
+def _lock_event_order(session: Session) -> None:
     # Sessions here live for one transaction, so the flag in session.info means "this transaction".
     if session.get_bind().dialect.name == "postgresql" and not session.info.get("event_lock"):
         session.execute(text("SELECT pg_advisory_xact_lock(:key)"), {"key": _EVENT_ORDER_LOCK})
         session.info["event_lock"] = True
+
+
+def emit(session: Session, incident_id: str, kind: EventKind, payload: dict[str, Any]) -> None:
+    _lock_event_order(session)
     session.add(Event(incident_id=incident_id, at=utc_now(), kind=kind, payload=payload))
+
+
+def emit_many(session: Session, incident_id: str, events: Sequence[tuple[EventKind, Any]]) -> None:
+    """Several events in one statement, ids in the order given (the ingest's per-batch events).
+
+    A payload may be a dict or JSON text already encoded (``EncodedJson``). Pending ORM changes
+    are flushed first, so events emitted earlier with ``emit`` keep the lower ids."""
+    if not events:
+        return
+    _lock_event_order(session)
+    session.flush()
+    at = utc_now()
+    rows = [{"incident_id": incident_id, "at": at, "kind": kind, "payload": p} for kind, p in events]
+    session.execute(insert(cast(Table, Event.__table__)), rows)
 
 
 def events_after(session: Session, incident_id: str, after_id: int, limit: int = 500) -> list[Event]:

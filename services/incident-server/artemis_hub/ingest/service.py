@@ -1,8 +1,10 @@
 """Store robot messages exactly once and apply what they say to robots and victims.
 
-A batch is applied in the caller's one transaction: robots and observations it touches are loaded in
-one query each, the message log and track points are bulk-inserted, autoflush is off while the
-messages are applied, and each changed victim or robot gets one stream event per batch.
+A batch is applied in the caller's one transaction: robots and observations (with their victims) it
+touches are loaded in one query each, the message log, track points, vitals, transcripts and stream
+events are written with one executemany per table, autoflush is off while the messages are applied,
+and each changed victim or robot gets one stream event per batch. Payloads are encoded to JSON by
+pydantic (``EncodedJson``), never dumped to dicts first: this loop runs thousands of times a second.
 """
 
 from collections.abc import Sequence
@@ -15,16 +17,17 @@ from sqlalchemy.dialects.postgresql import insert as postgresql_insert
 from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 from sqlalchemy.orm import Session
 
-from artemis_hub.database.core import Base
+from artemis_hub.database.core import Base, EncodedJson
 from artemis_hub.event.models import EventKind
-from artemis_hub.event.service import emit
+from artemis_hub.event.service import emit_many
 from artemis_hub.observation import service as observations
 from artemis_hub.observation.models import Observation
+from artemis_hub.observation.service import PendingRecords
 from artemis_hub.robot.models import Robot, RobotMessageRecord, TrackPoint
 from artemis_hub.robot.service import apply_status, load_robots, read, touch_robot
 from artemis_hub.victim.merge import auto_merge
 from artemis_hub.victim.models import Victim
-from artemis_hub.victim.service import emit_victim, inputs_changed, refresh_position
+from artemis_hub.victim.service import inputs_changed, refresh_position, summaries
 from artemis_shared.messages import (
     PersonDetection,
     PoseSample,
@@ -55,6 +58,7 @@ class Batch:
     moved_robots: set[str] = field(default_factory=set)
     victims: list[Victim] = field(default_factory=list)
     tracks: dict[str, list[PoseSample]] = field(default_factory=dict)  # robot -> poses, in seq order
+    records: PendingRecords = field(default_factory=PendingRecords)
 
     def touched(self, victim: Victim) -> None:
         if not any(v is victim for v in self.victims):
@@ -71,7 +75,8 @@ def insert_new(session: Session, messages: Sequence[RobotMessage]) -> set[str]:
         .on_conflict_do_nothing(index_elements=["incident_id", "message_id"])
         .returning(RobotMessageRecord.message_id)
     )
-    return set(session.scalars(statement, [_record(m) for m in messages]))
+    received_at = utc_now()
+    return set(session.scalars(statement, [_record(m, received_at) for m in messages]))
 
 
 def store_batch(
@@ -90,6 +95,7 @@ def store_batch(
         _touch_robots(session, incident_id, fresh, batch)
         for message in _newest_status_only(fresh):
             _apply(session, message, batch)
+    batch.records.insert(session)
     _store_tracks(session, incident_id, batch)
     _settle(session, incident_id, batch, policy or MergePolicy())
     return fresh
@@ -127,7 +133,7 @@ def _with_bundled_parts(messages: Sequence[RobotMessage]) -> list[RobotMessage]:
     return expanded
 
 
-def _record(message: RobotMessage) -> dict[str, Any]:
+def _record(message: RobotMessage, received_at: datetime) -> dict[str, Any]:
     return {
         "incident_id": message.incident_id,
         "message_id": message.message_id,
@@ -135,18 +141,18 @@ def _record(message: RobotMessage) -> dict[str, Any]:
         "seq": message.seq,
         "kind": message.kind,
         "created_at": message.created_at,
-        "received_at": utc_now(),
+        "received_at": received_at,
         "payload": _payload(message),
     }
 
 
-def _payload(message: RobotMessage) -> dict[str, Any]:
+def _payload(message: RobotMessage) -> EncodedJson:
     """The message as JSON, less snapshot bytes (kept once, in the detection table)."""
     if isinstance(message, PersonDetection):
-        return message.model_dump(mode="json", exclude={"snapshot": {"jpeg"}})
+        return EncodedJson(message.model_dump_json(exclude={"snapshot": {"jpeg"}}))
     if isinstance(message, VictimReport):
-        return message.model_dump(mode="json", exclude={"detection": {"snapshot": {"jpeg"}}})
-    return message.model_dump(mode="json")
+        return EncodedJson(message.model_dump_json(exclude={"detection": {"snapshot": {"jpeg"}}}))
+    return EncodedJson(message.model_dump_json())
 
 
 def _touch_robots(session: Session, incident_id: str, messages: Sequence[RobotMessage], batch: Batch) -> None:
@@ -182,10 +188,10 @@ def _apply_encounter(session: Session, message: EncounterMessage, batch: Batch) 
         case PersonDetection():
             observations.record_detection(session, observation, message)
         case VitalsReading():
-            observations.record_vitals(session, observation, message)
+            observations.record_vitals(batch.records, observation, message)
             inputs_changed(observation.victim)
         case Transcript():
-            observations.record_transcript(session, observation, message)
+            observations.record_transcript(batch.records, observation, message)
             inputs_changed(observation.victim)
         case VictimReport():
             observations.record_report(session, observation, message)
@@ -194,25 +200,26 @@ def _apply_encounter(session: Session, message: EncounterMessage, batch: Batch) 
 
 
 def _store_tracks(session: Session, incident_id: str, batch: Batch) -> None:
-    """Core executemany (tracks are a large share of a fleet's traffic); one stream event per robot."""
-    for robot_id, samples in batch.tracks.items():
-        rows = [
-            {
-                "incident_id": incident_id,
-                "robot_id": robot_id,
-                "t": s.t,
-                "x_m": s.pose.x_m,
-                "y_m": s.pose.y_m,
-                "yaw_rad": s.pose.yaw_rad,
-            }
-            for s in samples
-        ]
-        session.execute(insert(_table(TrackPoint)), rows)
-        points = [
-            {"t": s.t.isoformat(), "x_m": s.pose.x_m, "y_m": s.pose.y_m, "yaw_rad": s.pose.yaw_rad}
-            for s in samples
-        ]
-        emit(session, incident_id, EventKind.TRACK, {"robot_id": robot_id, "points": points})
+    """One executemany for every robot's points (tracks are a large share of a fleet's traffic) and
+    one stream event per robot."""
+    if not batch.tracks:
+        return
+    rows = [
+        {"incident_id": incident_id, "robot_id": robot_id, "t": s.t}
+        | {"x_m": s.pose.x_m, "y_m": s.pose.y_m, "yaw_rad": s.pose.yaw_rad}
+        for robot_id, samples in batch.tracks.items()
+        for s in samples
+    ]
+    session.execute(insert(_table(TrackPoint)), rows)
+    emit_many(session, incident_id, [(EventKind.TRACK, _track_event(r, s)) for r, s in batch.tracks.items()])
+
+
+def _track_event(robot_id: str, samples: Sequence[PoseSample]) -> dict[str, Any]:
+    points = [
+        {"t": s.t.isoformat(), "x_m": s.pose.x_m, "y_m": s.pose.y_m, "yaw_rad": s.pose.yaw_rad}
+        for s in samples
+    ]
+    return {"robot_id": robot_id, "points": points}
 
 
 def _settle(session: Session, incident_id: str, batch: Batch, policy: MergePolicy) -> None:
@@ -225,8 +232,12 @@ def _settle(session: Session, incident_id: str, batch: Batch, policy: MergePolic
             survivor = auto_merge(session, victim, policy.radius_m, policy.window)
             if not any(s is survivor for s in survivors):
                 survivors.append(survivor)
-    for victim in survivors:
-        if victim.merged_into_id is None:
-            emit_victim(session, victim)
-    for robot_id in sorted(batch.moved_robots):
-        emit(session, incident_id, EventKind.ROBOT, read(batch.robots[robot_id]).model_dump(mode="json"))
+    live = [v for v in survivors if v.merged_into_id is None]
+    events: list[tuple[EventKind, Any]] = [
+        (EventKind.VICTIM, EncodedJson(s.model_dump_json())) for s in summaries(session, live)
+    ]
+    events += [
+        (EventKind.ROBOT, EncodedJson(read(batch.robots[r]).model_dump_json()))
+        for r in sorted(batch.moved_robots)
+    ]
+    emit_many(session, incident_id, events)

@@ -1,11 +1,14 @@
 """Record what a robot observed and attach it to the right victim."""
 
+from collections import defaultdict
+from dataclasses import dataclass, field
 from datetime import datetime
-from typing import Any
+from typing import Any, cast
 
-from sqlalchemy import select
-from sqlalchemy.orm import Session
+from sqlalchemy import Table, insert, select
+from sqlalchemy.orm import Session, selectinload
 
+from artemis_hub.database.core import EncodedJson
 from artemis_hub.observation.models import DetectionRecord, Observation, TranscriptRecord, VitalsRecord
 from artemis_hub.victim.models import Victim, VictimState
 from artemis_shared.messages import PersonDetection, SitePoint, Transcript, VictimReport, VitalsReading
@@ -24,6 +27,27 @@ EncounterMessage = PersonDetection | VitalsReading | Transcript | VictimReport
 ObservationKey = tuple[str, str]  # (robot_id, encounter_id)
 
 
+@dataclass
+class PendingRecords:
+    """Vitals and transcripts of a batch, written with one executemany per table (not one ORM
+    object each) once their observations, some new in this batch, have ids."""
+
+    rows: dict[Table, list[tuple[Observation, dict[str, Any]]]] = field(
+        default_factory=lambda: defaultdict(list)
+    )
+
+    def add(self, table: Table, observation: Observation, row: dict[str, Any]) -> None:
+        self.rows[table].append((observation, row))
+
+    def insert(self, session: Session) -> None:
+        if not self.rows:
+            return
+        session.flush()  # new observations get their ids
+        for table, pending in self.rows.items():
+            session.execute(insert(table), [{**row, "observation_id": o.id} for o, row in pending])
+        self.rows.clear()
+
+
 def load_observations(
     session: Session, incident_id: str, keys: set[ObservationKey]
 ) -> dict[ObservationKey, Observation]:
@@ -35,6 +59,7 @@ def load_observations(
         select(Observation)
         .where(Observation.incident_id == incident_id, Observation.robot_id.in_(robots))
         .where(Observation.encounter_id.in_({encounter for _robot, encounter in keys}))
+        .options(selectinload(Observation.victim).selectinload(Victim.observations))
     )
     return {(o.robot_id, o.encounter_id): o for o in rows if (o.robot_id, o.encounter_id) in keys}
 
@@ -102,40 +127,36 @@ def record_detection(session: Session, observation: Observation, detection: Pers
     return _place(observation, detection.position, "detection")
 
 
-def record_vitals(session: Session, observation: Observation, reading: VitalsReading) -> None:
-    values: dict[str, float | None] = {}
-    details: dict[str, Any] = {}
+def record_vitals(pending: PendingRecords, observation: Observation, reading: VitalsReading) -> None:
+    present = {name for name in _VITALS if getattr(reading, name) is not None}
+    row: dict[str, Any] = {
+        "message_id": reading.message_id,
+        "created_at": reading.created_at,
+        "sensor": reading.sensor,
+        "measurements": EncodedJson(reading.model_dump_json(include=present)),  # value, quality, reason
+    }
     for name in _VITALS:
         measurement = getattr(reading, name)
-        values[name] = measurement.value if measurement is not None else None
-        if measurement is not None:
-            details[name] = measurement.model_dump(mode="json")
-    session.add(
-        VitalsRecord(
-            observation=observation,
-            message_id=reading.message_id,
-            created_at=reading.created_at,
-            sensor=reading.sensor,
-            measurements=details,
-            **values,
-        )
-    )
+        row[name] = measurement.value if measurement is not None else None
+    pending.add(_table(VitalsRecord), observation, row)
 
 
-def record_transcript(session: Session, observation: Observation, transcript: Transcript) -> None:
-    session.add(
-        TranscriptRecord(
-            observation=observation,
-            message_id=transcript.message_id,
-            created_at=transcript.created_at,
-            question_id=transcript.question_id,
-            question=transcript.question,
-            recognised_text=transcript.recognised_text,
-            stt_engine=transcript.stt_engine,
-            stt_confidence=transcript.stt_confidence,
-            responded=transcript.responded,
-        )
-    )
+def record_transcript(pending: PendingRecords, observation: Observation, transcript: Transcript) -> None:
+    row = {
+        "message_id": transcript.message_id,
+        "created_at": transcript.created_at,
+        "question_id": transcript.question_id,
+        "question": transcript.question,
+        "recognised_text": transcript.recognised_text,
+        "stt_engine": transcript.stt_engine,
+        "stt_confidence": transcript.stt_confidence,
+        "responded": transcript.responded,
+    }
+    pending.add(_table(TranscriptRecord), observation, row)
+
+
+def _table(model: type[VitalsRecord] | type[TranscriptRecord]) -> Table:
+    return cast(Table, model.__table__)
 
 
 def record_report(session: Session, observation: Observation, report: VictimReport) -> bool:

@@ -1,6 +1,7 @@
 """Victims: views of them, their triage inputs, and the changes responders make."""
 
 import math
+from collections.abc import Sequence
 from datetime import datetime, timedelta
 from typing import Any
 
@@ -73,19 +74,33 @@ def _obs_ids(victim: Victim) -> list[int]:
     return [o.id for o in victim.observations]
 
 
-def _snapshot_url(session: Session, victim: Victim) -> str | None:
-    detection_id = session.scalar(
-        select(DetectionRecord.id)
-        .where(
-            DetectionRecord.observation_id.in_(_obs_ids(victim)), DetectionRecord.snapshot_jpeg.is_not(None)
+def snapshot_urls(session: Session, victims: Sequence[Victim]) -> dict[int, str]:
+    """Each victim's newest snapshot, in one query (the ingest summarises a batch's victims)."""
+    owner = {o.id: v.id for v in victims for o in v.observations}
+    if not owner:
+        return {}
+    rows = session.execute(
+        select(DetectionRecord.id, DetectionRecord.observation_id, DetectionRecord.created_at).where(
+            DetectionRecord.observation_id.in_(owner), DetectionRecord.snapshot_jpeg.is_not(None)
         )
-        .order_by(DetectionRecord.created_at.desc())
-        .limit(1)
     )
-    return f"/api/v1/detections/{detection_id}/snapshot.jpg" if detection_id else None
+    newest: dict[int, tuple[datetime, int]] = {}
+    for detection_id, observation_id, created_at in rows:
+        victim_id = owner[observation_id]
+        newest[victim_id] = max(newest.get(victim_id, (created_at, detection_id)), (created_at, detection_id))
+    return {v: f"/api/v1/detections/{d}/snapshot.jpg" for v, (_at, d) in newest.items()}
 
 
 def summary(session: Session, victim: Victim) -> VictimSummary:
+    return summaries(session, [victim])[0]
+
+
+def summaries(session: Session, victims: Sequence[Victim]) -> list[VictimSummary]:
+    urls = snapshot_urls(session, victims)
+    return [summarise(victim, urls.get(victim.id)) for victim in victims]
+
+
+def summarise(victim: Victim, snapshot_url: str | None) -> VictimSummary:
     report = latest_report_fields(victim)
     return VictimSummary(
         id=victim.id,
@@ -103,7 +118,7 @@ def summary(session: Session, victim: Victim) -> VictimSummary:
         complaint=report.get("chief_complaint"),
         complaint_category=report.get("complaint_category"),
         mental_status=report.get("mental_status"),
-        snapshot_url=_snapshot_url(session, victim),
+        snapshot_url=snapshot_url,
         merged_into_id=victim.merged_into_id,
     )
 

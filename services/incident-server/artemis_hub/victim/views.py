@@ -26,7 +26,7 @@ from artemis_hub.victim.models import (
     VictimState,
     VictimSummary,
 )
-from artemis_hub.victim.service import detail, emit_victim, list_victims, load, set_responder_state, summary
+from artemis_hub.victim.service import detail, emit_victim, list_victims, load, set_responder_state, summaries
 from artemis_shared.timeutil import utc_now
 
 router = APIRouter(tags=["victims"])
@@ -49,7 +49,7 @@ def read_victims(
     offset: Annotated[int, Query(ge=0, le=MAX_ID)] = 0,
 ) -> Page[VictimSummary]:
     victims, total = list_victims(session, settings.incident_id, states=state, limit=limit, offset=offset)
-    return Page(items=[summary(session, v) for v in victims], total=total, limit=limit, offset=offset)
+    return Page(items=summaries(session, victims), total=total, limit=limit, offset=offset)
 
 
 @router.get("/victims/{victim_id}", response_model=VictimDetail)
