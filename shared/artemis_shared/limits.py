@@ -6,7 +6,11 @@ Sources for the extremes: documented survivals (core temperature 13.7 C, Bagenho
 Slovis 1979), and device ranges of clinical monitors (HR 0-350, RR 0-150).
 """
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
+
+from pydantic import GetCoreSchemaHandler, GetJsonSchemaHandler
+from pydantic.json_schema import JsonSchemaValue
+from pydantic_core import CoreSchema, core_schema
 
 
 class Limit(NamedTuple):
@@ -28,9 +32,41 @@ AGE_LIMIT = Limit(0, 125, "years")
 PAIN_LIMIT = Limit(0, 10, "NRS 0-10")
 
 
+def allowed_range(limit: Limit) -> str:
+    return f"allowed range is {limit.low:g}-{limit.high:g} {limit.unit}"
+
+
 def check_vital(field: str, value: float) -> float:
     """Raise ValueError naming the allowed range when a vital sign is physically impossible."""
-    low, high, unit = VITAL_LIMITS[field]
-    if not low <= value <= high:
-        raise ValueError(f"{value:g} is impossible: allowed range is {low:g}-{high:g} {unit}")
+    limit = VITAL_LIMITS[field]
+    if not limit.low <= value <= limit.high:
+        raise ValueError(f"{value:g} is impossible: {allowed_range(limit)}")
     return value
+
+
+class PossibleVital:
+    """``Annotated[float, PossibleVital("spo2_pct")]``: ``check_vital`` done inside pydantic-core.
+
+    The range check runs in Rust, with no Python call per value, because a batch carries thousands
+    of vitals. Type errors ("fast") keep pydantic's own message; only an out-of-range number (NaN
+    and infinity included) gets the ``impossible_value`` error, which names the allowed range.
+    """
+
+    def __init__(self, field: str) -> None:
+        self.limit = VITAL_LIMITS[field]
+
+    def __get_pydantic_core_schema__(self, source: Any, handler: GetCoreSchemaHandler) -> CoreSchema:
+        low, high, unit = self.limit
+        in_range = core_schema.custom_error_schema(
+            core_schema.float_schema(ge=low, le=high),
+            custom_error_type="impossible_value",
+            custom_error_message=f"the value is impossible: {allowed_range(self.limit)}",
+            custom_error_context={"low": low, "high": high, "unit": unit},
+        )
+        return core_schema.chain_schema([handler(source), in_range])
+
+    def __get_pydantic_json_schema__(
+        self, schema: CoreSchema, handler: GetJsonSchemaHandler
+    ) -> JsonSchemaValue:
+        json_schema = handler(schema)  # a chain documents its first step: the plain number
+        return {**json_schema, "minimum": self.limit.low, "maximum": self.limit.high}

@@ -8,9 +8,9 @@ one usable field.
 from enum import StrEnum
 from typing import Annotated, Self
 
-from pydantic import Field, StringConstraints, ValidationInfo, field_validator, model_validator
+from pydantic import Field, StringConstraints, model_validator
 
-from artemis_shared.limits import AGE_LIMIT, PAIN_LIMIT, VITAL_LIMITS, check_vital
+from artemis_shared.limits import AGE_LIMIT, PAIN_LIMIT, PossibleVital
 from artemis_shared.messages import Contract, MentalStatus
 
 
@@ -42,12 +42,12 @@ Acuity = Annotated[int, Field(ge=1, le=5, description="ESI-like level, 1 = most 
 class TriageRequest(Contract):
     age_years: Annotated[float, Field(ge=AGE_LIMIT.low, le=AGE_LIMIT.high)] | None = None
     sex: Sex | None = None
-    heart_rate_bpm: float | None = None
-    resp_rate_per_min: float | None = None
-    spo2_pct: float | None = None
-    systolic_bp_mmhg: float | None = None
-    diastolic_bp_mmhg: float | None = None
-    temperature_c: float | None = None
+    heart_rate_bpm: Annotated[float, PossibleVital("heart_rate_bpm")] | None = None
+    resp_rate_per_min: Annotated[float, PossibleVital("resp_rate_per_min")] | None = None
+    spo2_pct: Annotated[float, PossibleVital("spo2_pct")] | None = None
+    systolic_bp_mmhg: Annotated[float, PossibleVital("systolic_bp_mmhg")] | None = None
+    diastolic_bp_mmhg: Annotated[float, PossibleVital("diastolic_bp_mmhg")] | None = None
+    temperature_c: Annotated[float, PossibleVital("temperature_c")] | None = None
     pain_0_10: Annotated[int, Field(ge=PAIN_LIMIT.low, le=PAIN_LIMIT.high)] | None = None
     mental_status: MentalStatus | None = None
     chief_complaint: Annotated[str, StringConstraints(max_length=2000)] | None = None
@@ -56,22 +56,15 @@ class TriageRequest(Contract):
         default=None, description="START's first question: can the person walk? Unknown if absent."
     )
 
-    @field_validator(*VITAL_LIMITS)
-    @classmethod
-    def _possible(cls, value: float | None, info: ValidationInfo) -> float | None:
-        if value is not None:
-            check_vital(info.field_name or "", value)
-        return value
-
+    # The cross-field checks pydantic-core cannot do. They run once per item of a batch, so they read the
+    # instance dict directly and count the Nones in C rather than looping over the fields in Python.
     @model_validator(mode="after")
     def _consistent(self) -> Self:
-        if not self.model_fields_set or all(getattr(self, name) is None for name in type(self).model_fields):
+        values = self.__dict__
+        if list(values.values()).count(None) == len(values):
             raise ValueError("the request has no usable field: give at least one vital, age or complaint")
-        if (
-            self.systolic_bp_mmhg is not None
-            and self.diastolic_bp_mmhg is not None
-            and self.diastolic_bp_mmhg > self.systolic_bp_mmhg
-        ):
+        systolic, diastolic = values["systolic_bp_mmhg"], values["diastolic_bp_mmhg"]
+        if systolic is not None and diastolic is not None and diastolic > systolic:
             raise ValueError("diastolic_bp_mmhg must not exceed systolic_bp_mmhg")
         return self
 

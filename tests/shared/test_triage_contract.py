@@ -31,6 +31,34 @@ def test_impossible_vitals_name_field_and_range(field: str, value: float, allowe
     assert allowed in error["msg"]
 
 
+@pytest.mark.parametrize(
+    "raw", ['{"spo2_pct": NaN}', '{"heart_rate_bpm": Infinity}', '{"temperature_c": 1e999}']
+)
+def test_non_finite_vitals_are_impossible(raw: str) -> None:
+    with pytest.raises(ValidationError) as caught:
+        TriageRequest.model_validate_json(raw)
+    (error,) = caught.value.errors()
+    assert error["type"] == "impossible_value"
+    assert "allowed range is" in error["msg"]
+
+
+def test_a_range_error_carries_the_limits_and_a_type_error_keeps_its_own_message() -> None:
+    with pytest.raises(ValidationError) as caught:
+        TriageRequest(heart_rate_bpm=351)
+    (error,) = caught.value.errors()
+    assert (error["type"], error["ctx"]) == ("impossible_value", {"low": 0, "high": 350, "unit": "beats/min"})
+    with pytest.raises(ValidationError) as caught:
+        TriageRequest.model_validate({"heart_rate_bpm": "fast"})
+    (error,) = caught.value.errors()
+    assert error["type"] == "float_parsing"
+
+
+def test_the_json_schema_documents_each_vital_range() -> None:
+    properties = TriageRequest.model_json_schema()["properties"]
+    number = next(s for s in properties["spo2_pct"]["anyOf"] if s.get("type") == "number")
+    assert (number["minimum"], number["maximum"]) == (0, 100)
+
+
 def test_age_and_pain_are_bounded() -> None:
     with pytest.raises(ValidationError, match="age_years"):
         TriageRequest(age_years=130)
