@@ -122,6 +122,16 @@ def test_a_victim_who_talks_but_does_not_obey_is_verbal(
     assert report.mental_status is MentalStatus.VERBAL and report.follows_commands is False
 
 
+def test_a_victim_who_answers_sensibly_is_alert_even_when_the_arm_is_not_seen(
+    whisper: Any, talking_backend: Any, pacing: Pacing
+) -> None:
+    backend = talking_backend(VictimVoice(victim(responsive=True)).reply, obeys=False)
+    sink = assess(backend, whisper, pacing)
+    (report,) = sink.of(VictimReport)
+    assert report.complaint is not None and report.age_years == 67  # oriented: complaint, pain, age
+    assert report.mental_status is MentalStatus.ALERT and report.follows_commands is False
+
+
 def test_build_assessment_wires_the_scene_sensor_and_the_configured_engine(
     talking_backend: Any, pacing: Pacing
 ) -> None:

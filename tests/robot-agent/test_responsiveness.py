@@ -16,18 +16,22 @@ def pose(wrist: tuple[float, float], shoulders_dx: float = 0.0, visibility: floa
 
 
 @pytest.mark.parametrize(
-    ("spoke", "obeyed", "status", "follows"),
+    ("spoke", "obeyed", "status", "follows", "oriented"),
     [
-        (False, False, MentalStatus.UNRESPONSIVE, False),
-        (False, None, MentalStatus.UNRESPONSIVE, False),
-        (True, False, MentalStatus.VERBAL, False),
-        (True, None, MentalStatus.VERBAL, None),  # the camera could not tell: unsure, not alert
-        (True, True, MentalStatus.ALERT, True),
-        (False, True, MentalStatus.ALERT, True),  # cannot speak but obeys
+        (False, False, MentalStatus.UNRESPONSIVE, False, False),
+        (False, None, MentalStatus.UNRESPONSIVE, False, False),
+        (True, False, MentalStatus.VERBAL, False, False),
+        (True, None, MentalStatus.VERBAL, None, False),  # the camera could not tell: unsure, not alert
+        (True, None, MentalStatus.ALERT, None, True),  # ... but the answers made sense: oriented
+        (True, False, MentalStatus.ALERT, False, True),  # oriented, and the arm did not rise
+        (True, True, MentalStatus.ALERT, True, False),
+        (False, True, MentalStatus.ALERT, True, False),  # cannot speak but obeys
     ],
 )
-def test_judge(spoke: bool, obeyed: bool | None, status: MentalStatus, follows: bool | None) -> None:
-    result = judge(spoke, obeyed)
+def test_judge(
+    spoke: bool, obeyed: bool | None, status: MentalStatus, follows: bool | None, oriented: bool
+) -> None:
+    result = judge(spoke, obeyed, oriented)
     assert (result.mental_status, result.follows_commands) == (status, follows)
 
 

@@ -2,9 +2,14 @@
 
 - no speech after every repeat, and the command not obeyed -> unresponsive;
 - speech, but the raise-arm command not obeyed -> verbal (responds to voice, does not follow);
-- the command obeyed, as seen in the pose landmarks -> alert, follows commands.
-When the camera cannot tell whether the arm rose, "follows commands" stays unknown and the status
-is verbal at best: unsure means the more urgent call, never the more reassuring one.
+- the command obeyed, as seen in the pose landmarks -> alert, follows commands;
+- sensible answers to the open questions (at least two of what happened, pain score, age) ->
+  alert: answering those is the bedside test of "awake and oriented", and AVPU's V is for someone
+  who only rouses to a voice. "Follows commands" stays what the camera saw (unknown or not).
+When the camera cannot tell whether the arm rose and the answers did not make sense, "follows
+commands" stays unknown and the status is verbal at best: unsure means the more urgent call, never
+the more reassuring one. Without the orientation rule every conversing victim whose arm the camera
+could not see came out "verbal", which the triage rules (ESI decision point B) hold at level 2.
 
 The arm check compares BlazePose landmarks before and after the command: a wrist that moved by
 half a torso length relative to the shoulders is a raised arm, whatever the posture (a lying
@@ -30,9 +35,11 @@ class Responsiveness:
     follows_commands: bool | None
 
 
-def judge(spoke: bool, command_obeyed: bool | None) -> Responsiveness:
+def judge(spoke: bool, command_obeyed: bool | None, oriented: bool = False) -> Responsiveness:
     if command_obeyed is True:
         return Responsiveness(MentalStatus.ALERT, True)
+    if oriented:
+        return Responsiveness(MentalStatus.ALERT, command_obeyed)
     if spoke:
         return Responsiveness(MentalStatus.VERBAL, False if command_obeyed is False else None)
     return Responsiveness(MentalStatus.UNRESPONSIVE, False)

@@ -197,6 +197,15 @@ def _ambulatory(outcome: InterviewOutcome, mental_status: MentalStatus) -> bool 
     return walk if isinstance(walk, bool) else None
 
 
+def _oriented(outcome: InterviewOutcome) -> bool:
+    """Sensible answers to at least two of the open questions (see ``responsiveness``): a named
+    complaint (words the mapper cannot place do not count), a pain score, an age."""
+    complaint = outcome.answers.get("complaint")
+    named = isinstance(complaint, answers.Complaint) and complaint.category != complaints.OTHER
+    numbers = [_number(outcome, q) is not None for q in ("pain", "age")]
+    return named + sum(numbers) >= 2
+
+
 def _report(
     envelope: _Envelope,
     encounter: Encounter,
@@ -204,7 +213,7 @@ def _report(
     transcripts: Sequence[Transcript],
     readings: Sequence[VitalsReading],
 ) -> VictimReport:
-    status = judge(outcome.spoke, outcome.command_obeyed)
+    status = judge(outcome.spoke, outcome.command_obeyed, _oriented(outcome))
     pain = _number(outcome, "pain")
     return VictimReport(
         **envelope.fields(),
