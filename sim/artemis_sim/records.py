@@ -6,8 +6,10 @@ and cache only under the ignored ``.cache/``. A bound scene holds patient values
 only to ``var/`` or a temporary folder, never into the tracked tree (``check_output_path``).
 
 What the record decides about the figure, and why:
-* cannot answer: KTAS mental status "pain" or "unresponsive" (AVPU P/U do not respond to voice);
-  NHAMCS records no mental status, so its victims keep the scene's own draw.
+* cannot answer: KTAS mental status "pain" or "unresponsive" (AVPU P/U do not respond to voice).
+  NHAMCS records no mental status: a level-1 record keeps the scene's own draw, and any other
+  record answers, because an unresponsive patient is level 1 by definition (ESI decision point A)
+  — a silent level-4 victim would make the robot's right answer (level 1) count as over-triage.
 * walks: a walk-in arrival (not by ambulance) with acuity 3-5, the START "walking wounded"
   proxy; a victim who walks stands, one who cannot answer lies.
 NHAMCS 2020 is the held-out year; KTAS rows are all used in the model's cross-validation, so a
@@ -85,7 +87,7 @@ def load_records(source: RecordSource, count: int, seed: int) -> list[PatientRec
 
 
 def _bound(victim: SceneVictim, record: PatientRecord) -> SceneVictim:
-    responsive = victim.responsive
+    responsive = victim.responsive or record.acuity >= 2
     if record.mental_status is not None:
         responsive = record.mental_status in ("alert", "verbal")
     walks = responsive and record.arrived_by_ambulance is False and record.acuity >= 3

@@ -70,6 +70,7 @@ def test_nhamcs_2020_records_carry_the_test_year() -> None:
     scene = _bound_or_skip("nhamcs2020")
     assert all(v.record is not None and v.record.source.startswith("nhamcs:2020:row ") for v in scene.victims)
     assert {v.record.acuity for v in scene.victims if v.record} <= {1, 2, 3, 4, 5}
+    assert all(v.responsive for v in scene.victims if v.record and v.record.acuity >= 2)  # ESI A is level 1
 
 
 def test_cli_writes_a_bound_scene_and_refuses_the_tree(tmp_path: Path) -> None:
