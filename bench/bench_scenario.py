@@ -5,10 +5,10 @@ level-1/2 victims, location error, HR/RR within tolerance, acuity exact/under/ov
 
 import os
 import secrets
+import shutil
 import socket
 import subprocess
 import sys
-import tempfile
 import time
 import urllib.request
 from datetime import UTC, datetime
@@ -117,19 +117,21 @@ def run() -> dict[str, Any]:
     duration = float(os.environ.get("ARTEMIS_BENCH_SCENARIO_S", "600"))
     scene = bind_records(generate_scene(seed=7, victims=10, width_m=30, height_m=30, rubble=30), "nhamcs2020")
     token = secrets.token_urlsafe(24)
-    with tempfile.TemporaryDirectory() as tmp:
-        work = Path(tmp)
-        scene.save(work / "scene.json")
-        started = datetime.now(UTC)
-        hub, children = _site(work, work / "scene.json", robot_starts(scene, 3), token)
-        try:
-            time.sleep(duration)
-            score = score_from_hub(scene, f"http://127.0.0.1:{hub}", token, started)
-        finally:
-            for child in reversed(children):
-                child.terminate()
-            for child in children:
-                child.wait(timeout=20)
+    # The run's logs, database and scene stay beside the score, so a poor figure can be explained.
+    work = RESULTS / "run"
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    scene.save(work / "scene.json")
+    started = datetime.now(UTC)
+    hub, children = _site(work, work / "scene.json", robot_starts(scene, 3), token)
+    try:
+        time.sleep(duration)
+        score = score_from_hub(scene, f"http://127.0.0.1:{hub}", token, started)
+    finally:
+        for child in reversed(children):
+            child.terminate()
+        for child in children:
+            child.wait(timeout=20)
     write(score, RESULTS, f"ARTEMIS scenario: 3 robots, {len(scene.victims)} victims, {duration:.0f} s")
     figures = score.model_dump(exclude={"per_victim"})
     return figures | {"duration_s": duration, "markdown": str(RESULTS / "score.md")}
