@@ -1,11 +1,13 @@
 """POST /v1/triage and /v1/triage/batch: answers, 422 naming field and range, 413, and metrics."""
 
+import json
 from typing import Any
 
 import pytest
 from fastapi.testclient import TestClient
 
 from artemis_shared.triage import MAX_BATCH_ITEMS, TriageBatchResponse, TriageResponse
+from artemis_triage.assessment import views
 
 SICK = {
     "age_years": 67,
@@ -98,6 +100,41 @@ def test_batch_keeps_order_and_matches_single_answers(client: TestClient) -> Non
     singles = [TriageResponse.model_validate(client.post("/v1/triage", json=i).json()) for i in items]
     assert batch.results == singles
     assert batch.model == singles[0].model
+
+
+def test_batch_fast_path_answers_what_fastapis_own_path_answers(
+    client: TestClient, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Only "application/json" exactly takes the raw-bytes path; a charset parameter goes through
+    # FastAPI's body parsing. Both must give the same answer.
+    fast_calls: list[bytes] = []
+    raw_batch = views._raw_batch
+    monkeypatch.setattr(
+        views, "_raw_batch", lambda body, *rest: fast_calls.append(body) or raw_batch(body, *rest)
+    )
+    raw = json.dumps({"items": [SICK, {"chief_complaint": "cough"}, {"age_years": 3}]}).encode()
+    fast = client.post("/v1/triage/batch", content=raw, headers={"content-type": "application/json"})
+    framework = client.post(
+        "/v1/triage/batch", content=raw, headers={"content-type": "application/json; charset=utf-8"}
+    )
+    assert fast_calls == [raw]
+    assert fast.status_code == framework.status_code == 200
+    assert fast.content == framework.content
+
+
+def test_batch_refusals_are_fastapis_whichever_path(client: TestClient) -> None:
+    bad = json.dumps({"items": [{"spo2_pct": 95}, {"spo2_pct": 120}, {}]}).encode()
+    answers = [
+        client.post("/v1/triage/batch", content=bad, headers={"content-type": content_type})
+        for content_type in ("application/json", "application/json; charset=utf-8")
+    ]
+    assert answers[0].status_code == answers[1].status_code == 422
+    assert answers[0].json() == answers[1].json()
+    assert [e["field"] for e in answers[0].json()["detail"]] == ["items.1.spo2_pct", "items.2"]
+    for raw in (b"", b"{not json", b'{"items": [{"spo2_pct": 95}]} trailing'):
+        response = client.post("/v1/triage/batch", content=raw, headers={"content-type": "application/json"})
+        assert response.status_code == 422, raw
+        assert response.json()["detail"][0]["field"] == "body", raw
 
 
 def test_batch_of_the_maximum_size(client: TestClient) -> None:

@@ -1,14 +1,17 @@
 """One patient or a batch in, acuity out: model probabilities, then the safety rules, then START.
 
 The probabilities in the answer are the model's own; ``acuity`` is the model's level after the
-rules (``rules.apply``), which can only make it more urgent. Answers are plain dicts; the views
-validate them against the shared response contract before sending.
+rules (``rules.apply``), which can only make it more urgent. Answers are typed dicts with the
+fields of the shared ``TriageResponse`` / ``TriageBatchResponse``, in the same order, and
+``ANSWER_JSON`` / ``BATCH_JSON`` serialise them to exactly the JSON those contracts would (tested).
 """
 
 from collections.abc import Sequence
-from typing import Any
 
-from artemis_shared.triage import TriageRequest
+from pydantic import TypeAdapter
+from typing_extensions import TypedDict  # pydantic needs this one, not typing's, before 3.12
+
+from artemis_shared.triage import MciCategory, ModelRef, TriageRequest
 from artemis_triage import rules
 from artemis_triage.model.encoding import encode_batch, encode_one
 from artemis_triage.model.inference import OnnxModel
@@ -16,24 +19,49 @@ from artemis_triage.model.metadata import LEVELS
 from artemis_triage.model.registry import model_ref
 
 
-def _answer(ruled: rules.RuledAnswer, probabilities: list[float]) -> dict[str, Any]:
+class Answer(TypedDict):
+    """``TriageResponse``'s fields."""
+
+    acuity: int
+    probabilities: dict[int, float]
+    mci_category: MciCategory
+    rules_fired: list[str]
+    model: ModelRef
+
+
+class BatchAnswer(TypedDict):
+    """``TriageBatchResponse``'s fields."""
+
+    results: list[Answer]
+    model: ModelRef
+
+
+# Serialisation only, no validation: the service built every field itself (levels 1-5 from
+# ``features.decide`` and the rules, probabilities that ``OnnxModel.probabilities`` checked are a
+# distribution), and re-validating 1,000 answers through the contract cost more than computing them.
+ANSWER_JSON = TypeAdapter(Answer)
+BATCH_JSON = TypeAdapter(BatchAnswer)
+
+
+def _answer(ruled: rules.RuledAnswer, probabilities: list[float], ref: ModelRef) -> Answer:
     return {
         "acuity": ruled.acuity,
         "probabilities": dict(zip(LEVELS, probabilities, strict=True)),
         "mci_category": ruled.mci_category,
         "rules_fired": ruled.rules_fired,
+        "model": ref,
     }
 
 
-def assess_one(request: TriageRequest, model: OnnxModel) -> dict[str, Any]:
-    """TriageResponse fields for one patient (encoded by ``features.encode`` itself)."""
+def assess_one(request: TriageRequest, model: OnnxModel) -> Answer:
+    """The answer for one patient (encoded by ``features.encode`` itself)."""
     probabilities = model.probabilities(encode_one(request, model.metadata.preprocessing))
     (level,) = model.levels(probabilities).tolist()
-    return {**_answer(rules.apply(request, level), probabilities[0].tolist()), "model": model_ref(model)}
+    return _answer(rules.apply(request, level), probabilities[0].tolist(), model_ref(model))
 
 
-def assess_batch(requests: Sequence[TriageRequest], model: OnnxModel) -> dict[str, Any]:
-    """TriageBatchResponse fields: one answer per request, in order, each naming the model.
+def assess_batch(requests: Sequence[TriageRequest], model: OnnxModel) -> BatchAnswer:
+    """One answer per request, in order, each naming the model.
 
     Column-wise throughout (``encode_batch``, one onnxruntime call, ``rules.apply_batch``); the tests
     check it answers exactly what ``assess_one`` answers for each request.
@@ -41,5 +69,5 @@ def assess_batch(requests: Sequence[TriageRequest], model: OnnxModel) -> dict[st
     ref = model_ref(model)
     probabilities = model.probabilities(encode_batch(requests, model.metadata.preprocessing))
     ruled = rules.apply_batch(requests, model.levels(probabilities).tolist())
-    results = [{**_answer(r, p), "model": ref} for r, p in zip(ruled, probabilities.tolist(), strict=True)]
+    results = [_answer(r, p, ref) for r, p in zip(ruled, probabilities.tolist(), strict=True)]
     return {"results": results, "model": ref}
