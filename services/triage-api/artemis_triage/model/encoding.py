@@ -12,6 +12,7 @@ The free-text complaint is mapped once per distinct text (``complaint_category``
 
 from collections.abc import Mapping, Sequence
 from functools import lru_cache
+from operator import attrgetter
 from typing import Any
 
 import numpy as np
@@ -41,9 +42,12 @@ def encode_one(request: TriageRequest, spec: Spec) -> npt.NDArray[Any]:
     return features.encode(request_fields(request), spec)[np.newaxis, :]
 
 
-def _column(requests: Sequence[TriageRequest], name: str) -> npt.NDArray[Any]:
-    values = (getattr(r, name) for r in requests)
-    return np.array([np.nan if v is None else float(v) for v in values], dtype=np.float64)
+def _columns(requests: Sequence[TriageRequest], names: Sequence[str]) -> dict[str, npt.NDArray[Any]]:
+    """One float column per named field, NaN where missing: a single ``attrgetter`` pass over the
+    requests (numpy turns None into NaN) instead of a Python loop per column."""
+    rows = list(map(attrgetter(*names), requests))
+    matrix = np.array(rows, dtype=np.float64).reshape(len(requests), len(names))
+    return dict(zip(names, matrix.T, strict=True))
 
 
 def _raw_continuous(columns: dict[str, npt.NDArray[Any]]) -> npt.NDArray[Any]:
@@ -102,7 +106,7 @@ def _categorical(requests: Sequence[TriageRequest], spec: Spec) -> npt.NDArray[A
 
 def encode_batch(requests: Sequence[TriageRequest], spec: Spec) -> npt.NDArray[Any]:
     """An (n, n_features) float32 matrix equal, row for row, to ``features.encode``."""
-    columns = {name: _column(requests, name) for name in features.CONTINUOUS[:-1]}
+    columns = _columns(requests, features.CONTINUOUS[:-1])
     raw = _raw_continuous(columns)
     matrix = np.column_stack(
         [_scaled(raw, spec), np.isnan(raw[:, :-1]), _danger_flags(columns), _categorical(requests, spec)]

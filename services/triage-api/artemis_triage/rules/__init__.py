@@ -1,7 +1,7 @@
 """Safety rules on top of the model: ESI floors (``esi``) and the MCI colour (``mci``)."""
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -11,8 +11,7 @@ from artemis_triage.rules import esi, mci
 ACUITY_1_IS_IMMEDIATE = "mci_acuity_1_is_immediate"
 
 
-@dataclass(frozen=True)
-class RuledAnswer:
+class RuledAnswer(NamedTuple):  # a tuple, not a frozen dataclass: a batch makes 1,000 of them
     acuity: int
     mci_category: MciCategory
     rules_fired: list[str]

@@ -29,6 +29,7 @@ A missing vital never fires a rule.
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from operator import attrgetter
 from typing import Any, Final, NamedTuple
 
 import numpy as np
@@ -63,6 +64,9 @@ AVPU: Final = {
     MentalStatus.UNRESPONSIVE: 3.0,
 }
 VERBAL, PAIN = AVPU[MentalStatus.VERBAL], AVPU[MentalStatus.PAIN]
+_NUMBERS: Final = attrgetter(
+    "age_years", "heart_rate_bpm", "resp_rate_per_min", "spo2_pct", "systolic_bp_mmhg", "temperature_c"
+)
 Values = Any  # a float for one patient, a numpy column for a batch
 
 
@@ -97,16 +101,13 @@ class Reading(NamedTuple):
 
     @classmethod
     def of_batch(cls, requests: Sequence[TriageRequest]) -> "Reading":
-        def column(name: str) -> npt.NDArray[np.float64]:
-            return np.array([_value(getattr(r, name)) for r in requests], dtype=np.float64)
-
-        age = column("age_years")
+        # One attrgetter pass for all the numbers (numpy turns None into NaN), not a loop per column.
+        rows = list(map(_NUMBERS, requests))
+        age, hr, rr, spo2, sbp, temp = np.array(rows, dtype=np.float64).reshape(len(requests), -1).T
         bands = np.array(DANGER_ZONE)
         # The first band whose upper age bound is above the age; unknown age -> the adult band.
         band = np.searchsorted(bands[:, 0], np.nan_to_num(age, nan=ADULT_FROM_YEARS), side="right")
         avpu = np.array([math.nan if r.mental_status is None else AVPU[r.mental_status] for r in requests])
-        hr, rr, spo2 = column("heart_rate_bpm"), column("resp_rate_per_min"), column("spo2_pct")
-        sbp, temp = column("systolic_bp_mmhg"), column("temperature_c")
         adult = np.isnan(age) | (age >= ADULT_FROM_YEARS)
         return cls(age, adult, hr, rr, spo2, sbp, temp, avpu, bands[band, 1], bands[band, 2])
 
