@@ -45,6 +45,7 @@ class WorldServer:
             self._declared.append(self._zenoh.declare_subscriber(sim_key(rid, "cmd_vel"), self._on_cmd(rid)))
             self._declared.append(self._zenoh.declare_queryable(sim_key(rid, "speaker"), self._on_speak(rid)))
             self._declared.append(self._zenoh.declare_queryable(sim_key(rid, "mic"), self._on_mic(rid)))
+            self._declared.append(self._zenoh.declare_queryable(sim_key(rid, "touch"), self._on_touch(rid)))
 
     def _on_cmd(self, rid: str) -> Any:
         def handle(sample: Any) -> None:
@@ -75,6 +76,16 @@ class WorldServer:
                 clip = self.world.listen(rid, seconds)
             body = clip.samples.astype("<i2").tobytes()
             query.reply(query.key_expr, pack({"sample_rate_hz": clip.sample_rate_hz}, body))
+
+        return handle
+
+    def _on_touch(self, rid: str) -> Any:
+        """Whom the robot is really beside (its true pose): what a contact vitals sensor would touch."""
+
+        def handle(query: Any) -> None:
+            with self._lock:
+                victim = self.world.victim_in_front(rid)
+            query.reply(query.key_expr, dumps({"victim_id": victim.victim_id if victim else None}))
 
         return handle
 

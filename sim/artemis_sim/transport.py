@@ -6,6 +6,7 @@
     artemis/sim/robot/<robot_id>/cmd_vel   agent -> world  {"vx", "vy", "yaw_rate"}
     artemis/sim/robot/<robot_id>/speaker   agent -> world  query {"text"} -> {"duration_s"}
     artemis/sim/robot/<robot_id>/mic       agent -> world  query {"seconds"} -> header + int16 PCM
+    artemis/sim/robot/<robot_id>/touch     agent -> world  query -> {"victim_id"} (null: nobody)
 
 Binary payloads are a 4-byte big-endian header length, a JSON header, then the raw bytes.
 """
@@ -14,7 +15,7 @@ import json
 import struct
 from typing import Any, Literal
 
-Device = Literal["camera", "range", "imu", "cmd_vel", "mic", "speaker"]
+Device = Literal["camera", "range", "imu", "cmd_vel", "mic", "speaker", "touch"]
 _ROOT = "artemis/sim/robot"
 
 

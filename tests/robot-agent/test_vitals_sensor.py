@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 
 from artemis_robot.mission.encounter import Encounter
 from artemis_robot.vitals.noise import NoiseModel, VitalNoise
-from artemis_robot.vitals.sensor import SimVitalsSensor, VitalsSensor, nearest_record
+from artemis_robot.vitals.sensor import SimVitalsSensor, VitalsSensor, nearest_record, record_beside
 from artemis_shared.limits import VITAL_LIMITS
 from artemis_shared.messages import AbsentReason, PersonDetection, Pose2D, SitePoint, VitalsReading
 from artemis_sim.scene import PatientRecord, Scene, SceneVictim
@@ -84,6 +84,20 @@ def test_nearest_record_finds_the_victim_at_the_encounter() -> None:
     lookup = nearest_record(scene, max_distance_m=2.0)
     assert lookup(encounter(4.0, 1.0)) is RECORD
     assert lookup(encounter(1.0, 9.0)) is None
+
+
+def test_record_beside_reads_whom_the_world_says_the_robot_touches_wherever_it_believes_it_is() -> None:
+    other = PatientRecord(source="other", acuity=5, heart_rate_bpm=70)
+    people = [
+        SceneVictim(victim_id=vid, x_m=x, y_m=y, posture="lying", walks=False, responsive=True, record=record)
+        for vid, x, y, record in (("v1", 4.2, 1.1, RECORD), ("v2", 8.0, 8.0, other))
+    ]
+    scene = Scene(name="s", seed=0, width_m=10, height_m=10, rubble=[], victims=people)
+    beside: list[str | None] = ["v2"]
+    lookup = record_beside(scene, lambda: beside[0])
+    assert lookup(encounter(4.0, 1.0)) is other  # the drifted estimate says v1; the robot is at v2
+    beside[0] = None
+    assert lookup(encounter(8.0, 8.0)) is None
 
 
 def test_noise_model_rejects_bad_settings() -> None:

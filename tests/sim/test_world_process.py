@@ -16,7 +16,9 @@ from artemis_sim.scene import generate_scene
 @pytest.mark.timeout(90)
 def test_world_process_serves_a_robots_hardware_over_zenoh(tmp_path: Path) -> None:
     scene_path = tmp_path / "scene.json"
-    generate_scene(2, 2, width_m=10, height_m=10, rubble=1).save(scene_path)
+    scene = generate_scene(2, 2, width_m=10, height_m=10, rubble=0)
+    ahead = scene.victims[0].model_copy(update={"x_m": 2.5, "y_m": 1.0})  # in front of r1, 1.5 m off
+    scene.model_copy(update={"victims": [ahead, scene.victims[1]]}).save(scene_path)
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     procs = Processes(tmp_path)
     procs.start(
@@ -29,7 +31,8 @@ def test_world_process_serves_a_robots_hardware_over_zenoh(tmp_path: Path) -> No
     try:
         session = open_session(ZenohSettings(connect=[endpoint]))
         backend = ZenohSimBackend(session, "r1", timeout_s=30.0)
-        first = backend.camera()
+        first = backend.camera()  # waits for the world to come up
+        assert backend.victim_in_front() == ahead.victim_id  # whom a contact vitals sensor touches
         assert first.rgb.shape == (480, 640, 3)
         assert backend.imu().accel_m_s2[2] > 9.0
         backend.command(VelocityCommand(0.5, 0.0, 0.0))
@@ -38,7 +41,8 @@ def test_world_process_serves_a_robots_hardware_over_zenoh(tmp_path: Path) -> No
             pass
         backend.command(VelocityCommand(0.0, 0.0, 0.0))
         assert backend.speak("Can you hear me?") > 0
-        assert len(backend.listen(0.5).samples) == 8000  # silence: nobody answers in this world
+        answer = backend.listen(0.5).samples
+        assert len(answer) > 0 and int(abs(answer.astype(int)).max()) > 0  # the victim in front answers
         backend.close()
     finally:
         if session is not None:

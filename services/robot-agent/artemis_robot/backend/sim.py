@@ -50,6 +50,11 @@ class LockstepSimBackend:
         self.world.step(seconds)
         return AudioClip(clip.sample_rate_hz, clip.samples)
 
+    def victim_in_front(self) -> str | None:
+        """The simulator's victim the robot is truly beside, for the simulated vitals sensor only."""
+        victim = self.world.victim_in_front(self.robot_id)
+        return victim.victim_id if victim else None
+
     def close(self) -> None:
         self.command(VelocityCommand(0.0, 0.0, 0.0))
 
@@ -132,7 +137,9 @@ class ZenohSimBackend:
     def command(self, cmd: VelocityCommand) -> None:
         self._cmd.put(dumps({"vx": cmd.vx_m_s, "vy": cmd.vy_m_s, "yaw_rate": cmd.yaw_rate_rad_s}))
 
-    def _query(self, device: Literal["speaker", "mic"], request: dict[str, Any], timeout_s: float) -> bytes:
+    def _query(
+        self, device: Literal["speaker", "mic", "touch"], request: dict[str, Any], timeout_s: float
+    ) -> bytes:
         replies = self._zenoh.get(sim_key(self.robot_id, device), payload=dumps(request), timeout=timeout_s)
         for reply in replies:
             if reply.ok is not None:
@@ -145,6 +152,11 @@ class ZenohSimBackend:
     def listen(self, seconds: float) -> AudioClip:
         header, body = unpack(self._query("mic", {"seconds": seconds}, self._timeout + seconds))
         return AudioClip(int(header["sample_rate_hz"]), np.frombuffer(body, dtype="<i2").astype(np.int16))
+
+    def victim_in_front(self) -> str | None:
+        """The simulator's victim the robot is truly beside, for the simulated vitals sensor only."""
+        victim_id = loads(self._query("touch", {}, self._timeout))["victim_id"]
+        return None if victim_id is None else str(victim_id)
 
     def close(self) -> None:
         self.command(VelocityCommand(0.0, 0.0, 0.0))

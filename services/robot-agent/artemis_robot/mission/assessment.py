@@ -23,7 +23,7 @@ from artemis_robot.interview.runner import REAL_TIME, Pacing, PoseProbe, run_int
 from artemis_robot.interview.script import CLOSING, CLOSING_SILENT, SCRIPT, Question
 from artemis_robot.mission.encounter import Encounter, NextSeq, Publish
 from artemis_robot.speech.stt import SpeechRecognizer, SttSettings, make_recognizer
-from artemis_robot.vitals.sensor import SimVitalsSensor, VitalsSensor, nearest_record
+from artemis_robot.vitals.sensor import SimVitalsSensor, TruthLookup, VitalsSensor, nearest_record
 from artemis_shared import complaints
 from artemis_shared.limits import VITAL_LIMITS
 from artemis_shared.messages import (
@@ -239,11 +239,13 @@ def build_assessment(
     vitals: VitalsSensor | None = None,
     pacing: Pacing = REAL_TIME,
     stt: SttSettings | None = None,
+    truth: TruthLookup | None = None,
 ) -> Assessment:
     """The handler as the agent uses it: STT from ARTEMIS_ROBOT_STT_* settings, the sim's vitals
-    sensor when a scene is given (a real sensor is passed as ``vitals``), BlazePose for the command."""
+    sensor when a scene is given (a real sensor is passed as ``vitals``), BlazePose for the command.
+    The sim sensor reads the victim ``truth`` names (the world's), else the one nearest the estimate."""
     if vitals is None and scene is not None:
-        vitals = SimVitalsSensor(nearest_record(scene), seed=scene.seed)
+        vitals = SimVitalsSensor(truth or nearest_record(scene), seed=scene.seed)
     return Assessment(
         incident_id,
         make_recognizer(stt or SttSettings()),

@@ -7,13 +7,14 @@ from artemis_robot.backend.sim import ZenohSimBackend
 from artemis_robot.config import RobotSettings
 from artemis_robot.localisation.dead_reckoning import Pose
 from artemis_robot.mission.agent import AgentConfig, SearchMission
-from artemis_robot.mission.assessment import build_assessment
+from artemis_robot.mission.assessment import Assessment, build_assessment
 from artemis_robot.perception.detector import PersonDetector
 from artemis_robot.reporting.connection import Reporting, open_reporting
 from artemis_robot.search.coverage import CoverageMap
 from artemis_robot.search.peer_finds import PeerFinds
 from artemis_robot.search.planners import FarthestPointPlanner, Planner, RandomWalkPlanner, SweepPlanner
 from artemis_robot.search.shared import CoverageShare
+from artemis_robot.vitals.sensor import record_beside
 from artemis_shared.zenoh_session import ZenohSettings, close_session, open_session
 from artemis_sim.mjcf import horizontal_fov_rad
 from artemis_sim.scene import Scene
@@ -37,6 +38,14 @@ def make_planner(name: str, width: float, height: float, stop_fraction: float, s
     if name == "random":
         return RandomWalkPlanner(width, height, seed=seed, stop_fraction=stop_fraction)
     return FarthestPointPlanner(stop_fraction=stop_fraction)
+
+
+def _assessment(settings: RobotSettings, backend: ZenohSimBackend, detector: PersonDetector) -> Assessment:
+    """Issue #7: interview, vitals (the sim sensor reads the record of whom the world says the robot
+    is beside), responsiveness."""
+    scene = Scene.load(settings.scene) if settings.scene else None
+    truth = record_beside(scene, backend.victim_in_front) if scene else None
+    return build_assessment(settings.incident_id, scene=scene, detector=detector, truth=truth)
 
 
 def run_search(settings: RobotSettings, stop: threading.Event, exit_when_done: bool) -> None:
@@ -72,11 +81,7 @@ def _search(
         make_planner(settings.planner, width, height, settings.stop_fraction, hash(settings.robot_id) % 1000),
         detector,
         # Issue #7: interview, vitals (the sim sensor reads the scene's records), responsiveness.
-        build_assessment(
-            settings.incident_id,
-            scene=Scene.load(settings.scene) if settings.scene else None,
-            detector=detector,
-        ),
+        _assessment(settings, backend, detector),
         coverage,
         (settings.incident_id, settings.robot_id),
         reporting.publish,

@@ -55,6 +55,20 @@ class SimVitalsSensor:
         return Measurement(value=self._noise.read(vital, truth, self._rng))
 
 
+def record_beside(scene: Scene, victim_in_front: Callable[[], str | None]) -> TruthLookup:
+    """Truth for the sim sensor from the world: the record of the victim the robot truly stands
+    beside. A real sensor measures whoever it touches, wherever the robot believes it is; looking
+    the victim up at the drifted position estimate instead lost the vitals of every victim whose
+    reported position was more than 2 m off."""
+    victims = {v.victim_id: v for v in scene.victims}
+
+    def lookup(_encounter: Encounter) -> PatientRecord | None:
+        victim = victims.get(victim_in_front() or "")
+        return victim.record if victim else None
+
+    return lookup
+
+
 def nearest_record(scene: Scene, max_distance_m: float = 2.0) -> TruthLookup:
     """Truth for the sim sensor: the record of the scene victim nearest the encounter's position."""
 
