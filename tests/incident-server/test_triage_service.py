@@ -1,6 +1,8 @@
 """The hub's triage pass: inputs from every observation, and no victim dropped when triage-api fails."""
 
+import time
 from datetime import UTC, datetime, timedelta
+from typing import Any, cast
 
 from helpers.hub import report, vitals
 from sqlalchemy import select
@@ -11,6 +13,7 @@ from artemis_hub.database.core import transaction
 from artemis_hub.ingest.service import store_batch
 from artemis_hub.triage.client import TriageUnavailableError
 from artemis_hub.triage.service import triage_pending
+from artemis_hub.triage.worker import TriageWorker
 from artemis_hub.victim.models import Victim, VictimState
 from artemis_hub.victim.service import triage_request
 from artemis_shared.messages import RobotMessage
@@ -38,6 +41,9 @@ class ScriptedTriage:
         if isinstance(self.outcome, TriageUnavailableError):
             raise self.outcome
         return self.outcome
+
+    def close(self) -> None:
+        pass
 
 
 def _ingest(factory: sessionmaker[Session], *messages: RobotMessage) -> None:
@@ -81,11 +87,11 @@ def test_unreachable_triage_leaves_the_victim_awaiting_and_retried(
 ) -> None:
     _sample(session_factory)
     client = ScriptedTriage(TriageUnavailableError("triage-api unreachable: ConnectError"))
-    assert triage_pending(session_factory, client, "inc") == 0
+    assert triage_pending(session_factory, client, "inc").down
     victim = _victim(session_factory)
     assert (victim.state, victim.needs_triage) == (VictimState.AWAITING_TRIAGE, True)
     client.outcome = ANSWER
-    assert triage_pending(session_factory, client, "inc") == 1
+    assert triage_pending(session_factory, client, "inc").assessed == 1
     victim = _victim(session_factory)
     assert (victim.state, victim.acuity, victim.needs_triage) == (VictimState.TRIAGED, 2, False)
     with session_factory() as session:
@@ -116,3 +122,49 @@ def test_no_model_loaded_keeps_the_victim_unassessed(session_factory: sessionmak
         True,
         "model not loaded",
     )
+
+
+def _three_victims(factory: sessionmaker[Session]) -> None:
+    _ingest(factory, *(vitals("r1", f"e{i}", i, heart_rate_bpm=80 + i) for i in range(3)))
+
+
+def test_triage_down_is_asked_once_per_pass_and_every_victim_waits(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _three_victims(session_factory)
+    client = ScriptedTriage(TriageUnavailableError("triage-api unreachable: ConnectError"))
+    triage_pending(session_factory, client, "inc")
+    assert len(client.calls) == 1
+    with session_factory() as session:
+        victims = session.scalars(select(Victim)).all()
+        assert {(v.state, v.needs_triage, v.triage_error) for v in victims} == {
+            (VictimState.AWAITING_TRIAGE, True, "triage-api unreachable: ConnectError")
+        }
+    client.outcome = ANSWER
+    assert triage_pending(session_factory, client, "inc").assessed == 3
+
+
+def test_one_refused_request_does_not_hold_back_the_others(session_factory: sessionmaker[Session]) -> None:
+    _three_victims(session_factory)
+    client = ScriptedTriage(TriageUnavailableError("triage-api answered 422: no", this_request_only=True))
+    assert not triage_pending(session_factory, client, "inc").down
+    assert len(client.calls) == 3
+
+
+def test_while_triage_is_down_new_reports_do_not_retry_it_before_the_retry_period(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _three_victims(session_factory)
+    client = ScriptedTriage(TriageUnavailableError("triage-api unreachable: ConnectError"))
+    worker = TriageWorker(session_factory, cast(Any, client), "inc", retry_s=60.0)
+    worker.start()
+    try:
+        deadline = time.monotonic() + 10
+        while not client.calls and time.monotonic() < deadline:
+            time.sleep(0.02)
+        for _ in range(10):  # what the ingest does after each batch with vitals
+            worker.poke()
+            time.sleep(0.02)
+        assert len(client.calls) == 1
+    finally:
+        worker.stop()

@@ -8,11 +8,13 @@ from artemis_shared.triage import TriageRequest, TriageResponse
 
 
 class TriageUnavailableError(Exception):
-    """triage-api gave no acuity: unreachable, or up without a model (``no_model``)."""
+    """triage-api gave no acuity: unreachable, or up without a model (``no_model``), or it refused
+    this one request (``this_request_only``: the next victim's may well succeed)."""
 
-    def __init__(self, reason: str, *, no_model: bool = False) -> None:
+    def __init__(self, reason: str, *, no_model: bool = False, this_request_only: bool = False) -> None:
         super().__init__(reason)
         self.no_model = no_model
+        self.this_request_only = this_request_only
 
 
 class Assessor(Protocol):
@@ -35,7 +37,9 @@ class TriageClient:
         if response.status_code == 503:
             raise TriageUnavailableError(f"triage-api: {response.text[:200]}", no_model=True)
         if response.status_code != 200:
-            raise TriageUnavailableError(f"triage-api answered {response.status_code}: {response.text[:200]}")
+            raise TriageUnavailableError(
+                f"triage-api answered {response.status_code}: {response.text[:200]}", this_request_only=True
+            )
         return TriageResponse.model_validate_json(response.content)
 
     def close(self) -> None:

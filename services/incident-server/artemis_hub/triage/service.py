@@ -4,6 +4,8 @@ The HTTP call happens outside any database transaction, so a slow triage-api nev
 that ingest needs; a victim whose inputs change during the call is simply triaged again.
 """
 
+from dataclasses import dataclass
+
 from sqlalchemy.orm import Session, sessionmaker
 
 from artemis_hub.assessment.models import Assessment
@@ -11,7 +13,7 @@ from artemis_hub.assessment.service import latest, record_model_answer
 from artemis_hub.database.core import transaction
 from artemis_hub.triage.client import Assessor, TriageUnavailableError
 from artemis_hub.victim.models import PRE_TRIAGE_STATES, Victim, VictimState
-from artemis_hub.victim.service import emit_victim, load, triage_request, victims_needing_triage
+from artemis_hub.victim.service import emit_victim, load, load_many, triage_request, victims_needing_triage
 from artemis_shared.triage import TriageRequest, TriageResponse
 
 Pending = tuple[int, int, TriageRequest | None]
@@ -39,22 +41,44 @@ def _same_as_last(session: Session, victim_id: int, request: TriageRequest | Non
     )
 
 
-def triage_pending(factory: sessionmaker[Session], client: Assessor, incident_id: str) -> int:
-    """One pass over victims needing triage; returns how many got a new acuity."""
+@dataclass(frozen=True)
+class TriagePass:
+    assessed: int  # victims that got a new acuity
+    down: bool  # triage-api was unreachable or had no model: wait the retry period before the next
+
+
+def triage_pending(factory: sessionmaker[Session], client: Assessor, incident_id: str) -> TriagePass:
+    """One pass over victims needing triage.
+
+    Once triage-api is down (unreachable, or no model) the rest of the pass does not call it again:
+    those victims are marked in one transaction and retried on the next pass. Without this a fleet
+    sending vitals while triage-api is down cost one connection attempt and one commit per victim
+    per ingest batch, taking the CPU and the write lock that ingest needs."""
     assessed = 0
+    down: TriageUnavailableError | None = None
+    waiting: list[tuple[int, int]] = []
     for victim_id, version, request in _pending(factory, incident_id):
         if request is None:
             _finish(factory, victim_id, version, None, (VictimState.UNASSESSED, "no triage inputs yet"))
             continue
+        if down is not None:
+            waiting.append((victim_id, version))
+            continue
         try:
             answer = client.assess(request)
         except TriageUnavailableError as exc:
-            state = VictimState.UNASSESSED if exc.no_model else VictimState.AWAITING_TRIAGE
-            _finish(factory, victim_id, version, None, (state, str(exc)), retry=True)
+            _finish(factory, victim_id, version, None, _failure(exc), retry=True)
+            down = None if exc.this_request_only else exc
             continue
         _finish(factory, victim_id, version, (request, answer), None)
         assessed += 1
-    return assessed
+    if down is not None and waiting:
+        _finish_many(factory, waiting, _failure(down))
+    return TriagePass(assessed=assessed, down=down is not None)
+
+
+def _failure(exc: TriageUnavailableError) -> tuple[VictimState, str]:
+    return (VictimState.UNASSESSED if exc.no_model else VictimState.AWAITING_TRIAGE, str(exc))
 
 
 def _finish(
@@ -68,18 +92,39 @@ def _finish(
 ) -> None:
     with transaction(factory) as session:
         victim: Victim | None = load(session, victim_id)
-        if victim is None:
-            return
-        before = _visible(victim)
-        if answered is not None:
-            record_model_answer(session, victim, *answered)
-        if failed is not None and victim.state in PRE_TRIAGE_STATES:
-            victim.state = failed[0]
-        victim.triage_error = failed[1] if failed else None
-        # Retry on failure; and inputs that changed during the call must be triaged again.
-        victim.needs_triage = retry or victim.inputs_version != version
-        if answered is not None or _visible(victim) != before:
-            emit_victim(session, victim)
+        if victim is not None:
+            _settle(session, victim, version, answered, failed, retry=retry)
+
+
+def _finish_many(
+    factory: sessionmaker[Session], victims: list[tuple[int, int]], failed: tuple[VictimState, str]
+) -> None:
+    """Victims left waiting because triage-api is down, all in one transaction (and one commit)."""
+    versions = dict(victims)
+    with transaction(factory) as session:
+        for victim in load_many(session, list(versions)):
+            _settle(session, victim, versions[victim.id], None, failed, retry=True)
+
+
+def _settle(
+    session: Session,
+    victim: Victim,
+    version: int,
+    answered: tuple[TriageRequest, TriageResponse] | None,
+    failed: tuple[VictimState, str] | None,
+    *,
+    retry: bool,
+) -> None:
+    before = _visible(victim)
+    if answered is not None:
+        record_model_answer(session, victim, *answered)
+    if failed is not None and victim.state in PRE_TRIAGE_STATES:
+        victim.state = failed[0]
+    victim.triage_error = failed[1] if failed else None
+    # Retry on failure; and inputs that changed during the call must be triaged again.
+    victim.needs_triage = retry or victim.inputs_version != version
+    if answered is not None or _visible(victim) != before:
+        emit_victim(session, victim)
 
 
 def _visible(victim: Victim) -> tuple[object, ...]:

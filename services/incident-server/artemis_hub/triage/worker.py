@@ -50,12 +50,22 @@ class TriageWorker:
 
     def _run(self) -> None:
         while not self._stop.is_set():
+            down = False
             try:
                 if self._leadership is None or self._leadership.held():
-                    triage_pending(self._factory, self._client, self._incident_id)
+                    down = triage_pending(self._factory, self._client, self._incident_id).down
                 if self._on_change is not None:
                     self._on_change()
             except Exception:
                 log.exception("triage pass failed; retrying in %.1f s", self._retry_s)
+            self._pause(down)
+
+    def _pause(self, triage_down: bool) -> None:
+        """Until the next pass: a poke (new inputs) or the retry period. While triage-api is down,
+        only the retry period: a pass then marks every changed victim "awaiting triage" anyway,
+        and a fleet's pokes would otherwise retry it at the ingest's batch rate."""
+        if triage_down:
+            self._stop.wait(timeout=self._retry_s)
+        else:
             self._wake.wait(timeout=self._retry_s)
-            self._wake.clear()
+        self._wake.clear()

@@ -37,6 +37,11 @@ def load(session: Session, victim_id: int) -> Victim | None:
     return session.get(Victim, victim_id, options=[selectinload(Victim.observations)])
 
 
+def load_many(session: Session, victim_ids: list[int]) -> list[Victim]:
+    query = select(Victim).where(Victim.id.in_(victim_ids)).options(selectinload(Victim.observations))
+    return list(session.scalars(query.order_by(Victim.id)))
+
+
 def refresh_position(victim: Victim) -> None:
     """A victim's position is the mean of its observations' positions (two robots, one person)."""
     placed = [o for o in victim.observations if o.x_m is not None and o.y_m is not None]
