@@ -56,12 +56,15 @@ class TriageRequest(Contract):
         default=None, description="START's first question: can the person walk? Unknown if absent."
     )
 
-    # The cross-field checks pydantic-core cannot do. They run once per item of a batch, so they read the
-    # instance dict directly and count the Nones in C rather than looping over the fields in Python.
+    # The cross-field checks pydantic-core cannot do. They run once per item of a batch, so they
+    # read the instance dict directly and stop at the first known field (usually the first one).
     @model_validator(mode="after")
     def _consistent(self) -> Self:
         values = self.__dict__
-        if list(values.values()).count(None) == len(values):
+        for value in values.values():
+            if value is not None:
+                break
+        else:
             raise ValueError("the request has no usable field: give at least one vital, age or complaint")
         systolic, diastolic = values["systolic_bp_mmhg"], values["diastolic_bp_mmhg"]
         if systolic is not None and diastolic is not None and diastolic > systolic:

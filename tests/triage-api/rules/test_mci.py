@@ -152,3 +152,30 @@ def test_level_1_is_always_coloured_immediate() -> None:
     ]
     assert rules.apply(TriageRequest(chief_complaint="cardiac arrest"), 1).mci_category is IMMEDIATE
     assert rules.apply(TriageRequest(ambulatory=True), 4).mci_category is MINOR
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(
+        st.fixed_dictionaries(
+            {
+                "age_years": st.none() | st.sampled_from([0.1, 5, 7.99, 8, 35]),
+                "ambulatory": st.none() | st.booleans(),
+                "resp_rate_per_min": st.none() | st.sampled_from([0, 14.9, 15, 30, 30.1, 45, 45.1]),
+                "heart_rate_bpm": st.none() | st.sampled_from([0, 0.5, 80]),
+                "systolic_bp_mmhg": st.none() | st.sampled_from([79.9, 80, 120]),
+                "mental_status": st.none() | st.sampled_from(["alert", "verbal", "pain", "unresponsive"]),
+                "chief_complaint": st.just("x"),
+            }
+        ),
+        min_size=1,
+        max_size=30,
+    ),
+    st.lists(st.integers(1, 5), min_size=30, max_size=30),
+)
+def test_batch_colours_and_rules_equal_one_by_one(batch: list[dict[str, Any]], levels: list[int]) -> None:
+    requests = [TriageRequest(**fields) for fields in batch]
+    levels = levels[: len(requests)]
+    ruled = rules.apply_batch(requests, levels)
+    one_by_one = [rules.apply(r, level) for r, level in zip(requests, levels, strict=True)]
+    assert list(zip(*ruled, strict=True)) == one_by_one

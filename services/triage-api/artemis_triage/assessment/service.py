@@ -43,12 +43,14 @@ ANSWER_JSON = TypeAdapter(Answer)
 BATCH_JSON = TypeAdapter(BatchAnswer)
 
 
-def _answer(ruled: rules.RuledAnswer, probabilities: list[float], ref: ModelRef) -> Answer:
+def _answer(
+    acuity: int, category: MciCategory, fired: list[str], probabilities: list[float], ref: ModelRef
+) -> Answer:
     return {
-        "acuity": ruled.acuity,
+        "acuity": acuity,
         "probabilities": dict(zip(LEVELS, probabilities, strict=True)),
-        "mci_category": ruled.mci_category,
-        "rules_fired": ruled.rules_fired,
+        "mci_category": category,
+        "rules_fired": fired,
         "model": ref,
     }
 
@@ -57,7 +59,7 @@ def assess_one(request: TriageRequest, model: OnnxModel) -> Answer:
     """The answer for one patient (encoded by ``features.encode`` itself)."""
     probabilities = model.probabilities(encode_one(request, model.metadata.preprocessing))
     (level,) = model.levels(probabilities).tolist()
-    return _answer(rules.apply(request, level), probabilities[0].tolist(), model_ref(model))
+    return _answer(*rules.apply(request, level), probabilities[0].tolist(), model_ref(model))
 
 
 def assess_batch(requests: Sequence[TriageRequest], model: OnnxModel) -> BatchAnswer:
@@ -69,5 +71,6 @@ def assess_batch(requests: Sequence[TriageRequest], model: OnnxModel) -> BatchAn
     ref = model_ref(model)
     probabilities = model.probabilities(encode_batch(requests, model.metadata.preprocessing))
     ruled = rules.apply_batch(requests, model.levels(probabilities).tolist())
-    results = [_answer(r, p, ref) for r, p in zip(ruled, probabilities.tolist(), strict=True)]
+    rows = zip(*ruled, probabilities.tolist(), strict=True)
+    results = [_answer(acuity, category, fired, p, ref) for acuity, category, fired, p in rows]
     return {"results": results, "model": ref}

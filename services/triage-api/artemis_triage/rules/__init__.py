@@ -11,10 +11,18 @@ from artemis_triage.rules import esi, mci
 ACUITY_1_IS_IMMEDIATE = "mci_acuity_1_is_immediate"
 
 
-class RuledAnswer(NamedTuple):  # a tuple, not a frozen dataclass: a batch makes 1,000 of them
+class RuledAnswer(NamedTuple):
     acuity: int
     mci_category: MciCategory
     rules_fired: list[str]
+
+
+class RuledBatch(NamedTuple):
+    """``RuledAnswer`` for every request of a batch, field by field (one list per field)."""
+
+    acuity: list[int]
+    mci_category: list[MciCategory]
+    rules_fired: list[list[str]]
 
 
 def _with_colour(request: TriageRequest, acuity: int, fired: list[str]) -> RuledAnswer:
@@ -38,12 +46,25 @@ def apply(request: TriageRequest, model_acuity: int) -> RuledAnswer:
     return _with_colour(request, min(model_acuity, cap), fired)
 
 
-def apply_batch(requests: Sequence[TriageRequest], model_acuities: Sequence[int]) -> list[RuledAnswer]:
-    """``apply`` for each request, with the ESI floors evaluated on whole columns."""
-    caps, fired = esi.floor_batch(requests)
-    acuities = np.minimum(np.asarray(model_acuities, dtype=np.int64), caps).tolist()
-    return [_with_colour(r, a, f) for r, a, f in zip(requests, acuities, fired, strict=True)]
+_CATEGORIES = np.array([step.category for step in mci.DECISIONS], dtype=object)
+_STEP_NAMES = [step.name for step in mci.DECISIONS]
+
+
+def apply_batch(requests: Sequence[TriageRequest], model_acuities: Sequence[int]) -> RuledBatch:
+    """``apply`` for each request, on whole columns: the ESI floors, the colour and the level-1 rule."""
+    reading = esi.Reading.of_batch(requests)
+    caps, fired = esi.floors(reading)
+    acuities = np.minimum(np.asarray(model_acuities, dtype=np.int64), caps)
+    decisions = mci.colour_batch(reading)
+    for row in np.flatnonzero(decisions != len(mci.DECISIONS) - 1).tolist():  # a step decided
+        fired[row].append(_STEP_NAMES[decisions[row]])
+    categories = _CATEGORIES[decisions]
+    raised = (acuities == 1) & (categories != MciCategory.IMMEDIATE)
+    categories[raised] = MciCategory.IMMEDIATE
+    for row in np.flatnonzero(raised).tolist():
+        fired[row].append(ACUITY_1_IS_IMMEDIATE)
+    return RuledBatch(acuities.tolist(), categories.tolist(), fired)
 
 
 ALL_RULE_NAMES: tuple[str, ...] = (*esi.RULE_NAMES, *mci.STEP_NAMES, ACUITY_1_IS_IMMEDIATE)
-__all__ = ["ALL_RULE_NAMES", "RuledAnswer", "apply", "apply_batch", "esi", "mci"]
+__all__ = ["ALL_RULE_NAMES", "RuledAnswer", "RuledBatch", "apply", "apply_batch", "esi", "mci"]

@@ -64,8 +64,14 @@ AVPU: Final = {
     MentalStatus.UNRESPONSIVE: 3.0,
 }
 VERBAL, PAIN = AVPU[MentalStatus.VERBAL], AVPU[MentalStatus.PAIN]
-_NUMBERS: Final = attrgetter(
-    "age_years", "heart_rate_bpm", "resp_rate_per_min", "spo2_pct", "systolic_bp_mmhg", "temperature_c"
+_READ: Final = attrgetter(
+    "age_years",
+    "heart_rate_bpm",
+    "resp_rate_per_min",
+    "spo2_pct",
+    "systolic_bp_mmhg",
+    "temperature_c",
+    "ambulatory",  # True/False/None -> 1/0/NaN
 )
 Values = Any  # a float for one patient, a numpy column for a batch
 
@@ -89,6 +95,7 @@ class Reading(NamedTuple):
     avpu: Values
     danger_hr: Values
     danger_rr: Values
+    walks: Values  # ``ambulatory`` is True: no ESI rule reads it, START's first question (``mci``)
 
     @classmethod
     def of(cls, r: TriageRequest) -> "Reading":
@@ -97,19 +104,23 @@ class Reading(NamedTuple):
         avpu = math.nan if r.mental_status is None else AVPU[r.mental_status]
         hr, rr, spo2 = _value(r.heart_rate_bpm), _value(r.resp_rate_per_min), _value(r.spo2_pct)
         sbp, temp = _value(r.systolic_bp_mmhg), _value(r.temperature_c)
-        return cls(_value(r.age_years), adult, hr, rr, spo2, sbp, temp, avpu, danger_hr, danger_rr)
+        walks = r.ambulatory is True
+        return cls(_value(r.age_years), adult, hr, rr, spo2, sbp, temp, avpu, danger_hr, danger_rr, walks)
 
     @classmethod
     def of_batch(cls, requests: Sequence[TriageRequest]) -> "Reading":
         # One attrgetter pass for all the numbers (numpy turns None into NaN), not a loop per column.
-        rows = list(map(_NUMBERS, requests))
-        age, hr, rr, spo2, sbp, temp = np.array(rows, dtype=np.float64).reshape(len(requests), -1).T
+        rows = list(map(_READ, requests))
+        age, hr, rr, spo2, sbp, temp, ambulatory = (
+            np.array(rows, dtype=np.float64).reshape(len(requests), -1).T
+        )
         bands = np.array(DANGER_ZONE)
         # The first band whose upper age bound is above the age; unknown age -> the adult band.
         band = np.searchsorted(bands[:, 0], np.nan_to_num(age, nan=ADULT_FROM_YEARS), side="right")
         avpu = np.array([math.nan if r.mental_status is None else AVPU[r.mental_status] for r in requests])
         adult = np.isnan(age) | (age >= ADULT_FROM_YEARS)
-        return cls(age, adult, hr, rr, spo2, sbp, temp, avpu, bands[band, 1], bands[band, 2])
+        danger_hr, danger_rr = bands[band, 1], bands[band, 2]
+        return cls(age, adult, hr, rr, spo2, sbp, temp, avpu, danger_hr, danger_rr, ambulatory == 1)
 
 
 @dataclass(frozen=True)
@@ -156,9 +167,13 @@ def floor(request: TriageRequest) -> tuple[int, list[str]]:
 
 def floor_batch(requests: Sequence[TriageRequest]) -> tuple[npt.NDArray[np.int64], list[list[str]]]:
     """``floor`` for every request at once: the same rules, evaluated on whole columns."""
-    reading = Reading.of_batch(requests)
-    caps = np.full(len(requests), 5, dtype=np.int64)
-    names: list[list[str]] = [[] for _ in requests]
+    return floors(Reading.of_batch(requests))
+
+
+def floors(reading: Reading) -> tuple[npt.NDArray[np.int64], list[list[str]]]:
+    """``floor_batch`` of an already read batch."""
+    caps = np.full(reading.age.shape, 5, dtype=np.int64)
+    names: list[list[str]] = [[] for _ in range(len(caps))]
     for rule in ESI_RULES:
         fires = np.broadcast_to(rule.fires(reading), caps.shape)
         caps[fires] = np.minimum(caps[fires], rule.cap)

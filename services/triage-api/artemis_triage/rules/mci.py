@@ -30,34 +30,69 @@ that decides. A robot cannot answer every question, so each missing input has a 
 * When nothing decides, both algorithms end in Delayed.
 
 ``colour`` returns the category and the name of the step that decided it (``None`` for the
-Delayed fall-through), which ``rules_fired`` reports.
+Delayed fall-through), which ``rules_fired`` reports. Each algorithm is a table of steps whose
+questions are expressions over ``esi.Reading`` (NaN for unknown, so an unknown input answers no):
+one patient asks them in order, a batch (``colour_batch``) asks each of them of whole columns and
+``np.select`` keeps the first that decides, row by row: the same steps, never a second copy.
 """
 
-from typing import Final
+from collections.abc import Callable
+from typing import Final, NamedTuple
+
+import numpy as np
+import numpy.typing as npt
 
 from artemis_shared.messages import MentalStatus
 from artemis_shared.triage import MciCategory, TriageRequest
+from artemis_triage.rules.esi import AVPU, PAIN, Reading, Values
 
 CHILD_UNDER_YEARS: Final = 8.0
 START_RESP_RATE_OVER: Final = 30.0
 JUMPSTART_RESP_RATE_UNDER: Final = 15.0
 JUMPSTART_RESP_RATE_OVER: Final = 45.0
 START_SBP_PROXY_UNDER: Final = 80.0
+ALERT: Final = AVPU[MentalStatus.ALERT]
 
 Decision = tuple[MciCategory, str | None]
-STEP_NAMES: Final = (
-    "start_walking",
-    "start_apnea_airway_not_repositioned",
-    "start_resp_rate_above_30",
-    "start_no_pulse",
-    "start_sbp_below_80_no_radial_pulse",
-    "start_cannot_follow_commands",
-    "jumpstart_walking",
-    "jumpstart_apnea_rescue_breaths_needed",
-    "jumpstart_resp_rate_outside_15_45",
-    "jumpstart_no_pulse",
-    "jumpstart_avpu_p_or_u",
-)  # every name ``colour`` can return; a test checks the list is complete
+
+
+class Step(NamedTuple):
+    name: str  # reported in ``rules_fired``
+    category: MciCategory
+    decides: Callable[[Reading], Values]  # a bool, or a bool column for a batch
+
+
+START: Final[tuple[Step, ...]] = (
+    Step("start_walking", MciCategory.MINOR, lambda v: v.walks),
+    Step("start_apnea_airway_not_repositioned", MciCategory.IMMEDIATE, lambda v: v.rr == 0),
+    Step("start_resp_rate_above_30", MciCategory.IMMEDIATE, lambda v: v.rr > START_RESP_RATE_OVER),
+    Step("start_no_pulse", MciCategory.IMMEDIATE, lambda v: v.hr == 0),
+    Step(
+        "start_sbp_below_80_no_radial_pulse", MciCategory.IMMEDIATE, lambda v: v.sbp < START_SBP_PROXY_UNDER
+    ),
+    Step("start_cannot_follow_commands", MciCategory.IMMEDIATE, lambda v: v.avpu > ALERT),  # V, P or U
+)
+JUMPSTART: Final[tuple[Step, ...]] = (
+    Step("jumpstart_walking", MciCategory.MINOR, lambda v: v.walks),
+    Step("jumpstart_apnea_rescue_breaths_needed", MciCategory.IMMEDIATE, lambda v: v.rr == 0),
+    Step(
+        "jumpstart_resp_rate_outside_15_45",
+        MciCategory.IMMEDIATE,
+        lambda v: (v.rr < JUMPSTART_RESP_RATE_UNDER) | (v.rr > JUMPSTART_RESP_RATE_OVER),
+    ),
+    Step("jumpstart_no_pulse", MciCategory.IMMEDIATE, lambda v: v.hr == 0),
+    Step("jumpstart_avpu_p_or_u", MciCategory.IMMEDIATE, lambda v: v.avpu >= PAIN),
+)
+# Every name ``colour`` can return; a test checks the list is complete.
+STEP_NAMES: Final = tuple(step.name for step in START + JUMPSTART)
+NOTHING_DECIDED: Final = Step("", MciCategory.DELAYED, lambda v: True)  # both algorithms end in Delayed
+# ``colour_batch`` answers indices into this table.
+DECISIONS: Final = (*START, *JUMPSTART, NOTHING_DECIDED)
+
+
+def _ask(steps: tuple[Step, ...], reading: Reading) -> Decision:
+    step = next((step for step in steps if step.decides(reading)), NOTHING_DECIDED)
+    return step.category, step.name or None
 
 
 def is_child(request: TriageRequest) -> bool:
@@ -65,35 +100,25 @@ def is_child(request: TriageRequest) -> bool:
 
 
 def start(r: TriageRequest) -> Decision:
-    if r.ambulatory is True:
-        return MciCategory.MINOR, "start_walking"
-    if r.resp_rate_per_min == 0:
-        return MciCategory.IMMEDIATE, "start_apnea_airway_not_repositioned"
-    if r.resp_rate_per_min is not None and r.resp_rate_per_min > START_RESP_RATE_OVER:
-        return MciCategory.IMMEDIATE, "start_resp_rate_above_30"
-    if r.heart_rate_bpm == 0:
-        return MciCategory.IMMEDIATE, "start_no_pulse"
-    if r.systolic_bp_mmhg is not None and r.systolic_bp_mmhg < START_SBP_PROXY_UNDER:
-        return MciCategory.IMMEDIATE, "start_sbp_below_80_no_radial_pulse"
-    if r.mental_status is not None and r.mental_status != MentalStatus.ALERT:
-        return MciCategory.IMMEDIATE, "start_cannot_follow_commands"
-    return MciCategory.DELAYED, None
+    return _ask(START, Reading.of(r))
 
 
 def jumpstart(r: TriageRequest) -> Decision:
-    if r.ambulatory is True:
-        return MciCategory.MINOR, "jumpstart_walking"
-    if r.resp_rate_per_min == 0:
-        return MciCategory.IMMEDIATE, "jumpstart_apnea_rescue_breaths_needed"
-    rate = r.resp_rate_per_min
-    if rate is not None and not JUMPSTART_RESP_RATE_UNDER <= rate <= JUMPSTART_RESP_RATE_OVER:
-        return MciCategory.IMMEDIATE, "jumpstart_resp_rate_outside_15_45"
-    if r.heart_rate_bpm == 0:
-        return MciCategory.IMMEDIATE, "jumpstart_no_pulse"
-    if r.mental_status in (MentalStatus.PAIN, MentalStatus.UNRESPONSIVE):
-        return MciCategory.IMMEDIATE, "jumpstart_avpu_p_or_u"
-    return MciCategory.DELAYED, None
+    return _ask(JUMPSTART, Reading.of(r))
 
 
 def colour(request: TriageRequest) -> Decision:
     return jumpstart(request) if is_child(request) else start(request)
+
+
+def _first(steps: tuple[Step, ...], offset: int, reading: Reading) -> npt.NDArray[np.int64]:
+    shape = reading.age.shape
+    asked = [np.broadcast_to(step.decides(reading), shape) for step in steps]
+    chosen: npt.NDArray[np.int64] = np.select(asked, range(offset, offset + len(steps)), len(DECISIONS) - 1)
+    return chosen
+
+
+def colour_batch(reading: Reading) -> npt.NDArray[np.int64]:
+    """``colour`` for every row of a batch's reading, as indices into ``DECISIONS``."""
+    child = reading.age < CHILD_UNDER_YEARS  # unknown age (NaN) is an adult, as in ``is_child``
+    return np.where(child, _first(JUMPSTART, len(START), reading), _first(START, 0, reading))
