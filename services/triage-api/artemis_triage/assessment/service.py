@@ -71,6 +71,11 @@ def assess_batch(requests: Sequence[TriageRequest], model: OnnxModel) -> BatchAn
     ref = model_ref(model)
     probabilities = model.probabilities(encode_batch(requests, model.metadata.preprocessing))
     ruled = rules.apply_batch(requests, model.levels(probabilities).tolist())
-    rows = zip(*ruled, probabilities.tolist(), strict=True)
-    results = [_answer(acuity, category, fired, p, ref) for acuity, category, fired, p in rows]
+    # Inline comprehensions, not ``_answer`` per row: the call and keyword overhead was a tenth of
+    # the whole batch. The same fields in the same order (``Answer``).
+    distributions = [dict(zip(LEVELS, row, strict=True)) for row in probabilities.tolist()]
+    results: list[Answer] = [
+        {"acuity": a, "probabilities": p, "mci_category": c, "rules_fired": f, "model": ref}
+        for a, c, f, p in zip(*ruled, distributions, strict=True)
+    ]
     return {"results": results, "model": ref}

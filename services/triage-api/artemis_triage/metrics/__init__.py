@@ -7,7 +7,9 @@ URLs cannot grow the label set.
 
 import time
 from collections import Counter as TallyCounter
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping, Sequence
+from itertools import chain
+from operator import itemgetter
 from typing import Any
 
 from prometheus_client import CollectorRegistry, Counter, Gauge, Histogram, generate_latest
@@ -55,16 +57,13 @@ class TriageMetrics:
             "artemis_triage_model_ready", "1 when a verified model is loaded", registry=self.registry
         )
 
-    def observe_answers(self, answers: Iterable[Mapping[str, Any]]) -> None:
-        # Tallied first, then one ``labels().inc(n)`` per distinct label: a labelled increment costs
-        # microseconds (label lookup, lock), which for a batch of 1,000 added up to milliseconds.
-        levels: TallyCounter[int] = TallyCounter()
-        categories: TallyCounter[str] = TallyCounter()
-        rules: TallyCounter[str] = TallyCounter()
-        for answer in answers:
-            levels[answer["acuity"]] += 1
-            categories[answer["mci_category"]] += 1
-            rules.update(answer["rules_fired"])
+    def observe_answers(self, answers: Sequence[Mapping[str, Any]]) -> None:
+        # Tallied first (``Counter`` counts an iterator in C), then one ``labels().inc(n)`` per
+        # distinct label: a labelled increment costs microseconds (label lookup, lock), which for a
+        # batch of 1,000 added up to milliseconds.
+        levels = TallyCounter(map(itemgetter("acuity"), answers))
+        categories = TallyCounter(map(itemgetter("mci_category"), answers))
+        rules = TallyCounter(chain.from_iterable(map(itemgetter("rules_fired"), answers)))
         for level, count in levels.items():
             self.predictions.labels(level=str(level)).inc(count)
         for category, count in categories.items():
