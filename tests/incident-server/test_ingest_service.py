@@ -1,5 +1,6 @@
 """Ingest stores each message once, whatever the order or number of deliveries."""
 
+import json
 from collections.abc import Callable
 
 from helpers.hub import JPEG, detection, report, vitals
@@ -107,3 +108,26 @@ def test_the_same_robot_never_merges_its_own_encounters(session_factory: session
     _store(session_factory, [detection("r1", "a", 1, 10.0, 10.0), detection("r1", "b", 2, 10.5, 10.0)])
     with session_factory() as session:
         assert len(session.scalars(select(Victim).where(Victim.merged_into_id.is_(None))).all()) == 2
+
+
+def _logged(factory: sessionmaker[Session]) -> dict[str, object]:
+    with factory() as session:
+        return {r.message_id: r.payload for r in session.scalars(select(RobotMessageRecord))}
+
+
+def test_the_log_keeps_a_message_as_it_arrived_but_never_its_snapshot_bytes(
+    session_factory: sessionmaker[Session],
+) -> None:
+    as_sent = (
+        '{"kind": "status", "incident_id": "inc", "robot_id": "r1", "seq": 4, "battery_pct": 50, "mode":'
+        ' "idle", "pose": {"x_m": 1, "y_m": 2, "yaw_rad": 0}, "created_at": "2026-01-01T02:00:00+02:00"}'
+    )
+    status = RobotStatus.model_validate_json(as_sent)
+    sighting = detection("r1", "e1", 5, 2, 2, snapshot=Snapshot(jpeg=JPEG))
+    with transaction(session_factory) as session:
+        store_batch(
+            session, "inc", [status, sighting], sent={"r1:4": as_sent, "r1:5": sighting.model_dump_json()}
+        )
+    logged = _logged(session_factory)
+    assert logged["r1:4"] == json.loads(as_sent)  # no message_id, the robot's own offset: as sent
+    assert logged["r1:5"] == json.loads(sighting.model_dump_json(exclude={"snapshot": {"jpeg"}}))

@@ -1,13 +1,15 @@
 """Engine and sessions. SQLite runs in WAL mode with synchronous=FULL: these are patient records."""
 
 import json
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from datetime import UTC, datetime
 from typing import Any
 
 from sqlalchemy import DateTime, Dialect, Engine, TypeDecorator, create_engine, event
+from sqlalchemy.dialects.sqlite import DATETIME as SQLITE_DATETIME
 from sqlalchemy.orm import DeclarativeBase, Session, sessionmaker
+from sqlalchemy.types import TypeEngine
 
 
 class Base(DeclarativeBase):
@@ -55,6 +57,18 @@ def transaction(factory: sessionmaker[Session]) -> Iterator[Session]:
         yield session
 
 
+class _SqliteUtcText(SQLITE_DATETIME):
+    """The text SQLAlchemy's SQLite DATETIME writes ("2026-01-01 00:00:00.000000", microseconds
+    always, so text order is time order), made by one C call instead of a %-format of a dict: the
+    ingest binds several datetimes per message. Only ever given UTC datetimes (UtcDateTime)."""
+
+    def bind_processor(self, dialect: Dialect) -> Callable[[datetime | None], str | None]:
+        def process(value: datetime | None) -> str | None:
+            return None if value is None else value.isoformat(" ", "microseconds")[:26]
+
+        return process
+
+
 class UtcDateTime(TypeDecorator[datetime]):
     """Timezone-aware UTC datetimes on every backend (SQLite would hand back naive ones)."""
 
@@ -64,10 +78,17 @@ class UtcDateTime(TypeDecorator[datetime]):
     def __init__(self, timezone: bool = True) -> None:
         super().__init__(timezone=True)  # always aware, whatever a migration passes
 
+    def load_dialect_impl(self, dialect: Dialect) -> TypeEngine[Any]:
+        if dialect.name == "sqlite":
+            return _SqliteUtcText()  # type: ignore[no-untyped-call]  # SQLAlchemy's __init__ is untyped
+        return super().load_dialect_impl(dialect)
+
     def process_bind_param(self, value: datetime | None, dialect: Dialect) -> datetime | None:
-        if value is not None and value.tzinfo is None:
+        if value is None or value.tzinfo is UTC:  # contract values are UTC already
+            return value
+        if value.tzinfo is None:
             raise ValueError("naive datetime given to a UTC column")
-        return value.astimezone(UTC) if value is not None else None
+        return value.astimezone(UTC)
 
     def process_result_value(self, value: datetime | None, dialect: Dialect) -> datetime | None:
         if value is None:

@@ -7,7 +7,7 @@ and each changed victim or robot gets one stream event per batch. Payloads are e
 pydantic (``EncodedJson``), never dumped to dicts first: this loop runs thousands of times a second.
 """
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 from typing import Any, cast
@@ -65,9 +65,12 @@ class Batch:
             self.victims.append(victim)
 
 
-def insert_new(session: Session, messages: Sequence[RobotMessage]) -> set[str]:
+def insert_new(
+    session: Session, messages: Sequence[RobotMessage], sent: Mapping[str, str] | None = None
+) -> set[str]:
     """Log the messages; the ids of those not logged before. The unique key is the idempotency gate:
-    with several hubs on one database, the first to insert a message applies it, the others skip it."""
+    with several hubs on one database, the first to insert a message applies it, the others skip it.
+    ``sent``: message_id -> the JSON text it arrived as (already validated), logged as it is."""
     dialect = session.get_bind().dialect.name
     insert_fn = postgresql_insert if dialect == "postgresql" else sqlite_insert
     statement = (
@@ -75,18 +78,24 @@ def insert_new(session: Session, messages: Sequence[RobotMessage]) -> set[str]:
         .on_conflict_do_nothing(index_elements=["incident_id", "message_id"])
         .returning(RobotMessageRecord.message_id)
     )
-    received_at = utc_now()
-    return set(session.scalars(statement, [_record(m, received_at) for m in messages]))
+    received_at, sent = utc_now(), sent or {}
+    rows = [_record(m, received_at, sent.get(m.message_id)) for m in messages]
+    return set(session.scalars(statement, rows))
 
 
 def store_batch(
-    session: Session, incident_id: str, messages: Sequence[RobotMessage], policy: MergePolicy | None = None
+    session: Session,
+    incident_id: str,
+    messages: Sequence[RobotMessage],
+    policy: MergePolicy | None = None,
+    sent: Mapping[str, str] | None = None,
 ) -> list[RobotMessage]:
-    """Store the messages not seen before (duplicates inside the batch too); return those stored."""
+    """Store the messages not seen before (duplicates inside the batch too); return those stored.
+    ``sent`` maps message ids to the JSON text they arrived as, if known (see ``insert_new``)."""
     unique = _unique_in_order(_with_bundled_parts(messages), incident_id)
     if not unique:
         return []
-    new_ids = insert_new(session, unique)
+    new_ids = insert_new(session, unique, sent)
     fresh = [m for m in unique if m.message_id in new_ids]
     if not fresh:
         return []
@@ -133,7 +142,7 @@ def _with_bundled_parts(messages: Sequence[RobotMessage]) -> list[RobotMessage]:
     return expanded
 
 
-def _record(message: RobotMessage, received_at: datetime) -> dict[str, Any]:
+def _record(message: RobotMessage, received_at: datetime, sent: str | None) -> dict[str, Any]:
     return {
         "incident_id": message.incident_id,
         "message_id": message.message_id,
@@ -142,17 +151,18 @@ def _record(message: RobotMessage, received_at: datetime) -> dict[str, Any]:
         "kind": message.kind,
         "created_at": message.created_at,
         "received_at": received_at,
-        "payload": _payload(message),
+        "payload": _payload(message, sent),
     }
 
 
-def _payload(message: RobotMessage) -> EncodedJson:
-    """The message as JSON, less snapshot bytes (kept once, in the detection table)."""
+def _payload(message: RobotMessage, sent: str | None) -> EncodedJson:
+    """The message as the robot sent it, less snapshot bytes (kept once, in the detection table);
+    re-encoded only when it carries a snapshot or arrived some other way than as JSON text."""
     if isinstance(message, PersonDetection):
         return EncodedJson(message.model_dump_json(exclude={"snapshot": {"jpeg"}}))
     if isinstance(message, VictimReport):
         return EncodedJson(message.model_dump_json(exclude={"detection": {"snapshot": {"jpeg"}}}))
-    return EncodedJson(message.model_dump_json())
+    return EncodedJson(sent if sent is not None else message.model_dump_json())
 
 
 def _touch_robots(session: Session, incident_id: str, messages: Sequence[RobotMessage], batch: Batch) -> None:

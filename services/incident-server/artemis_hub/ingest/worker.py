@@ -11,7 +11,7 @@ import queue
 import threading
 import time
 from collections import defaultdict
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -111,21 +111,26 @@ class IngestWorker:
         return batch
 
     def _process(self, raw: Sequence[tuple[str, bytes]]) -> None:
-        messages = [m for m in (self._decode(key, payload) for key, payload in raw) if m is not None]
+        messages: list[RobotMessage] = []
+        sent: dict[str, str] = {}  # message_id -> the JSON text, logged as it arrived
+        for key, payload in raw:
+            if (decoded := self._decode(key, payload)) is not None:
+                messages.append(decoded[0])
+                sent.setdefault(decoded[0].message_id, decoded[1])
         with self.stats.lock:
             self.stats.received += len(raw)
         if not messages:
             return
         try:
-            self._commit(messages)
+            self._commit(messages, sent)
         except Exception:
             log.exception("batch commit failed; storing its %d messages one by one", len(messages))
             for message in messages:
-                self._commit_alone(message)
+                self._commit_alone(message, sent)
 
-    def _decode(self, key: str, payload: bytes) -> RobotMessage | None:
+    def _decode(self, key: str, payload: bytes) -> tuple[RobotMessage, str] | None:
         try:
-            return decode_message(key, payload)
+            return decode_message(key, payload), payload.decode()
         except (ValidationError, ValueError) as exc:
             log.warning("rejected message on %s: %s", key, exc)
             with self.stats.lock:
@@ -133,9 +138,9 @@ class IngestWorker:
                 self.stats.last_rejection = f"{key}: {str(exc)[:300]}"
             return None
 
-    def _commit(self, messages: Sequence[RobotMessage]) -> None:
+    def _commit(self, messages: Sequence[RobotMessage], sent: Mapping[str, str]) -> None:
         with transaction(self._factory) as session:
-            fresh = store_batch(session, self._incident_id, messages, self._policy)
+            fresh = store_batch(session, self._incident_id, messages, self._policy, sent)
         with self.stats.lock:
             self.stats.batches += 1
             self.stats.stored += len(fresh)
@@ -144,9 +149,9 @@ class IngestWorker:
         if fresh and self._on_stored is not None:
             self._on_stored(fresh)
 
-    def _commit_alone(self, message: RobotMessage) -> None:
+    def _commit_alone(self, message: RobotMessage, sent: Mapping[str, str]) -> None:
         try:
-            self._commit([message])
+            self._commit([message], sent)
         except Exception:
             log.exception("could not store %s; it stays unacknowledged", message.message_id)
             with self.stats.lock:
