@@ -13,10 +13,14 @@ from typing_extensions import TypedDict  # pydantic needs this one, not typing's
 
 from artemis_shared.triage import MciCategory, ModelRef, TriageRequest
 from artemis_triage import rules
+from artemis_triage.columns import numeric_columns
+from artemis_triage.model import encoding
 from artemis_triage.model.encoding import encode_batch, encode_one
 from artemis_triage.model.inference import OnnxModel
 from artemis_triage.model.metadata import LEVELS
 from artemis_triage.model.registry import model_ref
+
+NUMERIC = tuple(dict.fromkeys((*encoding.NUMERIC, *rules.esi.NUMERIC)))  # both lists, once each
 
 
 class Answer(TypedDict):
@@ -69,8 +73,9 @@ def assess_batch(requests: Sequence[TriageRequest], model: OnnxModel) -> BatchAn
     check it answers exactly what ``assess_one`` answers for each request.
     """
     ref = model_ref(model)
-    probabilities = model.probabilities(encode_batch(requests, model.metadata.preprocessing))
-    ruled = rules.apply_batch(requests, model.levels(probabilities).tolist())
+    numbers = numeric_columns(requests, NUMERIC)  # read once, for the encoder and the rules
+    probabilities = model.probabilities(encode_batch(requests, model.metadata.preprocessing, numbers))
+    ruled = rules.apply_batch(requests, model.levels(probabilities).tolist(), numbers)
     # Inline comprehensions, not ``_answer`` per row: the call and keyword overhead was a tenth of
     # the whole batch. The same fields in the same order (``Answer``).
     distributions = [dict(zip(LEVELS, row, strict=True)) for row in probabilities.tolist()]

@@ -12,8 +12,7 @@ The free-text complaint is mapped once per distinct text (``complaint_category``
 
 from collections.abc import Mapping, Sequence
 from functools import lru_cache
-from operator import attrgetter
-from typing import Any
+from typing import Any, Final
 
 import numpy as np
 import numpy.typing as npt
@@ -21,6 +20,7 @@ import numpy.typing as npt
 from artemis_shared import complaints
 from artemis_shared.triage import TriageRequest
 from artemis_triage import features
+from artemis_triage.columns import Columns, numeric_columns
 
 Spec = Mapping[str, Any]
 UNKNOWN_AGE_AS_YEARS = 30.0  # features._flags: unknown age takes the adult limits
@@ -42,15 +42,10 @@ def encode_one(request: TriageRequest, spec: Spec) -> npt.NDArray[Any]:
     return features.encode(request_fields(request), spec)[np.newaxis, :]
 
 
-def _columns(requests: Sequence[TriageRequest], names: Sequence[str]) -> dict[str, npt.NDArray[Any]]:
-    """One float column per named field, NaN where missing: a single ``attrgetter`` pass over the
-    requests (numpy turns None into NaN) instead of a Python loop per column."""
-    rows = list(map(attrgetter(*names), requests))
-    matrix = np.array(rows, dtype=np.float64).reshape(len(requests), len(names))
-    return dict(zip(names, matrix.T, strict=True))
+NUMERIC: Final = features.CONTINUOUS[:-1]  # read from the request; the last, shock index, is computed
 
 
-def _raw_continuous(columns: dict[str, npt.NDArray[Any]]) -> npt.NDArray[Any]:
+def _raw_continuous(columns: Columns) -> npt.NDArray[Any]:
     sbp = columns["systolic_bp_mmhg"]
     with np.errstate(divide="ignore", invalid="ignore"):
         shock_index = np.where(sbp > 0, columns["heart_rate_bpm"] / sbp, np.nan)
@@ -67,7 +62,7 @@ def _scaled(raw: npt.NDArray[Any], spec: Spec) -> npt.NDArray[Any]:
     return scaled
 
 
-def _danger_flags(columns: dict[str, npt.NDArray[Any]]) -> npt.NDArray[Any]:
+def _danger_flags(columns: Columns) -> npt.NDArray[Any]:
     age = np.nan_to_num(columns["age_years"], nan=UNKNOWN_AGE_AS_YEARS)
     bands = np.array(features.DANGER_ZONE, dtype=np.float64)
     band = np.searchsorted(bands[:, 0], age, side="right")  # first band with age < its upper bound
@@ -104,9 +99,12 @@ def _categorical(requests: Sequence[TriageRequest], spec: Spec) -> npt.NDArray[A
     )
 
 
-def encode_batch(requests: Sequence[TriageRequest], spec: Spec) -> npt.NDArray[Any]:
-    """An (n, n_features) float32 matrix equal, row for row, to ``features.encode``."""
-    columns = _columns(requests, features.CONTINUOUS[:-1])
+def encode_batch(
+    requests: Sequence[TriageRequest], spec: Spec, numbers: Columns | None = None
+) -> npt.NDArray[Any]:
+    """An (n, n_features) float32 matrix equal, row for row, to ``features.encode``; ``numbers``
+    holds the ``NUMERIC`` columns when the caller has read them already."""
+    columns = numeric_columns(requests, NUMERIC) if numbers is None else numbers
     raw = _raw_continuous(columns)
     matrix = np.column_stack(
         [_scaled(raw, spec), np.isnan(raw[:, :-1]), _danger_flags(columns), _categorical(requests, spec)]

@@ -6,6 +6,7 @@ from typing import NamedTuple
 import numpy as np
 
 from artemis_shared.triage import MciCategory, TriageRequest
+from artemis_triage.columns import Columns
 from artemis_triage.rules import esi, mci
 
 ACUITY_1_IS_IMMEDIATE = "mci_acuity_1_is_immediate"
@@ -50,9 +51,12 @@ _CATEGORIES = np.array([step.category for step in mci.DECISIONS], dtype=object)
 _STEP_NAMES = [step.name for step in mci.DECISIONS]
 
 
-def apply_batch(requests: Sequence[TriageRequest], model_acuities: Sequence[int]) -> RuledBatch:
-    """``apply`` for each request, on whole columns: the ESI floors, the colour and the level-1 rule."""
-    reading = esi.Reading.of_batch(requests)
+def apply_batch(
+    requests: Sequence[TriageRequest], model_acuities: Sequence[int], numbers: Columns | None = None
+) -> RuledBatch:
+    """``apply`` for each request, on whole columns: the ESI floors, the colour and the level-1 rule.
+    ``numbers``: the ``esi.NUMERIC`` columns, when the caller has read them already."""
+    reading = esi.Reading.of_batch(requests, numbers)
     caps, fired = esi.floors(reading)
     acuities = np.minimum(np.asarray(model_acuities, dtype=np.int64), caps)
     decisions = mci.colour_batch(reading)

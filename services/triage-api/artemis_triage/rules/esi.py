@@ -29,7 +29,6 @@ A missing vital never fires a rule.
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from operator import attrgetter
 from typing import Any, Final, NamedTuple
 
 import numpy as np
@@ -37,6 +36,7 @@ import numpy.typing as npt
 
 from artemis_shared.messages import MentalStatus
 from artemis_shared.triage import TriageRequest
+from artemis_triage.columns import Columns, numeric_columns
 
 ADULT_FROM_YEARS: Final = 8.0  # the reference's "over 8 years" band; 8.0 itself counts as adult
 FEVER_C: Final = 38.0
@@ -64,7 +64,7 @@ AVPU: Final = {
     MentalStatus.UNRESPONSIVE: 3.0,
 }
 VERBAL, PAIN = AVPU[MentalStatus.VERBAL], AVPU[MentalStatus.PAIN]
-_READ: Final = attrgetter(
+NUMERIC: Final = (
     "age_years",
     "heart_rate_bpm",
     "resp_rate_per_min",
@@ -72,7 +72,7 @@ _READ: Final = attrgetter(
     "systolic_bp_mmhg",
     "temperature_c",
     "ambulatory",  # True/False/None -> 1/0/NaN
-)
+)  # the fields ``Reading.of_batch`` reads as columns
 Values = Any  # a float for one patient, a numpy column for a batch
 
 
@@ -108,12 +108,10 @@ class Reading(NamedTuple):
         return cls(_value(r.age_years), adult, hr, rr, spo2, sbp, temp, avpu, danger_hr, danger_rr, walks)
 
     @classmethod
-    def of_batch(cls, requests: Sequence[TriageRequest]) -> "Reading":
-        # One attrgetter pass for all the numbers (numpy turns None into NaN), not a loop per column.
-        rows = list(map(_READ, requests))
-        age, hr, rr, spo2, sbp, temp, ambulatory = (
-            np.array(rows, dtype=np.float64).reshape(len(requests), -1).T
-        )
+    def of_batch(cls, requests: Sequence[TriageRequest], numbers: Columns | None = None) -> "Reading":
+        """``numbers``: the ``NUMERIC`` columns, when the caller has read them already."""
+        columns = numeric_columns(requests, NUMERIC) if numbers is None else numbers
+        age, hr, rr, spo2, sbp, temp, ambulatory = (columns[name] for name in NUMERIC)
         bands = np.array(DANGER_ZONE)
         # The first band whose upper age bound is above the age; unknown age -> the adult band.
         band = np.searchsorted(bands[:, 0], np.nan_to_num(age, nan=ADULT_FROM_YEARS), side="right")
