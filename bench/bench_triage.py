@@ -8,12 +8,15 @@ against a real uvicorn process on 127.0.0.1; and, in the same run, a naive basel
 * Closed loop: ``concurrency`` clients each send their next request as soon as the last answer
   arrived. Open loop: requests are sent on a fixed 500/s schedule whatever the answers do; the
   generator's own lateness is reported so a slow generator cannot hide as a fast server.
-* Latency is what the client sees, from send to the last byte of the answer.
+* Latency is what the client sees, from send to the last byte of the answer. Bodies are encoded
+  once, before the clock starts: the client's own JSON encoding (about 1 ms for a 1,000-item batch)
+  is not the server's time, and with one connection it would sit in series with it.
 * Baseline: the same weights, run per request the naive way: a FastAPI ``def`` endpoint (thread
   hop), pandas for the row, ``features.encode_rows``, the ONNX graph re-executed node by node in
   eager PyTorch, and response validation through ``response_model``.
-* In process: rows/s of the serving core (encode, onnxruntime, decision, rules, response
-  validation) without HTTP, and per-request inference time of onnxruntime vs the PyTorch baseline.
+* In process: rows/s of the serving core (request validation, encode, onnxruntime, decision, rules,
+  response serialisation) without HTTP, and per-request inference time of onnxruntime vs the
+  PyTorch baseline.
 * Quality side figures on KTAS (``../shared/data/ktas``): how often the safety rules changed the
   model's level, and how often worsening one vital made the trained model's answer less urgent
   (the service guarantees monotonicity only where the rules fire; see
@@ -41,8 +44,9 @@ import aiohttp
 import numpy as np
 import numpy.typing as npt
 
-from artemis_shared.triage import TriageBatchRequest, TriageBatchResponse, TriageRequest, TriageResponse
-from artemis_triage.assessment.service import assess_batch, assess_one
+from artemis_shared.triage import TriageRequest
+from artemis_triage.assessment.service import ANSWER_JSON, BATCH_JSON, assess_batch, assess_one
+from artemis_triage.assessment.views import BATCH_REQUEST
 from artemis_triage.config import DEFAULT_MODEL_DIR
 from artemis_triage.model.encoding import encode_batch, encode_one
 from artemis_triage.model.inference import OnnxModel
@@ -69,6 +73,8 @@ PATIENTS: list[dict[str, Any]] = [
     {"age_years": 6, "resp_rate_per_min": 32, "heart_rate_bpm": 130, "mental_status": "verbal"},
     {"spo2_pct": 97, "heart_rate_bpm": 72, "resp_rate_per_min": 14},
 ]
+BODIES = [json.dumps(patient).encode() for patient in PATIENTS]
+JSON_HEADERS = {"content-type": "application/json"}
 
 
 def _free_port() -> int:
@@ -147,16 +153,16 @@ def _session(base: str, connections: int) -> aiohttp.ClientSession:
     return aiohttp.ClientSession(base, connector=connector, timeout=aiohttp.ClientTimeout(total=30))
 
 
-async def _post(session: aiohttp.ClientSession, path: str, body: Any, latencies: list[float]) -> bool:
+async def _post(session: aiohttp.ClientSession, path: str, body: bytes, latencies: list[float]) -> bool:
     started = time.perf_counter()
-    async with session.post(path, json=body) as response:
+    async with session.post(path, data=body, headers=JSON_HEADERS) as response:
         await response.read()
         latencies.append(time.perf_counter() - started)
         return response.status == 200
 
 
 async def _warm_up(session: aiohttp.ClientSession) -> None:
-    for body in PATIENTS:  # connections open, code paths hot
+    for body in BODIES:  # connections open, code paths hot
         await _post(session, "/v1/triage", body, [])
 
 
@@ -169,7 +175,7 @@ async def _closed_loop(base: str, concurrency: int, total: int) -> dict[str, flo
         async def worker(offset: int) -> None:
             nonlocal errors
             for i in range(offset, total, concurrency):
-                if not await _post(session, "/v1/triage", PATIENTS[i % len(PATIENTS)], latencies):
+                if not await _post(session, "/v1/triage", BODIES[i % len(BODIES)], latencies):
                     errors += 1
 
         started = time.perf_counter()
@@ -198,7 +204,7 @@ async def _open_loop(base: str, rate_rps: float, duration_s: float) -> dict[str,
 
         async def one(i: int, due: float) -> None:
             lateness.append(time.perf_counter() - due)
-            results.append(await _post(session, "/v1/triage", PATIENTS[i % len(PATIENTS)], latencies))
+            results.append(await _post(session, "/v1/triage", BODIES[i % len(BODIES)], latencies))
 
         tasks = []
         started = time.perf_counter()
@@ -213,17 +219,25 @@ async def _open_loop(base: str, rate_rps: float, duration_s: float) -> dict[str,
     return figures
 
 
-async def _batches(base: str, rows: int, repeats: int) -> dict[str, float]:
-    body = {"items": [PATIENTS[i % len(PATIENTS)] for i in range(rows)]}
+async def _batches(base: str, rows: int, repeats: int, concurrency: int = 1) -> dict[str, float]:
+    """Closed loop over ``concurrency`` connections. With one, the server idles while the client
+    reads an answer and sends the next batch; with two, the next batch is already waiting."""
+    body = json.dumps({"items": [PATIENTS[i % len(PATIENTS)] for i in range(rows)]}).encode()
     latencies: list[float] = []
-    async with _session(base, 1) as session:
+    async with _session(base, concurrency) as session:
         await _post(session, "/v1/triage/batch", body, [])
+
+        async def worker(count: int) -> list[bool]:
+            return [await _post(session, "/v1/triage/batch", body, latencies) for _ in range(count)]
+
         started = time.perf_counter()
-        ok = [await _post(session, "/v1/triage/batch", body, latencies) for _ in range(repeats)]
+        answers = await asyncio.gather(*(worker(repeats // concurrency) for _ in range(concurrency)))
+        ok = [answered for per_worker in answers for answered in per_worker]
         elapsed = time.perf_counter() - started
     return {
         "rows_per_request": rows,
-        "requests": repeats,
+        "concurrency": concurrency,
+        "requests": len(ok),
         "errors": ok.count(False),
         "rows_per_s": round(rows * repeats / elapsed),
         "p50_ms": round(float(np.median(latencies)) * 1000, 2),
@@ -391,14 +405,11 @@ def _in_process_figures(model: OnnxModel, model_dir: Path) -> dict[str, Any]:
     replay = TorchReplay(model_dir / "model.onnx")
     big = np.repeat(matrix, 1000, axis=0)
 
-    def endpoint_work() -> bytes:  # what POST /v1/triage/batch does, minus HTTP
-        batch = TriageBatchRequest.model_validate_json(body)
-        return TriageBatchResponse.model_validate(assess_batch(batch.items, model)).model_dump_json().encode()
+    def endpoint_work() -> bytes:  # what POST /v1/triage/batch does, minus HTTP and metrics
+        return BATCH_JSON.dump_json(assess_batch(BATCH_REQUEST.validate_json(body).items, model))
 
     return {
-        "single_assess_us": _per_call_us(
-            lambda: TriageResponse.model_validate(assess_one(requests[0], model)), 2000
-        ),
+        "single_assess_us": _per_call_us(lambda: ANSWER_JSON.dump_json(assess_one(requests[0], model)), 2000),
         "onnxruntime_one_row_us": _per_call_us(lambda: model.probabilities(matrix), 5000),
         "torch_replay_one_row_us": _per_call_us(lambda: replay(matrix), 2000),
         "onnxruntime_only_rows_per_s": _rows_per_s(lambda: model.probabilities(big), 1000, 200),
@@ -495,7 +506,8 @@ def run() -> dict[str, Any]:
         # The floor of this generator + HTTP stack: an endpoint that does no work at all.
         figures["floor_get_healthz_c1"] = asyncio.run(_floor(base, 2000))
         figures["service"] = _http_figures(base, pid, ((1, 2000), (8, 4000), (32, 4000)), 10.0)
-        figures["service"]["batch_1000"] = _measured(pid, partial(_run, _batches, base, 1000, 40))
+        figures["service"]["batch_1000"] = _measured(pid, partial(_run, _batches, base, 1000, 100))
+        figures["service"]["batch_1000_c2"] = _measured(pid, partial(_run, _batches, base, 1000, 100, 2))
     figures["naive_baseline"] = _baseline_figures(model_dir)
     figures["in_process"] = _in_process_figures(state.model, model_dir)
     figures["quality_ktas"] = _quality_figures(state.model)
