@@ -5,7 +5,9 @@ from one thread (or under a lock). Hooks for the interview (issue #7):
 
 * ``World.speech_responder`` — set it to a callable ``(world, robot_id, text) -> MicAudio | None``.
   When a robot speaks, ``World.on_speech`` calls it; whatever audio it returns is queued for that
-  robot's microphone, and ``World.listen`` hands it out (silence when nothing is queued). Use
+  robot's microphone, and ``World.listen`` hands it out (silence when nothing is queued). Sound is
+  live: what the robot did not record before it spoke again is gone, so a reply to the closing
+  words ("Thank you, help is on the way") cannot turn up as the next victim's first answer. Use
   ``World.victim_in_front(robot_id)`` to learn which victim the robot is talking to.
 * ``World.set_arm_raised(victim_id, raised)`` — moves the victim's arm in the rendered image, so
   "Can you raise your arm?" can change what the camera (and BlazePose) sees.
@@ -169,6 +171,7 @@ class World:
         """The robot said ``text``; ask the responder for an answer to queue. Returns the speech time."""
         self._check(robot_id)
         self.spoken.append((self.time_s, robot_id, text))
+        self._mic[robot_id].clear()
         if self.speech_responder is not None:
             answer = self.speech_responder(self, robot_id, text)
             if answer is not None:

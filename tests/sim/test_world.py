@@ -80,6 +80,16 @@ def test_speech_hook_queues_the_responders_audio_for_that_robots_mic(world: Worl
     world.speech_responder = None
 
 
+def test_an_answer_the_robot_did_not_record_is_gone_when_it_speaks_again(world: World) -> None:
+    answers = iter([1, 2])
+    world.speech_responder = lambda _w, _r, _t: MicAudio(16_000, np.full(160, next(answers), dtype=np.int16))
+    world.on_speech("r1", "Thank you. Help is on the way.")  # the reply is never listened to
+    world.on_speech("r1", "Can you hear me?")
+    assert world.listen("r1", 1.0).samples.tolist() == [2] * 160  # the answer to this question
+    assert not world.listen("r1", 0.5).samples.any()
+    world.speech_responder = None
+
+
 def test_raising_the_arm_moves_it_up(world: World) -> None:
     before = float(world.model.geom("victim_v1_arm").pos[2])
     world.set_arm_raised("v1", True)
