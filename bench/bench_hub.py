@@ -3,7 +3,11 @@ versus the naive one-commit-per-message path in the same run; and robot-publish 
 delivery latency with 20 robots reporting.
 
 Each case starts a real `artemis-hub` process, publishes a bounded number of real contract messages
-from N Zenoh sessions (one per robot), and times until the hub has stored them all.
+from N Zenoh sessions (one per robot), and times from the first publish until the hub has
+acknowledged them all: a HubAck goes out only after the commit that stored a message, so the last
+ack is the moment the last message was durably stored, seen from the robots' side as a real robot
+sees it. The messages are built and encoded before the clock starts (a robot encodes its own on
+its own CPU; here the robots share the hub's cores), and the sessions have met the hub by then.
 """
 
 import json
@@ -23,8 +27,9 @@ import psycopg
 import zenoh
 from websockets.sync.client import connect
 
-from artemis_shared.keys import encode_message, key_for
+from artemis_shared.keys import encode_message, hub_ack_key, key_for
 from artemis_shared.messages import (
+    HubAck,
     Measurement,
     Pose2D,
     PoseSample,
@@ -56,7 +61,8 @@ def _get(url: str) -> Any:
 
 
 class Hub:
-    def __init__(self, database_url: str, batch_max: int, log: Path) -> None:
+    def __init__(self, database_url: str, batch_max: int | None, log: Path) -> None:
+        """batch_max None: the hub's default."""
         self.port, self.zenoh_port = _free_port(), _free_port()
         env = {
             **os.environ,
@@ -64,9 +70,10 @@ class Hub:
             "ARTEMIS_TOKENS": f"admin:bench:{ADMIN}",
             "ARTEMIS_ZENOH__LISTEN": f'["tcp/127.0.0.1:{self.zenoh_port}"]',
             "ARTEMIS_INCIDENT_ID": "bench",
-            "ARTEMIS_INGEST_BATCH_MAX": str(batch_max),
             "ARTEMIS_TRIAGE_URL": f"http://127.0.0.1:{_free_port()}",
         }
+        if batch_max is not None:
+            env["ARTEMIS_INGEST_BATCH_MAX"] = str(batch_max)
         self.process = subprocess.Popen(
             [str(BIN / "artemis-hub"), "--port", str(self.port)],
             env=env,
@@ -113,32 +120,73 @@ def _message(robot: str, seq: int) -> RobotMessage:
     return RobotStatus(**ids, pose=pose, battery_pct=90, mode="searching")
 
 
-def _publish(zenoh_port: int, robot: str, count: int) -> None:
-    session = open_session(ZenohSettings(connect=[f"tcp/127.0.0.1:{zenoh_port}"]))
-    try:
-        time.sleep(0.5)  # let the session meet the hub
-        for seq in range(count):
-            message = _message(robot, seq)
-            session.put(
-                key_for(message), encode_message(message), congestion_control=zenoh.CongestionControl.BLOCK
-            )
-    finally:
-        close_session(session)
+class Robot:
+    """One robot's Zenoh session, its messages (encoded up front) and the seqs the hub has acked."""
+
+    def __init__(self, zenoh_port: int, robot_id: str, count: int) -> None:
+        self.payloads = [
+            (key_for(m), encode_message(m)) for m in (_message(robot_id, s) for s in range(count))
+        ]
+        self.acked: set[int] = set()
+        self.done = threading.Event()
+        self.done_at = 0.0
+        self._lock = threading.Lock()
+        self.session = open_session(ZenohSettings(connect=[f"tcp/127.0.0.1:{zenoh_port}"]))
+        self._acks: Any = self.session.declare_subscriber(hub_ack_key("bench", robot_id), self._on_ack)
+
+    def _on_ack(self, sample: Any) -> None:
+        seqs = HubAck.model_validate_json(sample.payload.to_bytes()).seqs
+        with self._lock:
+            self.acked.update(seqs)
+            if len(self.acked) == len(self.payloads) and not self.done.is_set():
+                self.done_at = time.perf_counter()
+                self.done.set()
+
+    def publish(self, go: threading.Event) -> None:
+        go.wait()
+        for key, payload in self.payloads:
+            self.session.put(key, payload, congestion_control=zenoh.CongestionControl.BLOCK)
+
+    def close(self) -> None:
+        self._acks.undeclare()
+        close_session(self.session)
 
 
-def ingest_rate(database_url: str, robots: int, per_robot: int, batch_max: int, log: Path) -> dict[str, Any]:
+def _wait_for_acks(hub: Hub, robots: list[Robot], total: int, timeout_s: float) -> None:
+    """Until every message is acked; fails loudly (never a made-up figure) if the hub stored them
+    all but some acks never came (acks are sent without blocking, so Zenoh may drop one)."""
+    deadline, all_stored_at = time.monotonic() + timeout_s, None
+    while not all(r.done.wait(timeout=1.0) for r in robots):
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"hub stored {hub.stored()} of {total} in {timeout_s} s")
+        if all_stored_at is None and hub.stored() >= total:
+            all_stored_at = time.monotonic()
+        if all_stored_at is not None and time.monotonic() - all_stored_at > 5:
+            missing = total - sum(len(r.acked) for r in robots)
+            raise RuntimeError(f"all {total} stored but {missing} acks never arrived")
+
+
+def ingest_rate(
+    database_url: str, robots: int, per_robot: int, batch_max: int | None, log: Path
+) -> dict[str, Any]:
     hub = Hub(database_url, batch_max, log)
+    fleet: list[Robot] = []
     try:
         total = robots * per_robot
-        threads = [
-            threading.Thread(target=_publish, args=(hub.zenoh_port, f"r{i}", per_robot))
-            for i in range(robots)
-        ]
-        started = time.perf_counter()
+        fleet = [Robot(hub.zenoh_port, f"r{i}", per_robot) for i in range(robots)]
+        time.sleep(0.5)  # the sessions meet the hub and its acks find their subscribers
+        go = threading.Event()
+        threads = [threading.Thread(target=robot.publish, args=(go,)) for robot in fleet]
         for thread in threads:
             thread.start()
-        hub._wait(lambda: hub.stored() >= total, timeout_s=240)
-        elapsed = time.perf_counter() - started - 0.5  # less the publishers' connection pause
+        started = time.perf_counter()
+        go.set()
+        _wait_for_acks(hub, fleet, total, timeout_s=240)
+        elapsed = max(robot.done_at for robot in fleet) - started
+        if hub.stored() != total:
+            raise RuntimeError(f"hub reports {hub.stored()} stored, {total} sent")
+        for thread in threads:
+            thread.join()
         return {
             "messages": total,
             "robots": robots,
@@ -146,6 +194,8 @@ def ingest_rate(database_url: str, robots: int, per_robot: int, batch_max: int, 
             "msgs_per_s": round(total / elapsed),
         }
     finally:
+        for robot in fleet:
+            robot.close()
         hub.stop()
 
 
