@@ -4,7 +4,9 @@ MuJoCo's sensors are exact, so the world adds the errors a real body has: gyro w
 bias that starts unknown (the agent calibrates it at rest) and then wanders as a random walk, which
 is what makes dead reckoning drift; accelerometer noise and bias; and range noise that grows with
 distance. Numbers are in the range of consumer MEMS parts (e.g. the Go1's BMI088 class) and
-HC-SR04-like rangers.
+HC-SR04-like rangers. Leg odometry (the body velocity a legged robot's controller estimates from
+its joints, the Go1's ``HighState.velocity``) gets a per-robot scale error and white noise: it
+slips a little, but it knows when the body is not moving, which a velocity command cannot.
 """
 
 import math
@@ -60,6 +62,27 @@ class ImuErrorState:
             for v, b in zip(accel, self.accel_bias, strict=True)
         )
         return (g[0], g[1], g[2]), (a[0], a[1], a[2])
+
+
+@dataclass(frozen=True)
+class OdometryNoiseModel:
+    scale_sd: float = 0.03  # per-robot, per-axis scale error (feet slip, leg length)
+    white_m_s: float = 0.02  # per sample
+
+
+class OdometryErrorState:
+    """One robot's leg-odometry errors: a fixed scale error per axis, then white noise."""
+
+    def __init__(self, model: OdometryNoiseModel, rng: random.Random) -> None:
+        self.model, self.rng = model, rng
+        self.scale = (1 + rng.gauss(0, model.scale_sd), 1 + rng.gauss(0, model.scale_sd))
+
+    def corrupt(self, velocity: tuple[float, float]) -> tuple[float, float]:
+        white = self.model.white_m_s
+        return (
+            velocity[0] * self.scale[0] + self.rng.gauss(0, white),
+            velocity[1] * self.scale[1] + self.rng.gauss(0, white),
+        )
 
 
 def noisy_range(true_m: float, model: RangeNoiseModel, rng: random.Random) -> float:

@@ -94,7 +94,14 @@ class WorldServer:
             imu = self.world.imu(rid)
             t = self.world.time_s
             self._publishers[f"{rid}/imu"].put(
-                dumps({"t": t, "gyro": list(imu.gyro_rad_s), "accel": list(imu.accel_m_s2)})
+                dumps(
+                    {
+                        "t": t,
+                        "gyro": list(imu.gyro_rad_s),
+                        "accel": list(imu.accel_m_s2),
+                        "velocity": list(imu.body_velocity_m_s),
+                    }
+                )
             )
             self._publishers[f"{rid}/range"].put(
                 dumps({"t": t, "range_m": self.world.range_m(rid), "max_range_m": 4.0})

@@ -35,7 +35,14 @@ from artemis_sim.mjcf import (
     build_mjcf,
     horizontal_fov_rad,
 )
-from artemis_sim.noise import ImuErrorState, ImuNoiseModel, RangeNoiseModel, noisy_range
+from artemis_sim.noise import (
+    ImuErrorState,
+    ImuNoiseModel,
+    OdometryErrorState,
+    OdometryNoiseModel,
+    RangeNoiseModel,
+    noisy_range,
+)
 from artemis_sim.scene import Scene, SceneVictim
 
 MIC_RATE_HZ = 16_000
@@ -53,6 +60,7 @@ class ImuSample:
     t: float
     gyro_rad_s: tuple[float, float, float]
     accel_m_s2: tuple[float, float, float]
+    body_velocity_m_s: tuple[float, float] = (0.0, 0.0)  # leg odometry: forward, left
 
 
 SpeechResponder = Callable[["World", str, str], MicAudio | None]
@@ -71,6 +79,7 @@ class World:
         seed: int = 0,
         imu_noise: ImuNoiseModel | None = None,
         range_noise: RangeNoiseModel | None = None,
+        odometry_noise: OdometryNoiseModel | None = None,
     ) -> None:
         xml, assets = build_mjcf(scene, robots)
         self.scene = scene
@@ -81,6 +90,10 @@ class World:
         self._range_noise = range_noise or RangeNoiseModel()
         noise = imu_noise or ImuNoiseModel()
         self._imu = {rid: ImuErrorState(noise, random.Random(f"{seed}:{rid}")) for rid in self.robot_ids}
+        legs = odometry_noise or OdometryNoiseModel()
+        self._legs = {
+            rid: OdometryErrorState(legs, random.Random(f"{seed}:{rid}:legs")) for rid in self.robot_ids
+        }
         self._commands = {rid: (0.0, 0.0, 0.0) for rid in self.robot_ids}
         self._mic: dict[str, deque[MicAudio]] = {rid: deque() for rid in self.robot_ids}
         self._victims = {v.victim_id: v for v in scene.victims}
@@ -156,14 +169,24 @@ class World:
         return min(hits) if hits else None
 
     def imu(self, robot_id: str) -> ImuSample:
-        """Gyro (rad/s) and accelerometer (m/s^2, gravity included) in the body frame, with errors."""
+        """Gyro (rad/s), accelerometer (m/s^2, gravity included) and leg-odometry velocity (m/s), in
+        the body frame, with errors."""
         self._check(robot_id)
         g = self.data.sensor(f"{robot_id}_gyro").data
         a = self.data.sensor(f"{robot_id}_accel").data
         gyro, accel = self._imu[robot_id].corrupt(
             self.time_s, (float(g[0]), float(g[1]), float(g[2])), (float(a[0]), float(a[1]), float(a[2]))
         )
-        return ImuSample(t=self.time_s, gyro_rad_s=gyro, accel_m_s2=accel)
+        return ImuSample(
+            t=self.time_s, gyro_rad_s=gyro, accel_m_s2=accel, body_velocity_m_s=self._legs_say(robot_id)
+        )
+
+    def _legs_say(self, robot_id: str) -> tuple[float, float]:
+        j = self.data.joint
+        vx, vy = float(j(f"{robot_id}_x").qvel[0]), float(j(f"{robot_id}_y").qvel[0])
+        yaw = self.pose(robot_id)[2]
+        c, s = math.cos(yaw), math.sin(yaw)  # site frame -> body frame
+        return self._legs[robot_id].corrupt((c * vx + s * vy, -s * vx + c * vy))
 
     # --- speech and victims -------------------------------------------------------------------
 

@@ -44,6 +44,17 @@ def test_sideways_command_moves_left_in_the_body_frame() -> None:
     assert dr.pose.x_m == pytest.approx(-1.0) and dr.pose.y_m == pytest.approx(0.0, abs=1e-9)
 
 
+def test_leg_odometry_wins_over_the_command_so_pushing_against_rubble_does_not_move_the_estimate() -> None:
+    dr = DeadReckoner(Pose(0.0, 0.0, 0.0))
+    walking = VelocityCommand(0.5, 0.0, 0.0)
+    for k in range(11):  # 1 s walking freely, the legs agree with the command
+        dr.update(k * 0.1, 0.0, walking, (0.5, 0.0))
+    for k in range(11, 51):  # 4 s pressed against a wall: still commanded forward, the legs say 0
+        dr.update(k * 0.1, 0.0, walking, (0.0, 0.0))
+    assert dr.pose.x_m == pytest.approx(0.525, abs=0.01)  # 0.5 m, plus half a step of slowing down
+    assert dr.distance_m == pytest.approx(dr.pose.x_m)
+
+
 def test_gyro_bias_needs_samples() -> None:
     with pytest.raises(ValueError, match="still_yaw_rates"):
         gyro_bias([])

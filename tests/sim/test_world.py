@@ -40,12 +40,16 @@ def test_velocity_commands_move_the_planar_base(world: World) -> None:
     assert 0.8 < x1 - x0 < 1.05 and abs(y1 - y0) < 0.05 and abs(yaw) < 0.05
 
 
-def test_rubble_stops_the_robot(world: World) -> None:
+def test_rubble_stops_the_robot_and_its_legs_know(world: World) -> None:
     world.set_command("r2", 0.8, 0.0, 0.0)
-    world.step(8.0)
+    world.step(1.0)
+    walking = np.mean([world.imu("r2").body_velocity_m_s[0] for _ in range(20)])
+    world.step(7.0)
+    pressed = np.mean([world.imu("r2").body_velocity_m_s[0] for _ in range(20)])
     world.set_command("r2", 0.0, 0.0, 0.0)
     x, _, _ = world.pose("r2")
     assert x < 6.0 - 0.3  # the box starts at x = 6, the body's half length is 0.32
+    assert abs(walking - 0.8) < 0.1 and abs(pressed) < 0.05  # leg odometry: moving, then not
 
 
 def test_rangefinder_sees_the_person_ahead_and_the_camera_renders(world: World) -> None:

@@ -31,6 +31,9 @@ class ImuReading:
     t: float
     gyro_rad_s: tuple[float, float, float]
     accel_m_s2: tuple[float, float, float]
+    # Leg odometry (forward, left m/s) when the body estimates it (the Go1's HighState.velocity);
+    # dead reckoning then trusts it over the velocity command, which knows nothing of rubble.
+    body_velocity_m_s: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)

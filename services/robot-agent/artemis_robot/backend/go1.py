@@ -190,7 +190,8 @@ class Go1Backend:
 
     def imu(self) -> ImuReading:
         state = self.state()
-        return ImuReading(state.t, state.gyro_rad_s, state.accel_m_s2)
+        legs = (state.velocity_m_s[0], state.velocity_m_s[1])  # the controller's leg odometry
+        return ImuReading(state.t, state.gyro_rad_s, state.accel_m_s2, legs)
 
     def battery_pct(self) -> float:
         return float(min(100, max(0, self.state().battery_soc_pct)))

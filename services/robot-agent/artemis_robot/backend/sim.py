@@ -35,7 +35,7 @@ class LockstepSimBackend:
 
     def imu(self) -> ImuReading:
         sample = self.world.imu(self.robot_id)
-        return ImuReading(sample.t, sample.gyro_rad_s, sample.accel_m_s2)
+        return ImuReading(sample.t, sample.gyro_rad_s, sample.accel_m_s2, sample.body_velocity_m_s)
 
     def command(self, cmd: VelocityCommand) -> None:
         self.world.set_command(self.robot_id, cmd.vx_m_s, cmd.vy_m_s, cmd.yaw_rate_rad_s)
@@ -104,8 +104,9 @@ class ZenohSimBackend:
 
     def _on_imu(self, sample: Any) -> None:
         value = loads(sample.payload.to_bytes())
-        g, a = value["gyro"], value["accel"]
-        reading = ImuReading(float(value["t"]), (g[0], g[1], g[2]), (a[0], a[1], a[2]))
+        g, a, v = value["gyro"], value["accel"], value.get("velocity")
+        legs = (float(v[0]), float(v[1])) if v else None  # an older world sends none
+        reading = ImuReading(float(value["t"]), (g[0], g[1], g[2]), (a[0], a[1], a[2]), legs)
         with self._cond:
             self._imu = reading
             self._cond.notify_all()

@@ -1,9 +1,12 @@
-"""Dead reckoning: heading from the gyro, translation from the velocity command.
+"""Dead reckoning: heading from the gyro, translation from leg odometry (else the command).
 
-The Go1's high-level API (and our simulated body) takes a body-frame velocity; the gyro gives
-the heading far better than integrating commanded yaw. The gyro's turn-on bias is estimated while
-the robot stands still at the start (``calibrate``); what is left of it, and every slip or push
-against rubble the command does not know about, is the drift that bench/bench_search.py measures.
+The gyro gives the heading far better than integrating commanded yaw. Translation comes from the
+body's own velocity estimate when it has one (the Go1's leg odometry, HighState.velocity; the
+simulated body's noisy equivalent): a robot pushing against rubble it has not seen is then known
+not to move. Without one, the velocity command held over the interval is integrated, and every
+push against rubble becomes drift. The gyro's turn-on bias is estimated while the robot stands
+still at the start (``calibrate``); what is left of it, and leg slip, is the drift that
+bench/bench_localisation.py measures.
 """
 
 import math
@@ -34,14 +37,22 @@ class DeadReckoner:
         self.distance_m = 0.0
         self._t: float | None = None
         self._cmd = VelocityCommand(0.0, 0.0, 0.0)
+        self._legs: tuple[float, float] | None = None
 
-    def update(self, t: float, yaw_rate_rad_s: float, command: VelocityCommand) -> Pose:
-        """Advance to time t with the gyro's yaw rate; ``command`` is what was sent just now."""
+    def update(
+        self,
+        t: float,
+        yaw_rate_rad_s: float,
+        command: VelocityCommand,
+        body_velocity_m_s: tuple[float, float] | None = None,
+    ) -> Pose:
+        """Advance to time t with the gyro's yaw rate and, when known, the measured body velocity;
+        ``command`` is what was sent just now."""
         if self._t is not None and t > self._t:
             dt = t - self._t
             yaw_mid = self.pose.yaw_rad + (yaw_rate_rad_s - self.bias) * dt / 2
             c, s = math.cos(yaw_mid), math.sin(yaw_mid)
-            vx, vy = self._cmd.vx_m_s, self._cmd.vy_m_s
+            vx, vy = self._velocity_over_interval(body_velocity_m_s)
             self.pose = Pose(
                 x_m=self.pose.x_m + (c * vx - s * vy) * dt,
                 y_m=self.pose.y_m + (s * vx + c * vy) * dt,
@@ -49,5 +60,11 @@ class DeadReckoner:
             )
             self.distance_m += math.hypot(vx, vy) * dt
         self._t = t
-        self._cmd = command
+        self._cmd, self._legs = command, body_velocity_m_s
         return self.pose
+
+    def _velocity_over_interval(self, measured: tuple[float, float] | None) -> tuple[float, float]:
+        if measured is None:
+            return self._cmd.vx_m_s, self._cmd.vy_m_s
+        before = self._legs or measured  # trapezoid between the last two measurements
+        return (before[0] + measured[0]) / 2, (before[1] + measured[1]) / 2

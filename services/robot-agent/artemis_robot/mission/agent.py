@@ -137,7 +137,7 @@ class SearchMission:
         ranged = self.backend.range()
         imu = self.backend.imu()
         self.t = frame.t
-        pose = self.reckoner.update(frame.t, imu.gyro_rad_s[2], self._cmd)
+        pose = self.reckoner.update(frame.t, imu.gyro_rad_s[2], self._cmd, imu.body_velocity_m_s)
         self._observe_ground(pose, frame, ranged.range_m)
         sighting = self._look(frame, pose)
         obs = Observation(
