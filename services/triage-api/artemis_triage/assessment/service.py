@@ -20,6 +20,10 @@ from artemis_triage.model.inference import OnnxModel
 from artemis_triage.model.metadata import LEVELS
 from artemis_triage.model.registry import model_ref
 
+# The contract keys probabilities by level (int); the answers carry the keys as the JSON text they
+# become, because converting 5,000 int keys was a quarter of serialising a 1,000-item batch.
+LEVEL_KEYS = tuple(str(level) for level in LEVELS)
+
 NUMERIC = tuple(dict.fromkeys((*encoding.NUMERIC, *rules.esi.NUMERIC)))  # both lists, once each
 
 
@@ -27,7 +31,7 @@ class Answer(TypedDict):
     """``TriageResponse``'s fields."""
 
     acuity: int
-    probabilities: dict[int, float]
+    probabilities: dict[str, float]  # keyed "1".."5", the JSON's text: see ``LEVEL_KEYS``
     mci_category: MciCategory
     rules_fired: list[str]
     model: ModelRef
@@ -52,7 +56,7 @@ def _answer(
 ) -> Answer:
     return {
         "acuity": acuity,
-        "probabilities": dict(zip(LEVELS, probabilities, strict=True)),
+        "probabilities": dict(zip(LEVEL_KEYS, probabilities, strict=True)),
         "mci_category": category,
         "rules_fired": fired,
         "model": ref,
@@ -78,7 +82,7 @@ def assess_batch(requests: Sequence[TriageRequest], model: OnnxModel) -> BatchAn
     ruled = rules.apply_batch(requests, model.levels(probabilities).tolist(), numbers)
     # Inline comprehensions, not ``_answer`` per row: the call and keyword overhead was a tenth of
     # the whole batch. The same fields in the same order (``Answer``).
-    distributions = [dict(zip(LEVELS, row, strict=True)) for row in probabilities.tolist()]
+    distributions = [dict(zip(LEVEL_KEYS, row, strict=True)) for row in probabilities.tolist()]
     results: list[Answer] = [
         {"acuity": a, "probabilities": p, "mci_category": c, "rules_fired": f, "model": ref}
         for a, c, f, p in zip(*ruled, distributions, strict=True)
