@@ -10,6 +10,8 @@ import uvicorn
 from artemis_triage.config import TriageSettings
 from artemis_triage.main import create_app
 
+GC_YOUNG_THRESHOLD = 20_000  # net container allocations before a young collection (default 700)
+
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(
@@ -35,6 +37,11 @@ def main(argv: list[str] | None = None) -> None:
     # the collector's reach keeps full collections (tens of ms) from landing on a request.
     gc.collect()
     gc.freeze()
+    # A 1,000-item batch allocates thousands of containers that live for the whole request; at the
+    # default threshold (700) about ten young collections per batch scanned them (~5% of its time).
+    # Reference counting frees everything else at once, so a larger threshold only delays the
+    # collection of reference cycles, of which the service makes few.
+    gc.set_threshold(GC_YOUNG_THRESHOLD)
     uvicorn.run(
         app,
         host=settings.host,
