@@ -132,6 +132,21 @@ def test_a_victim_who_answers_sensibly_is_alert_even_when_the_arm_is_not_seen(
     assert report.mental_status is MentalStatus.ALERT and report.follows_commands is False
 
 
+def test_a_dead_speaker_still_reports_the_victim_with_vitals_and_an_unknown_mental_status(
+    whisper: Any, talking_backend: Any, pacing: Pacing
+) -> None:
+    backend = talking_backend(VictimVoice(victim(responsive=True)).reply)
+
+    def broken(_text: str) -> float:
+        raise TimeoutError("the speaker does not answer")
+
+    backend.speak = broken
+    sink = assess(backend, whisper, pacing)
+    (report,) = sink.of(VictimReport)
+    assert report.location == SitePoint(x_m=4.0, y_m=1.0) and report.vitals == sink.of(VitalsReading)
+    assert report.mental_status is None and report.ambulatory is None  # not "unresponsive": unknown
+
+
 def test_build_assessment_wires_the_scene_sensor_and_the_configured_engine(
     talking_backend: Any, pacing: Pacing
 ) -> None:

@@ -8,7 +8,7 @@ of it is lost if the link is down.
 """
 
 import logging
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -98,21 +98,31 @@ class Assessment:
             transcripts.append(transcript)
             publish(transcript)
 
-        outcome = run_interview(
-            backend,
-            self._recognizer,
-            Interview(self._script, self._max_interview_s),
-            pose_probe=self._pose_probe,
-            on_exchange=on_exchange,
-            pacing=self._pacing,
-        )
+        outcome = self._interview(backend, encounter, on_exchange)
         readings = self._read_vitals(envelope, encounter)
         for reading in readings:
             publish(reading)
         report = _report(envelope, encounter, outcome, transcripts, readings)
         publish(report)
-        backend.speak(CLOSING if outcome.spoke else CLOSING_SILENT)
-        self.last = AssessmentResult(report, outcome)
+        if outcome is not None:
+            backend.speak(CLOSING if outcome.spoke else CLOSING_SILENT)
+            self.last = AssessmentResult(report, outcome)
+
+    def _interview(
+        self, backend: RobotBackend, encounter: Encounter, on_exchange: Callable[[Exchange], None]
+    ) -> InterviewOutcome | None:
+        try:
+            return run_interview(
+                backend,
+                self._recognizer,
+                Interview(self._script, self._max_interview_s),
+                pose_probe=self._pose_probe,
+                on_exchange=on_exchange,
+                pacing=self._pacing,
+            )
+        except Exception:  # a dead speaker or microphone must not cost the victim their report
+            log.exception("the interview of %s failed; reporting without it", encounter.encounter_id)
+            return None
 
     def _read_vitals(self, envelope: "_Envelope", encounter: Encounter) -> list[VitalsReading]:
         if self._vitals is None:
@@ -206,15 +216,30 @@ def _oriented(outcome: InterviewOutcome) -> bool:
     return named + sum(numbers) >= 2
 
 
+def _interview_fields(outcome: InterviewOutcome | None) -> dict[str, Any]:
+    """What the interview tells the report; nothing at all when it could not be held (a failed
+    speaker or microphone says nothing about the victim, least of all that they are unresponsive)."""
+    if outcome is None:
+        return {}
+    status = judge(outcome.spoke, outcome.command_obeyed, _oriented(outcome))
+    pain = _number(outcome, "pain")
+    return {
+        "complaint": _complaint(outcome),
+        "mental_status": status.mental_status,
+        "follows_commands": status.follows_commands,
+        "ambulatory": _ambulatory(outcome, status.mental_status),
+        "age_years": _number(outcome, "age"),
+        "pain_0_10": None if pain is None else round(pain),
+    }
+
+
 def _report(
     envelope: _Envelope,
     encounter: Encounter,
-    outcome: InterviewOutcome,
+    outcome: InterviewOutcome | None,
     transcripts: Sequence[Transcript],
     readings: Sequence[VitalsReading],
 ) -> VictimReport:
-    status = judge(outcome.spoke, outcome.command_obeyed, _oriented(outcome))
-    pain = _number(outcome, "pain")
     return VictimReport(
         **envelope.fields(),
         location=encounter.victim_position,
@@ -222,12 +247,7 @@ def _report(
         detection=encounter.detection,
         vitals=list(readings),
         transcripts=list(transcripts)[-50:],
-        complaint=_complaint(outcome),
-        mental_status=status.mental_status,
-        follows_commands=status.follows_commands,
-        ambulatory=_ambulatory(outcome, status.mental_status),
-        age_years=_number(outcome, "age"),
-        pain_0_10=None if pain is None else round(pain),
+        **_interview_fields(outcome),
     )
 
 
