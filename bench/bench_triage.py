@@ -48,7 +48,7 @@ from artemis_shared.triage import TriageRequest
 from artemis_triage.assessment.service import ANSWER_JSON, BATCH_JSON, assess_batch, assess_one
 from artemis_triage.assessment.views import BATCH_REQUEST
 from artemis_triage.config import DEFAULT_MODEL_DIR
-from artemis_triage.model.encoding import encode_batch, encode_one
+from artemis_triage.model.encoding import complaint_category, encode_batch, encode_one
 from artemis_triage.model.inference import OnnxModel
 from artemis_triage.model.registry import load_model
 
@@ -405,8 +405,18 @@ def _in_process_figures(model: OnnxModel, model_dir: Path) -> dict[str, Any]:
     replay = TorchReplay(model_dir / "model.onnx")
     big = np.repeat(matrix, 1000, axis=0)
 
-    def endpoint_work() -> bytes:  # what POST /v1/triage/batch does, minus HTTP and metrics
-        return BATCH_JSON.dump_json(assess_batch(BATCH_REQUEST.validate_json(body).items, model))
+    def endpoint_work(raw: bytes = body) -> bytes:  # what POST /v1/triage/batch does, minus HTTP, metrics
+        return BATCH_JSON.dump_json(assess_batch(BATCH_REQUEST.validate_json(raw).items, model))
+
+    # The batch above repeats four patients, so the complaint mapper (~50 us a text, cached per
+    # distinct text) runs three times in all; a roster of free texts new to the service pays it
+    # for every row.
+    distinct = [{**PATIENTS[0], "chief_complaint": f"chest pain, case {i}"} for i in range(1000)]
+    distinct_body = json.dumps({"items": distinct}).encode()
+
+    def distinct_complaints() -> bytes:
+        complaint_category.cache_clear()
+        return endpoint_work(distinct_body)
 
     return {
         "single_assess_us": _per_call_us(lambda: ANSWER_JSON.dump_json(assess_one(requests[0], model)), 2000),
@@ -418,6 +428,7 @@ def _in_process_figures(model: OnnxModel, model_dir: Path) -> dict[str, Any]:
         ),
         "batch_assess_rows_per_s": _rows_per_s(lambda: assess_batch(requests, model), 1000),
         "batch_with_json_and_validation_rows_per_s": _rows_per_s(endpoint_work, 1000),
+        "batch_1000_new_complaint_texts_rows_per_s": _rows_per_s(distinct_complaints, 1000, 5),
     }
 
 
