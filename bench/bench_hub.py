@@ -201,7 +201,7 @@ def ingest_rate(
 
 def ws_latency(database_url: str, robots: int, rate_hz: float, seconds: float, log: Path) -> dict[str, Any]:
     """Status messages at rate_hz per robot; latency from created_at to arrival on the websocket."""
-    hub = Hub(database_url, 500, log)
+    hub = Hub(database_url, None, log)
     latencies: list[float] = []
     stop = threading.Event()
 
@@ -277,7 +277,7 @@ def run() -> dict[str, Any]:
     figures: dict[str, Any] = {}
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
-        for label, batch_max, per_robot in (("batched", 500, 1000), ("naive_commit_per_message", 1, 150)):
+        for label, batch_max, per_robot in (("batched", None, 1000), ("naive_commit_per_message", 1, 150)):
             figures[f"sqlite_{label}"] = ingest_rate(
                 f"sqlite:///{work / f'{label}.db'}", 20, per_robot, batch_max, work / f"{label}.log"
             )

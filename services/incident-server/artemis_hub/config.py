@@ -35,7 +35,7 @@ class HubSettings(BaseSettings):
     triage_retry_s: float = Field(
         default=5.0, gt=0, description="how often victims without an acuity are retried"
     )
-    ingest_batch_max: int = Field(default=500, ge=1, description="messages per database commit at most")
+    ingest_batch_max: int = Field(default=1000, ge=1, description="messages per database commit at most")
     ingest_batch_wait_s: float = Field(default=0.05, ge=0, description="how long a batch may gather")
     merge_radius_m: float = Field(
         default=2.0, ge=0, description="two robots' reports this close are one person"
