@@ -215,9 +215,15 @@ def _store_tracks(session: Session, incident_id: str, batch: Batch) -> None:
     if not batch.tracks:
         return
     rows = [
-        {"incident_id": incident_id, "robot_id": robot_id, "t": s.t}
-        | {"x_m": s.pose.x_m, "y_m": s.pose.y_m, "yaw_rad": s.pose.yaw_rad}
-        for robot_id, samples in batch.tracks.items()
+        {
+            "incident_id": incident_id,
+            "robot_id": r,
+            "t": s.t,
+            "x_m": s.pose.x_m,
+            "y_m": s.pose.y_m,
+            "yaw_rad": s.pose.yaw_rad,
+        }
+        for r, samples in batch.tracks.items()
         for s in samples
     ]
     session.execute(insert(_table(TrackPoint)), rows)
