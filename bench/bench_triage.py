@@ -27,6 +27,7 @@ model nobody ships, so the benchmark reports that and stops. Bounded: about 2 mi
 """
 
 import asyncio
+import gc
 import json
 import os
 import socket
@@ -47,6 +48,7 @@ import numpy.typing as npt
 from artemis_shared.triage import TriageRequest
 from artemis_triage.assessment.service import ANSWER_JSON, BATCH_JSON, assess_batch, assess_one
 from artemis_triage.assessment.views import BATCH_REQUEST
+from artemis_triage.cli import GC_YOUNG_THRESHOLD
 from artemis_triage.config import DEFAULT_MODEL_DIR
 from artemis_triage.model.encoding import complaint_category, encode_batch, encode_one
 from artemis_triage.model.inference import OnnxModel
@@ -397,6 +399,22 @@ def _rows_per_s(function: Callable[[], Any], rows: int, repeats: int = 20) -> in
     return round(rows / (_per_call_us(function, repeats) / 1e6))
 
 
+@contextmanager
+def _server_gc() -> Iterator[None]:
+    """The collector set up as ``artemis-triage`` sets it (start-up heap frozen, young threshold):
+    otherwise collections over this process's own heap (torch, aiohttp, the phases so far) land on
+    the in-process figures (a 1,000-row batch measured 81k rows/s instead of 129k)."""
+    threshold = gc.get_threshold()
+    gc.collect()
+    gc.freeze()
+    gc.set_threshold(GC_YOUNG_THRESHOLD)
+    try:
+        yield
+    finally:
+        gc.set_threshold(*threshold)
+        gc.unfreeze()
+
+
 def _in_process_figures(model: OnnxModel, model_dir: Path) -> dict[str, Any]:
     requests = [TriageRequest(**PATIENTS[i % len(PATIENTS)]) for i in range(1000)]
     body = json.dumps({"items": [PATIENTS[i % len(PATIENTS)] for i in range(1000)]}).encode()
@@ -520,7 +538,8 @@ def run() -> dict[str, Any]:
         figures["service"]["batch_1000"] = _measured(pid, partial(_run, _batches, base, 1000, 100))
         figures["service"]["batch_1000_c2"] = _measured(pid, partial(_run, _batches, base, 1000, 100, 2))
     figures["naive_baseline"] = _baseline_figures(model_dir)
-    figures["in_process"] = _in_process_figures(state.model, model_dir)
+    with _server_gc():
+        figures["in_process"] = _in_process_figures(state.model, model_dir)
     figures["quality_ktas"] = _quality_figures(state.model)
     figures["load_avg_1m_after"] = os.getloadavg()[0]
     return figures
