@@ -85,8 +85,11 @@ class Hub:
     def url(self, path: str) -> str:
         return f"http://127.0.0.1:{self.port}{path}"
 
+    def stats(self) -> dict[str, Any]:
+        return dict(_get(self.url("/api/v1/hub/stats"))["ingest"])
+
     def stored(self) -> int:
-        return int(_get(self.url("/api/v1/hub/stats"))["ingest"]["stored"])
+        return int(self.stats()["stored"])
 
     def _wait(self, check: Any, timeout_s: float) -> None:
         deadline = time.monotonic() + timeout_s
@@ -134,6 +137,20 @@ class Robot:
         self.session = open_session(ZenohSettings(connect=[f"tcp/127.0.0.1:{zenoh_port}"]))
         self._acks: Any = self.session.declare_subscriber(hub_ack_key("bench", robot_id), self._on_ack)
 
+    def wait_until_heard(self, timeout_s: float = 30) -> None:
+        """Until the hub's subscriber is known to this session for every key this robot uses, so
+        no message is put while there is nowhere to route it (Zenoh would drop it unseen)."""
+        publishers: list[Any] = [self.session.declare_publisher(k) for k in {k for k, _p in self.payloads}]
+        deadline = time.monotonic() + timeout_s
+        try:
+            while not all(p.matching_status for p in publishers):
+                if time.monotonic() > deadline:
+                    raise TimeoutError("the hub's subscriber never reached a robot session")
+                time.sleep(0.01)
+        finally:
+            for publisher in publishers:
+                publisher.undeclare()
+
     def _on_ack(self, sample: Any) -> None:
         seqs = HubAck.model_validate_json(sample.payload.to_bytes()).seqs
         with self._lock:
@@ -158,12 +175,12 @@ def _wait_for_acks(hub: Hub, robots: list[Robot], total: int, timeout_s: float) 
     deadline, all_stored_at = time.monotonic() + timeout_s, None
     while not all(r.done.wait(timeout=1.0) for r in robots):
         if time.monotonic() > deadline:
-            raise TimeoutError(f"hub stored {hub.stored()} of {total} in {timeout_s} s")
+            raise TimeoutError(f"hub stored {hub.stored()} of {total} in {timeout_s} s: {hub.stats()}")
         if all_stored_at is None and hub.stored() >= total:
             all_stored_at = time.monotonic()
         if all_stored_at is not None and time.monotonic() - all_stored_at > 5:
             missing = total - sum(len(r.acked) for r in robots)
-            raise RuntimeError(f"all {total} stored but {missing} acks never arrived")
+            raise RuntimeError(f"all {total} stored but {missing} acks never arrived: {hub.stats()}")
 
 
 def ingest_rate(
@@ -174,7 +191,9 @@ def ingest_rate(
     try:
         total = robots * per_robot
         fleet = [Robot(hub.zenoh_port, f"r{i}", per_robot) for i in range(robots)]
-        time.sleep(0.5)  # the sessions meet the hub and its acks find their subscribers
+        for robot in fleet:
+            robot.wait_until_heard()
+        time.sleep(0.5)  # and the hub learns the robots' ack subscribers
         go = threading.Event()
         threads = [threading.Thread(target=robot.publish, args=(go,)) for robot in fleet]
         for thread in threads:
