@@ -174,6 +174,8 @@ def _run(tmp: Path) -> dict[str, Any]:
     try:
         _wait(lambda: _get(http, "/healthz"), 30, "the hub")
         robot_env = {"ARTEMIS_ROBOT_ZENOH__CONNECT": f'["tcp/127.0.0.1:{relay_port}"]'}
+        # Robots that listen would meet the hub's own endpoint by gossip and go round the cut relay.
+        robot_env |= {"ARTEMIS_ROBOT_ZENOH__LISTEN": "[]"}
         robot_env |= {"ARTEMIS_ROBOT_RESEND_MAX_S": "30"}  # the default back-off cap
         robots = [
             _start(rid, "artemis-robot", _robot_args(rid, scene, state), robot_env, tmp) for rid in ROBOTS

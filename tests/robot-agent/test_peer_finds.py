@@ -4,9 +4,11 @@ import math
 import time
 from collections.abc import Callable
 
+import zenoh
 from helpers.hub import detection
 from helpers.processes import free_port
 
+from artemis_robot.config import RobotSettings
 from artemis_robot.search.peer_finds import PeerFinds
 from artemis_robot.search.revisit import sight_passes_near
 from artemis_shared.keys import encode_message, key_for, robot_key
@@ -31,10 +33,18 @@ def test_a_line_of_sight_near_a_reached_person_is_that_person() -> None:
     assert not sight_passes_near((0.0, 0.0), 0.0, 6.0, [], 1.0)
 
 
+def _robot_session(hub_endpoint: str) -> zenoh.Session:
+    """A robot's session as its default settings open it, pointed at the hub."""
+    settings = RobotSettings().zenoh.model_copy(update={"connect": [hub_endpoint]})
+    return open_session(settings)
+
+
 def test_a_robot_learns_where_its_peers_reached_people_and_ignores_its_own() -> None:
+    """Both robots reach each other only through the hub's endpoint, as in the demo and on a site
+    without a router: peers that did not listen never heard each other."""
     endpoint = f"tcp/127.0.0.1:{free_port()}"
-    first = open_session(ZenohSettings(listen=[endpoint]))
-    second = open_session(ZenohSettings(connect=[endpoint]))
+    hub = open_session(ZenohSettings(listen=[endpoint]))
+    first, second = _robot_session(endpoint), _robot_session(endpoint)
     peers = PeerFinds(second, "inc", "rb")
     try:
         theirs = detection("ra", "p1", 1, 4.0, 6.0)
@@ -57,5 +67,5 @@ def test_a_robot_learns_where_its_peers_reached_people_and_ignores_its_own() -> 
         assert sorted(peers.positions()) == [(2.0, 3.0), (4.0, 6.0)]
     finally:
         peers.close()
-        close_session(second)
-        close_session(first)
+        for session in (second, first, hub):
+            close_session(session)

@@ -36,7 +36,12 @@ class RobotSettings(BaseSettings):
     start_yaw_rad: float = Field(default=0.785, ge=-3.1416, le=3.1416)
     site_width_m: float | None = Field(default=None, gt=0, description="search area; default: the scene's")
     site_height_m: float | None = Field(default=None, gt=0)
-    zenoh: ZenohSettings = Field(default_factory=lambda: ZenohSettings(connect=["tcp/127.0.0.1:7447"]))
+    # A peer also listens (any free port) so the hub can introduce robots to each other: peers that
+    # only connect never hear one another, and shared coverage and peers' finds then go nowhere.
+    # With a router (docker-compose: client mode) no robot needs to listen.
+    zenoh: ZenohSettings = Field(
+        default_factory=lambda: ZenohSettings(connect=["tcp/127.0.0.1:7447"], listen=["tcp/127.0.0.1:0"])
+    )
 
     def outbox_path(self) -> Path:
         return self.state_dir / f"{self.robot_id}.outbox.sqlite"
