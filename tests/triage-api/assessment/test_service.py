@@ -54,6 +54,9 @@ requests = st.fixed_dictionaries(
 ).filter(consistent)
 
 
+# A near-zero systolic pressure (hypothesis draws subnormal floats) overflows the shock index to inf; both
+# encoders then clip it alike. numpy warns about the overflow; the answers are still compared.
+@pytest.mark.filterwarnings("ignore:overflow encountered in divide:RuntimeWarning")
 @settings(max_examples=80, deadline=None)
 @given(st.lists(requests, min_size=1, max_size=25))
 def test_batch_answers_equal_one_by_one(model: OnnxModel, bodies: list[dict[str, object]]) -> None:
