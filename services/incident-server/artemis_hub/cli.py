@@ -35,4 +35,9 @@ def main(argv: list[str] | None = None) -> None:
     app = create_app(settings)
     gc.collect()
     gc.freeze()  # the app and its caches live for the process: keep full collections short
+    # A 1,000-message ingest batch keeps tens of thousands of objects alive until it commits; at
+    # the default threshold (700) the collector ran ~800 times per 20,000 messages, re-scanning
+    # them, 15-20% of the writer's CPU. Nearly all of it is freed by reference counting when the
+    # batch ends, so collect young objects every 50,000 net allocations instead.
+    gc.set_threshold(50_000, 10, 10)
     serve(uvicorn.Config(app, host=settings.host, port=settings.port, log_level="info"))
