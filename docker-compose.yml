@@ -121,6 +121,7 @@ services:
       ARTEMIS_ROBOT_ROBOT_ID: robot-1
       ARTEMIS_ROBOT_INCIDENT_ID: ${ARTEMIS_INCIDENT_ID:?set ARTEMIS_INCIDENT_ID in .env}
       ARTEMIS_ROBOT_ZENOH__MODE: client
+      ARTEMIS_ROBOT_ZENOH__LISTEN: "[]"  # the router routes between clients
       ARTEMIS_ROBOT_ZENOH__CONNECT: '["tcp/zenoh:7447", "tcp/sim-world:7450"]'
     command: ["artemis-robot", "--mission", "search", "--scene", "/app/sim/scenes/site-demo.json"]
 
@@ -130,6 +131,7 @@ services:
       ARTEMIS_ROBOT_ROBOT_ID: robot-2
       ARTEMIS_ROBOT_INCIDENT_ID: ${ARTEMIS_INCIDENT_ID:?set ARTEMIS_INCIDENT_ID in .env}
       ARTEMIS_ROBOT_ZENOH__MODE: client
+      ARTEMIS_ROBOT_ZENOH__LISTEN: "[]"  # the router routes between clients
       ARTEMIS_ROBOT_ZENOH__CONNECT: '["tcp/zenoh:7447", "tcp/sim-world:7450"]'
     command: ["artemis-robot", "--mission", "search", "--scene", "/app/sim/scenes/site-demo.json"]
 
@@ -139,6 +141,7 @@ services:
       ARTEMIS_ROBOT_ROBOT_ID: robot-3
       ARTEMIS_ROBOT_INCIDENT_ID: ${ARTEMIS_INCIDENT_ID:?set ARTEMIS_INCIDENT_ID in .env}
       ARTEMIS_ROBOT_ZENOH__MODE: client
+      ARTEMIS_ROBOT_ZENOH__LISTEN: "[]"  # the router routes between clients
       ARTEMIS_ROBOT_ZENOH__CONNECT: '["tcp/zenoh:7447", "tcp/sim-world:7450"]'
     command: ["artemis-robot", "--mission", "search", "--scene", "/app/sim/scenes/site-demo.json"]
 
