@@ -15,13 +15,7 @@ The vector, in order (``feature_names(spec)`` spells it out):
 * sex (female, male; unknown and missing are both zeros);
 * AVPU mental status one-hot plus a missing flag (NHAMCS never records it);
 * injury (0/1) plus a missing flag;
-* the complaint category, one-hot over ``artemis_shared.complaints.CATEGORY_NAMES``;
-* complaint words: one 0/1 per word of the ``complaint_tokens`` vocabulary (learnt by ``fit``
-  from the training rows' complaint text) that the complaint text contains. The category merges
-  complaints a nurse would treat alike; the words keep what it merges away ("chest pain" vs
-  "chest wall pain", "fever" vs "fever with rash"). NHAMCS rows carry their RFV code's
-  description as ``chief_complaint`` (``training/nhamcs.py``), so one vocabulary serves coded,
-  typed and spoken complaints.
+* the complaint category, one-hot over ``artemis_shared.complaints.CATEGORY_NAMES``.
 
 A row may carry ``complaint_category`` instead of free text: NHAMCS complaints are already coded
 (RFV codes, mapped by ``complaints.category_for_rfv``); any other caller sends ``chief_complaint``.
@@ -30,9 +24,7 @@ A row may carry ``complaint_category`` instead of free text: NHAMCS complaints a
 from __future__ import annotations
 
 import math
-from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
-from functools import lru_cache
 from typing import Any, Final
 
 import numpy as np
@@ -40,7 +32,7 @@ import numpy.typing as npt
 
 from artemis_shared import complaints
 
-SPEC_VERSION: Final = 2
+SPEC_VERSION: Final = 1
 CONTINUOUS: Final[tuple[str, ...]] = (
     "age_years",
     "heart_rate_bpm",
@@ -70,15 +62,6 @@ SEXES: Final[tuple[str, ...]] = ("female", "male")
 MENTAL: Final[tuple[str, ...]] = ("alert", "verbal", "pain", "unresponsive")
 # ESI v4 decision point D, by age: (age below, heart rate over, respiratory rate over).
 DANGER_ZONE: Final = ((0.25, 180.0, 50.0), (3.0, 160.0, 40.0), (8.0, 140.0, 30.0), (math.inf, 100.0, 20.0))
-# A word enters the vocabulary when at least this many training rows of one source (NHAMCS or
-# KTAS, told apart by the AVPU field NHAMCS never records) contain it: rarer words would be
-# learnt from a handful of patients, and the small source must not be drowned by the large one.
-MIN_TOKEN_ROWS: Final = 10
-# Words that name no clinical content in the complaint texts and code descriptions.
-STOPWORDS: Final = frozenset(
-    "a an and are as at by for from in is it its my of on or the to with was were has have had i "
-    "me not no nos other others specified unspecified related than".split()
-)
 
 
 def _number(value: Any) -> float:
@@ -100,24 +83,6 @@ def complaint_category(fields: Mapping[str, Any]) -> str:
     if coded is not None:
         return coded
     return complaints.primary(_text(fields.get("chief_complaint")))
-
-
-@lru_cache(maxsize=16384)
-def complaint_tokens(text: str | None) -> frozenset[str]:
-    """The words of a complaint, normalised as the complaint mapper does, plurals folded."""
-    if text is None:
-        return frozenset()
-    words = complaints.normalise(text).split()
-    # "pains" -> "pain"; "loss", "cellulitis", "virus" and short words stay as they are.
-    folded = (
-        w[:-1] if len(w) > 3 and w.endswith("s") and not w.endswith(("ss", "is", "us")) else w for w in words
-    )
-    return frozenset(w for w in folded if w not in STOPWORDS and not w.isdigit())
-
-
-def token_vector(text: str | None, vocabulary: Sequence[str]) -> list[float]:
-    words = complaint_tokens(text)
-    return [float(token in words) for token in vocabulary]
 
 
 def raw_continuous(fields: Mapping[str, Any]) -> list[float]:
@@ -174,7 +139,6 @@ def encode(fields: Mapping[str, Any], spec: Mapping[str, Any]) -> npt.NDArray[np
         *missing,
         *_flags(fields),
         *_categorical(fields, spec["complaint_categories"]),
-        *token_vector(_text(fields.get("chief_complaint")), spec["complaint_tokens"]),
     ]
     return np.asarray(vector, dtype=np.float32)
 
@@ -194,7 +158,6 @@ def feature_names(spec: Mapping[str, Any]) -> list[str]:
         "injury",
         "missing_injury",
         *(f"complaint_{c}" for c in spec["complaint_categories"]),
-        *(f"word_{t}" for t in spec["complaint_tokens"]),
     ]
 
 
@@ -213,24 +176,13 @@ def _column_stats(values: npt.NDArray[np.float64], name: str) -> dict[str, Any]:
     }
 
 
-def vocabulary(rows: Sequence[Mapping[str, Any]], min_rows: int = MIN_TOKEN_ROWS) -> list[str]:
-    """Complaint words frequent enough in the training rows of either source, sorted."""
-    counts: dict[bool, Counter[str]] = {True: Counter(), False: Counter()}
-    for row in rows:
-        has_avpu = _text(row.get("mental_status")) is not None
-        counts[has_avpu].update(complaint_tokens(_text(row.get("chief_complaint"))))
-    return sorted({t for counter in counts.values() for t, n in counter.items() if n >= min_rows})
-
-
-def fit(rows: Sequence[Mapping[str, Any]], min_token_rows: int = MIN_TOKEN_ROWS) -> dict[str, Any]:
-    """The preprocessing spec from the training rows only (medians, means, standard deviations,
-    the complaint vocabulary; ``min_token_rows`` 0 = no complaint words)."""
+def fit(rows: Iterable[Mapping[str, Any]]) -> dict[str, Any]:
+    """The preprocessing spec from the training rows only (medians, means, standard deviations)."""
     raw = np.asarray([raw_continuous(row) for row in rows], dtype=np.float64)
     spec: dict[str, Any] = {
         "version": SPEC_VERSION,
         "continuous": [_column_stats(raw[:, i], name) for i, name in enumerate(CONTINUOUS)],
         "complaint_categories": list(complaints.CATEGORY_NAMES),
-        "complaint_tokens": vocabulary(rows, min_token_rows) if min_token_rows > 0 else [],
         "sex_levels": list(SEXES),
         "mental_status_levels": list(MENTAL),
         "danger_zone": [list(band) for band in DANGER_ZONE[:-1]] + [[None, *DANGER_ZONE[-1][1:]]],

@@ -100,28 +100,11 @@ def _categorical(requests: Sequence[TriageRequest], spec: Spec) -> npt.NDArray[A
     )
 
 
-def _complaint_words(requests: Sequence[TriageRequest], spec: Spec) -> npt.NDArray[Any]:
-    vocabulary = spec["complaint_tokens"]
-    words = np.zeros((len(requests), len(vocabulary)), dtype=np.float64)
-    column = {token: j for j, token in enumerate(vocabulary)}
-    for i, request in enumerate(requests):
-        for token in features.complaint_tokens(request.chief_complaint):  # cached per distinct text
-            if token in column:
-                words[i, column[token]] = 1.0
-    return words
-
-
 def encode_batch(requests: Sequence[TriageRequest], spec: Spec) -> npt.NDArray[Any]:
     """An (n, n_features) float32 matrix equal, row for row, to ``features.encode``."""
     columns = {name: _column(requests, name) for name in features.CONTINUOUS[:-1]}
     raw = _raw_continuous(columns)
     matrix = np.column_stack(
-        [
-            _scaled(raw, spec),
-            np.isnan(raw[:, :-1]),
-            _danger_flags(columns),
-            _categorical(requests, spec),
-            _complaint_words(requests, spec),
-        ]
+        [_scaled(raw, spec), np.isnan(raw[:, :-1]), _danger_flags(columns), _categorical(requests, spec)]
     )
     return matrix.astype(np.float32)

@@ -48,15 +48,9 @@ def labels(frame: pd.DataFrame) -> Array:
     return out
 
 
-def fit_encode(
-    train: pd.DataFrame, *others: pd.DataFrame, min_token_rows: int = 0
-) -> tuple[dict[str, object], list[Array]]:
-    """Fit the preprocessing spec on ``train`` only, then encode it and every other frame.
-
-    ``min_token_rows`` 0 (the baselines') leaves the complaint words out: the issue's Table 1
-    models keep the category one-hot they were specified with, and word columns would multiply
-    the boosting and SVM fits past the ``make train`` budget."""
-    spec = features.fit(train.to_dict("records"), min_token_rows)
+def fit_encode(train: pd.DataFrame, *others: pd.DataFrame) -> tuple[dict[str, object], list[Array]]:
+    """Fit the preprocessing spec on ``train`` only, then encode it and every other frame."""
+    spec = features.fit(train.to_dict("records"))
     return spec, [encode(f, spec) for f in (train, *others)]
 
 

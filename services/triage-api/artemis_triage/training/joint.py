@@ -22,7 +22,6 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from artemis_triage import features
 from artemis_triage.training import calibration, data, decision, mlp
 from artemis_triage.training.arrays import Array
 
@@ -97,7 +96,7 @@ def fit(
 ) -> JointModel:
     train = pd.concat([nh_train, k_train], ignore_index=True)
     val = pd.concat([nh_val, k_val], ignore_index=True)
-    spec, (x, x_val) = data.fit_encode(train, val, min_token_rows=features.MIN_TOKEN_ROWS)
+    spec, (x, x_val) = data.fit_encode(train, val)
     y, y_val = data.labels(train), data.labels(val)
     sample_w = _domain_weights(len(nh_train), len(k_train), KTAS_BATCH_SHARE)
     val_w = _domain_weights(len(nh_val), len(k_val), 0.5)

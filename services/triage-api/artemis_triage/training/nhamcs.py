@@ -9,7 +9,6 @@ treated as missing; TEMPF is tenths of a degree Fahrenheit.
 
 import tempfile
 import zipfile
-from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -44,7 +43,6 @@ RAW_COLUMNS = (
     "HOSPCODE",
     "PATWT",
 )
-RFV_CODE_LIST = "nhamcs_rfv_codes_2016-2019.csv"
 CACHE_VERSION = 3  # bump when cleaning changes, so stale parquet files are not reused
 
 
@@ -117,20 +115,7 @@ def load_year(year: int) -> pd.DataFrame:
         frame.drop(columns="complaint_category").to_parquet(cached, index=False)
     # Mapped on every load, not cached: a change to the complaint rules must never meet stale rows.
     frame["complaint_category"] = frame["rfv1"].map(category_for_rfv)
-    # The code's description is the complaint text the word features read (``features.py``).
-    frame["chief_complaint"] = frame["rfv1"].map(rfv_descriptions())
     return frame
-
-
-@cache
-def rfv_descriptions() -> dict[int, str]:
-    """RFV code -> its description in the NCHS code list beside the data (``PROVENANCE.md``).
-
-    Read at training time only; serving sees free text. Codes the list lacks (new in 2020, or
-    blank) get no text, hence no complaint words, like a victim who names no complaint."""
-    codes = pd.read_csv(data_dir() / "nhamcs_ed" / RFV_CODE_LIST)
-    codes = codes[codes["rfv_code_5digit"] > 0]
-    return dict(zip(codes["rfv_code_5digit"].astype(int), codes["label"].astype(str), strict=True))
 
 
 def load(years: tuple[int, ...] = YEARS) -> pd.DataFrame:
