@@ -3,6 +3,10 @@
 Events are written inside the transaction that made the change, so a change and its event commit
 together or not at all. On PostgreSQL a transaction-scoped advisory lock makes event ids commit in
 order, so a client that has seen id N has seen every event before it (several hubs, one database).
+A transaction that changes victims or robots takes that lock before its first such change
+(``lock_event_order``): taken only at its first event, the ingest writer and the triage worker
+each held rows the other needed while waiting for the lock, and PostgreSQL aborted one of them
+as a deadlock (seen in bench_hub runs).
 """
 
 from collections.abc import Sequence
@@ -17,7 +21,8 @@ from artemis_shared.timeutil import utc_now
 _EVENT_ORDER_LOCK = 7_447_001  # any constant: the key of the advisory lock that orders event ids
 
 
-def _lock_event_order(session: Session) -> None:
+def lock_event_order(session: Session) -> None:
+    """Take this transaction's event-order lock (PostgreSQL; a no-op on SQLite, one writer)."""
     # Sessions here live for one transaction, so the flag in session.info means "this transaction".
     if session.get_bind().dialect.name == "postgresql" and not session.info.get("event_lock"):
         session.execute(text("SELECT pg_advisory_xact_lock(:key)"), {"key": _EVENT_ORDER_LOCK})
@@ -25,7 +30,7 @@ def _lock_event_order(session: Session) -> None:
 
 
 def emit(session: Session, incident_id: str, kind: EventKind, payload: dict[str, Any]) -> None:
-    _lock_event_order(session)
+    lock_event_order(session)
     session.add(Event(incident_id=incident_id, at=utc_now(), kind=kind, payload=payload))
 
 
@@ -36,7 +41,7 @@ def emit_many(session: Session, incident_id: str, events: Sequence[tuple[EventKi
     are flushed first, so events emitted earlier with ``emit`` keep the lower ids."""
     if not events:
         return
-    _lock_event_order(session)
+    lock_event_order(session)
     session.flush()
     at = utc_now()
     rows = [{"incident_id": incident_id, "at": at, "kind": kind, "payload": p} for kind, p in events]

@@ -19,7 +19,7 @@ from sqlalchemy.orm import Session
 
 from artemis_hub.database.core import Base, EncodedJson
 from artemis_hub.event.models import EventKind
-from artemis_hub.event.service import emit_many
+from artemis_hub.event.service import emit_many, lock_event_order
 from artemis_hub.observation import service as observations
 from artemis_hub.observation.models import Observation
 from artemis_hub.observation.service import PendingRecords
@@ -99,6 +99,7 @@ def store_batch(
     fresh = [m for m in unique if m.message_id in new_ids]
     if not fresh:
         return []
+    lock_event_order(session)  # before any robot or victim row (see event.service)
     with session.no_autoflush:
         batch = _load(session, incident_id, fresh)
         _touch_robots(session, incident_id, fresh, batch)

@@ -11,6 +11,7 @@ from sqlalchemy.orm import Session, sessionmaker
 from artemis_hub.assessment.models import Assessment
 from artemis_hub.assessment.service import latest, record_model_answer
 from artemis_hub.database.core import transaction
+from artemis_hub.event.service import lock_event_order
 from artemis_hub.triage.client import Assessor, TriageUnavailableError
 from artemis_hub.victim.models import PRE_TRIAGE_STATES, Victim, VictimState
 from artemis_hub.victim.service import emit_victim, load, load_many, triage_request, victims_needing_triage
@@ -91,6 +92,7 @@ def _finish(
     retry: bool = False,
 ) -> None:
     with transaction(factory) as session:
+        lock_event_order(session)  # before the victim's row (see event.service)
         victim: Victim | None = load(session, victim_id)
         if victim is not None:
             _settle(session, victim, version, answered, failed, retry=retry)
@@ -102,6 +104,7 @@ def _finish_many(
     """Victims left waiting because triage-api is down, all in one transaction (and one commit)."""
     versions = dict(victims)
     with transaction(factory) as session:
+        lock_event_order(session)
         for victim in load_many(session, list(versions)):
             _settle(session, victim, versions[victim.id], None, failed, retry=True)
 

@@ -10,6 +10,7 @@ from artemis_hub.auth.models import Principal
 from artemis_hub.config import HubSettings
 from artemis_hub.database.core import transaction
 from artemis_hub.deps import MAX_ID, Actor, FactoryDep, Reader, RowId, SessionDep, SettingsDep
+from artemis_hub.event.service import lock_event_order
 from artemis_hub.fhir.service import bundle, victim_resources
 from artemis_hub.observation.models import DetectionRecord
 from artemis_hub.victim import merge as merges
@@ -90,6 +91,7 @@ def _act(
 ) -> VictimDetail:
     try:
         with transaction(factory) as session:
+            lock_event_order(session)  # before the victims' rows (see event.service)
             victim = _victim(session, victim_id, settings.incident_id)
             _apply_action(session, victim, who, action, body)
             emit_victim(session, victim)
