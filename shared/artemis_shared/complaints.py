@@ -18,10 +18,11 @@ matters most for triage.
 
 from __future__ import annotations
 
+import importlib
 import re
 from dataclasses import dataclass
 from functools import cache
-from typing import Final
+from typing import Any, Final
 
 UNKNOWN: Final = "unknown"  # no complaint given (blank field, lost text, "no complaint")
 OTHER: Final = "other"  # a complaint was given but no rule recognises it
@@ -1005,18 +1006,143 @@ _NO_COMPLAINT_RE: Final = re.compile(
 )
 
 
+# The expansions as whole-word replacements, applied in the table's order; most texts name none of
+# the shorthand, and one search tells so without 37 replacements.
+_EXPANSIONS: Final = tuple((f" {short} ", f" {long} ") for short, long in _ABBREVIATIONS.items())
+_SHORTHAND_RE: Final = re.compile(r"\b(?:" + "|".join(map(re.escape, _ABBREVIATIONS)) + r")\b")
+
+
 def normalise(text: str) -> str:
-    """Lower-case, strip punctuation and expand shorthand, so patterns see plain words."""
+    """Lower-case, strip punctuation and expand shorthand, so patterns see plain words.
+
+    ``_WORD_RE`` leaves single spaces between words of [a-z0-9] and every expansion is such words,
+    so no run of spaces is left to collapse."""
     words = _WORD_RE.sub(" ", text.lower().replace("'", "")).strip()
+    if not _SHORTHAND_RE.search(words):
+        return words
     padded = f" {words} "
-    for short, long in _ABBREVIATIONS.items():
-        padded = padded.replace(f" {short} ", f" {long} ")
-    return re.sub(r"\s+", " ", padded).strip()
+    for short, long in _EXPANSIONS:
+        padded = padded.replace(short, long)
+    return padded.strip()
 
 
 @cache
 def _compiled() -> tuple[tuple[str, re.Pattern[str]], ...]:
     return tuple((c.name, re.compile(r"\b(?:" + "|".join(c.patterns) + r")\b")) for c in CATEGORIES)
+
+
+# --- the one-pass scan behind ``primary`` ---------------------------------------------------------
+#
+# ``categories`` searches the text once per category (49 scans of the whole text, ~30 us). A category
+# matches iff one of its patterns matches at some word boundary, and a pattern can only match where
+# the text holds one of the characters its match can begin with. So at each boundary only the
+# patterns that can begin with the character there are tried, grouped by category in rank order:
+# the first group that matches is the most urgent category starting at that boundary.
+
+_NOTHING: Final = 1 << 30
+# Rank = ``categories`` order: specific categories most-urgent-first, then the fallbacks.
+_BY_RANK: Final[tuple[str, ...]] = tuple(
+    sorted((c.name for c in CATEGORIES), key=lambda name: (name in FALLBACKS, CATEGORY_NAMES.index(name)))
+)
+_GROUP_RANK: Final = {f"r{rank}": rank for rank in range(len(_BY_RANK))}
+
+# (characters a match can begin with, None when unbounded; whether it can match the empty string)
+_First = tuple[frozenset[str] | None, bool]
+
+
+def _first_chars(items: Any) -> _First:
+    """First characters of a parsed regex sequence. Any construct not handled is unbounded: too
+    wide a set only costs time, never a wrong answer."""
+    chars: frozenset[str] = frozenset()
+    for op, arg in items:
+        name = getattr(op, "name", "")
+        if name in ("AT", "ASSERT", "ASSERT_NOT"):  # zero-width: the next item begins the match
+            continue
+        first, empty = _first_of_item(name, arg)
+        if first is None:
+            return None, False
+        chars |= first
+        if not empty:
+            return chars, False
+    return chars, True
+
+
+def _first_of_item(name: str, arg: Any) -> _First:
+    if name == "LITERAL":
+        return frozenset({chr(arg)}), False
+    if name == "IN":
+        return _charset(arg), False
+    if name == "SUBPATTERN" and not arg[1] & re.IGNORECASE:  # (?i:...) would match other cases
+        return _first_chars(arg[-1])
+    if name == "BRANCH":
+        branches = [_first_chars(branch) for branch in arg[1]]
+        if any(first is None for first, _ in branches):
+            return None, False
+        return frozenset().union(*(first or () for first, _ in branches)), any(e for _, e in branches)
+    if name in ("MAX_REPEAT", "MIN_REPEAT", "POSSESSIVE_REPEAT"):
+        low, _, body = arg
+        first, empty = _first_chars(body)
+        return first, empty or low == 0
+    return None, False
+
+
+def _charset(items: Any) -> frozenset[str] | None:
+    chars: set[str] = set()
+    for op, arg in items:
+        name = getattr(op, "name", "")
+        if name == "LITERAL":
+            chars.add(chr(arg))
+        elif name == "RANGE" and arg[1] - arg[0] < 256:
+            chars.update(map(chr, range(arg[0], arg[1] + 1)))
+        else:  # NEGATE, CATEGORY (\w, \s ...), wide ranges
+            return None
+    return frozenset(chars)
+
+
+def _pattern_first(pattern: str) -> frozenset[str] | None:
+    """Where a match of ``pattern`` can begin; None: anywhere (unbounded, or it can match empty)."""
+    try:
+        parsed = _sre_parser().parse(pattern)
+        first, empty = _first_chars(parsed)
+        ignore_case = parsed.state.flags & re.IGNORECASE
+    except Exception:  # another Python's parser, of another shape: no bound, still correct
+        return None
+    return None if empty or ignore_case else first
+
+
+def _sre_parser() -> Any:
+    # The stdlib's own regex parser (``sre_parse`` until 3.10, whose import now warns). Private,
+    # hence the fallback above: should it change shape, every pattern is simply tried everywhere.
+    return importlib.import_module("re._parser")
+
+
+def _bucket(patterns: list[tuple[str, str]]) -> re.Pattern[str]:
+    """One regex over (category, pattern) pairs: a group per category, in rank order, so the
+    first group that matches is the most urgent category; none at all never matches."""
+    by_rank: dict[int, list[str]] = {}
+    for name, pattern in patterns:
+        by_rank.setdefault(_BY_RANK.index(name), []).append(pattern)
+    groups = [f"(?P<r{rank}>(?:{'|'.join(alts)})\\b)" for rank, alts in sorted(by_rank.items())]
+    return re.compile("|".join(groups) if groups else r"(?!)")
+
+
+@cache
+def _buckets() -> tuple[dict[str, re.Pattern[str]], re.Pattern[str], re.Pattern[str]]:
+    """Per first character, the regex to try there; the one for any other character; and the
+    boundaries worth trying (those before a listed character, unless some pattern is unbounded)."""
+    bounded: dict[str, list[tuple[str, str]]] = {}
+    unbounded: list[tuple[str, str]] = []
+    for category in CATEGORIES:
+        for pattern in category.patterns:
+            first = _pattern_first(pattern)
+            for char in first or ():
+                bounded.setdefault(char, []).append((category.name, pattern))
+            if first is None:
+                unbounded.append((category.name, pattern))
+    by_char = {char: _bucket(pairs + unbounded) for char, pairs in bounded.items()}
+    listed = "".join(map(re.escape, sorted(by_char)))
+    starts = re.compile(r"\b" if unbounded else rf"\b(?=[{listed}])")
+    return by_char, _bucket(unbounded), starts
 
 
 def categories(text: str | None) -> list[str]:
@@ -1032,8 +1158,21 @@ def categories(text: str | None) -> list[str]:
 
 
 def primary(text: str | None) -> str:
-    """The single most urgent category named by the text."""
-    return categories(text)[0]
+    """The single most urgent category named by the text: ``categories(text)[0]``, found in one
+    pass over the text's word boundaries instead of one search per category."""
+    if text is None:
+        return UNKNOWN
+    norm = normalise(text)
+    if not norm or _NO_COMPLAINT_RE.match(norm):
+        return UNKNOWN
+    by_char, other, starts = _buckets()
+    best = _NOTHING
+    for boundary in starts.finditer(norm):
+        start = boundary.start()
+        found = by_char.get(norm[start : start + 1], other).match(norm, start)
+        if found is not None:
+            best = min(best, _GROUP_RANK[found.lastgroup or ""])
+    return OTHER if best == _NOTHING else _BY_RANK[best]
 
 
 @cache
