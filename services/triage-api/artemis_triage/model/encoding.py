@@ -79,9 +79,14 @@ def _danger_flags(columns: Columns) -> npt.NDArray[Any]:
 
 
 def _one_hot(values: Sequence[str | None], levels: Sequence[str]) -> npt.NDArray[Any]:
-    column = np.array(values, dtype=object)[:, np.newaxis]
-    hot: npt.NDArray[np.bool_] = column == np.array(levels, dtype=object)[np.newaxis, :]
-    return hot
+    """Row i is True at the level equal to values[i], all False for a value not listed (None).
+    Indexing through a dict: comparing an object column against every level was ~9% of a batch."""
+    index: dict[str | None, int] = {level: column for column, level in enumerate(levels)}
+    unlisted = len(levels)  # a spare last column takes the unlisted values and is cut off
+    codes = np.fromiter((index.get(v, unlisted) for v in values), dtype=np.intp, count=len(values))
+    hot = np.zeros((len(values), unlisted + 1), dtype=np.bool_)
+    hot[np.arange(len(values)), codes] = True
+    return hot[:, :unlisted]
 
 
 def _categorical(requests: Sequence[TriageRequest], spec: Spec) -> npt.NDArray[Any]:
