@@ -11,6 +11,13 @@ against a real uvicorn process on 127.0.0.1; and, in the same run, a naive basel
 * Latency is what the client sees, from send to the last byte of the answer. Bodies are encoded
   once, before the clock starts: the client's own JSON encoding (about 1 ms for a 1,000-item batch)
   is not the server's time, and with one connection it would sit in series with it.
+* Batches of 1,000 rows, 100 per phase, each body different: real KTAS rows (the contract-valid
+  ones of ``ktas/data_utf8.csv``: 1,265 rows, 417 distinct complaint texts), cycled in file order.
+  The service maps each distinct complaint text once and caches it, so which texts are new to it
+  decides the figure: ``ktas_texts_all_new`` (every row's text new: each real text with a trailing
+  run of punctuation, which the mapper drops, so it maps and costs as the real one),
+  ``ktas_texts_new_per_roster`` (texts repeat as in KTAS, new once per pass over the file),
+  ``ktas_texts_cached`` (all seen before). ``4_patients_repeated`` is the old synthetic figure.
 * Baseline: the same weights, run per request the naive way: a FastAPI ``def`` endpoint (thread
   hop), pandas for the row, ``features.encode_rows``, the ONNX graph re-executed node by node in
   eager PyTorch, and response validation through ``response_model``.
@@ -27,7 +34,9 @@ model nobody ships, so the benchmark reports that and stops. Bounded: about 2 mi
 """
 
 import asyncio
+import csv
 import gc
+import importlib.util
 import json
 import os
 import socket
@@ -45,6 +54,7 @@ import aiohttp
 import numpy as np
 import numpy.typing as npt
 
+from artemis_shared import complaints
 from artemis_shared.triage import TriageRequest
 from artemis_triage.assessment.service import ANSWER_JSON, BATCH_JSON, assess_batch, assess_one
 from artemis_triage.assessment.views import BATCH_REQUEST
@@ -221,19 +231,21 @@ async def _open_loop(base: str, rate_rps: float, duration_s: float) -> dict[str,
     return figures
 
 
-async def _batches(base: str, rows: int, repeats: int, concurrency: int = 1) -> dict[str, float]:
-    """Closed loop over ``concurrency`` connections. With one, the server idles while the client
-    reads an answer and sends the next batch; with two, the next batch is already waiting."""
-    body = json.dumps({"items": [PATIENTS[i % len(PATIENTS)] for i in range(rows)]}).encode()
+async def _batches(base: str, bodies: Sequence[bytes], rows: int, concurrency: int = 1) -> dict[str, float]:
+    """Closed loop over ``concurrency`` connections, each sending the next of ``bodies[1:]`` as soon
+    as its last answer arrived (``bodies[0]`` opens the connections). With one connection the
+    server idles while the client reads an answer and sends the next batch; with two, the next
+    batch is already waiting."""
     latencies: list[float] = []
+    queue = iter(bodies[1:])  # shared: each body is sent once, by whichever connection is free
     async with _session(base, concurrency) as session:
-        await _post(session, "/v1/triage/batch", body, [])
+        await _post(session, "/v1/triage/batch", bodies[0], [])
 
-        async def worker(count: int) -> list[bool]:
-            return [await _post(session, "/v1/triage/batch", body, latencies) for _ in range(count)]
+        async def worker() -> list[bool]:
+            return [await _post(session, "/v1/triage/batch", body, latencies) for body in queue]
 
         started = time.perf_counter()
-        answers = await asyncio.gather(*(worker(repeats // concurrency) for _ in range(concurrency)))
+        answers = await asyncio.gather(*(worker() for _ in range(concurrency)))
         ok = [answered for per_worker in answers for answered in per_worker]
         elapsed = time.perf_counter() - started
     return {
@@ -241,9 +253,104 @@ async def _batches(base: str, rows: int, repeats: int, concurrency: int = 1) -> 
         "concurrency": concurrency,
         "requests": len(ok),
         "errors": ok.count(False),
-        "rows_per_s": round(rows * repeats / elapsed),
+        "rows_per_s": round(rows * len(ok) / elapsed),
         "p50_ms": round(float(np.median(latencies)) * 1000, 2),
     }
+
+
+# --- batch bodies: real KTAS rows, their complaint texts new to the service or not -------------------
+
+BATCH_ROWS, BATCHES = 1000, 100
+# Appended after a space, a run of these (no letter, digit or apostrophe) is dropped by the
+# mapper's normalisation: the text maps exactly as the real one and costs the mapper the same, but
+# is a string the service's per-text cache has not seen.
+UNSEEN_MARKS = "!#$%&*+-"
+
+
+class Tags:
+    """Tags never used before in this benchmark run, so no phase's texts are cached by an earlier one."""
+
+    def __init__(self) -> None:
+        self.next = 1
+
+    def take(self) -> int:
+        self.next += 1
+        return self.next - 1
+
+
+def unseen(text: str | None, tag: int) -> str | None:
+    """``text`` as a string the service has not seen, mapping to the same category."""
+    if text is None:
+        return None
+    marks = []
+    while tag:
+        tag, digit = divmod(tag, len(UNSEEN_MARKS))
+        marks.append(UNSEEN_MARKS[digit])
+    return f"{text} {''.join(marks)}"
+
+
+def ktas_rows(
+    rows: Sequence[dict[str, Any]], count: int, tags: Tags, new_text: str
+) -> list[list[dict[str, Any]]]:
+    """``count`` batches of real KTAS rows in file order, cycled. ``new_text``: "every" row's text
+    is new to the service; once "per_pass" over the file (texts repeat as often as they do in
+    KTAS, cached after their first sight); "never" (every text seen before, after the first pass)."""
+    batches: list[list[dict[str, Any]]] = []
+    pass_tag = 0
+    for k in range(count * BATCH_ROWS):
+        if k % len(rows) == 0:
+            pass_tag = tags.take()
+        row = rows[k % len(rows)]
+        tag = tags.take() if new_text == "every" else pass_tag if new_text == "per_pass" else 0
+        if k % BATCH_ROWS == 0:
+            batches.append([])
+        text = row.get("chief_complaint")
+        batches[-1].append({**row, "chief_complaint": unseen(text, tag)} if tag and text else row)
+    return batches
+
+
+def _batch_phase(
+    base: str, pid: int, batches: Sequence[Sequence[dict[str, Any]]], what: str, concurrency: int
+) -> dict[str, Any]:
+    """One HTTP batch phase over ``batches`` (encoded before the clock starts), labelled ``what``."""
+    texts = [row.get("chief_complaint") for batch in batches[1:] for row in batch]
+    bodies = [json.dumps({"items": list(batch)}).encode() for batch in batches]
+    figures = _measured(pid, partial(_run, _batches, base, bodies, BATCH_ROWS, concurrency))
+    return {"rows": what, "rows_sent": len(texts), "distinct_texts_sent": len(set(texts)), **figures}
+
+
+KTAS_PHASES = {  # figure name: (which texts are new to the service, what the figure means)
+    "batch_1000_ktas_texts_all_new": (
+        "every",
+        "real KTAS rows, every row's complaint text new to the service: the mapper runs on every row",
+    ),
+    "batch_1000_ktas_texts_new_per_roster": (
+        "per_pass",
+        "real KTAS rows in file order, texts repeating as often as in KTAS and each new to the service"
+        " once per pass over the file: a roster the service has not seen (mapper on ~1 row in 3)",
+    ),
+    "batch_1000_ktas_texts_cached": (
+        "never",
+        "real KTAS rows, every complaint text already in the service's cache after the first pass",
+    ),
+}
+
+
+def _batch_figures(base: str, pid: int, rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    texts = {row["chief_complaint"] for row in rows if "chief_complaint" in row}
+    if any(complaints.normalise(unseen(t, 12345) or "") != complaints.normalise(t) for t in texts):
+        raise RuntimeError("an unseen text would map differently from the real one")
+    tags, figures = Tags(), {}
+    four = [[PATIENTS[i % len(PATIENTS)] for i in range(BATCH_ROWS)]] * (BATCHES + 1)
+    repeated = "four synthetic patients repeated (the old figure): the mapper's cache answers every row"
+    for concurrency, suffix in ((1, ""), (2, "_c2")):
+        figures[f"batch_1000_4_patients_repeated{suffix}"] = _batch_phase(
+            base, pid, four, repeated, concurrency
+        )
+        for name, (new_text, label) in KTAS_PHASES.items():
+            batches = ktas_rows(rows, BATCHES + 1, tags, new_text)
+            figures[name + suffix] = _batch_phase(base, pid, batches, label, concurrency)
+    return figures
 
 
 def _measured(pid: int, work: Callable[[], dict[str, float]]) -> dict[str, float]:
@@ -415,7 +522,7 @@ def _server_gc() -> Iterator[None]:
         gc.unfreeze()
 
 
-def _in_process_figures(model: OnnxModel, model_dir: Path) -> dict[str, Any]:
+def _in_process_figures(model: OnnxModel, model_dir: Path, rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     requests = [TriageRequest(**PATIENTS[i % len(PATIENTS)]) for i in range(1000)]
     body = json.dumps({"items": [PATIENTS[i % len(PATIENTS)] for i in range(1000)]}).encode()
     spec = model.metadata.preprocessing
@@ -436,6 +543,22 @@ def _in_process_figures(model: OnnxModel, model_dir: Path) -> dict[str, Any]:
         complaint_category.cache_clear()
         return endpoint_work(distinct_body)
 
+    # Real KTAS rows: every text new (cache emptied, texts made unique), texts repeating as in
+    # KTAS (cache emptied: each distinct text mapped once), every text cached.
+    tags = Tags()
+    ktas_bodies = {
+        new_text: json.dumps({"items": ktas_rows(rows, 1, tags, new_text)[0]}).encode()
+        for new_text in ("every", "per_pass", "never")
+    }
+
+    def ktas_work(new_text: str, cached: bool) -> Callable[[], bytes]:
+        def work() -> bytes:
+            if not cached:
+                complaint_category.cache_clear()
+            return endpoint_work(ktas_bodies[new_text])
+
+        return work
+
     return {
         "single_assess_us": _per_call_us(lambda: ANSWER_JSON.dump_json(assess_one(requests[0], model)), 2000),
         "onnxruntime_one_row_us": _per_call_us(lambda: model.probabilities(matrix), 5000),
@@ -447,7 +570,57 @@ def _in_process_figures(model: OnnxModel, model_dir: Path) -> dict[str, Any]:
         "batch_assess_rows_per_s": _rows_per_s(lambda: assess_batch(requests, model), 1000),
         "batch_with_json_and_validation_rows_per_s": _rows_per_s(endpoint_work, 1000),
         "batch_1000_new_complaint_texts_rows_per_s": _rows_per_s(distinct_complaints, 1000, 5),
+        "batch_1000_ktas_texts_all_new_rows_per_s": _rows_per_s(ktas_work("every", False), 1000, 10),
+        "batch_1000_ktas_texts_new_per_roster_rows_per_s": _rows_per_s(
+            ktas_work("per_pass", False), 1000, 10
+        ),
+        "batch_1000_ktas_texts_cached_rows_per_s": _rows_per_s(ktas_work("never", True), 1000),
     }
+
+
+# --- the complaint mapper alone ------------------------------------------------------------------
+
+REFERENCE_MAPPER = Path(__file__).resolve().parents[1] / "tests" / "helpers" / "complaints_reference.py"
+
+
+def _us_per_text(mapper: Callable[[str], str], texts: Sequence[str]) -> float:
+    """Best of five passes over ``texts``, each text mapped once: the cost of a text not seen."""
+    best = float("inf")
+    for _ in range(5):
+        started = time.perf_counter()
+        for text in texts:
+            mapper(text)
+        best = min(best, time.perf_counter() - started)
+    return round(best / len(texts) * 1e6, 2)
+
+
+def _reference_mapper() -> Callable[[str], str] | None:
+    """The per-category search ``primary`` replaced, kept in the tests as the reference it must equal."""
+    spec = importlib.util.spec_from_file_location("complaints_reference", REFERENCE_MAPPER)
+    if spec is None or spec.loader is None:
+        return None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    mapper: Callable[[str], str] = module.primary
+    return mapper
+
+
+def _mapper_figures(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """us per distinct text of ``complaints.primary`` (no cache) and of the reference it replaced,
+    over the distinct KTAS complaints and the NHAMCS RFV code labels."""
+    from artemis_triage.training.paths import data_dir
+
+    with (data_dir() / "nhamcs_ed" / "nhamcs_rfv_codes_2016-2019.csv").open(newline="") as handle:
+        labels = sorted({row["label"] for row in csv.DictReader(handle)})
+    corpora = {"ktas_complaints": sorted({r["chief_complaint"] for r in rows if "chief_complaint" in r})}
+    corpora["nhamcs_rfv_labels"] = labels
+    reference = _reference_mapper()
+    figures: dict[str, Any] = {}
+    for name, texts in corpora.items():
+        figures[name] = {"distinct_texts": len(texts), "us_per_text": _us_per_text(complaints.primary, texts)}
+        if reference is not None:
+            figures[name]["reference_us_per_text"] = _us_per_text(reference, texts)
+    return figures
 
 
 # --- quality side figures on KTAS -----------------------------------------------------------------
@@ -457,14 +630,19 @@ REFERENCE = {"heart_rate_bpm": 80.0, "resp_rate_per_min": 16.0, "spo2_pct": 100.
 STEPS = (0.05, 0.1, 0.2, 0.4)  # relative changes, in the worsening direction
 
 
-def _ktas_requests() -> tuple[list[TriageRequest], list[int]]:
-    """KTAS rows the contract accepts, and their expert level (``KTAS_expert``)."""
+def _ktas_bodies() -> tuple[list[dict[str, Any]], list[int]]:
+    """KTAS rows the contract accepts, as request bodies, and their expert level (``KTAS_expert``)."""
     from artemis_triage.training import ktas
 
     frame = ktas.load()
     kept = ktas.contract_rows(frame)
     bodies = [b for b, ok in zip(ktas.request_bodies(frame), kept, strict=True) if ok]
     labels = [int(label) for label, ok in zip(frame["label"], kept, strict=True) if ok]
+    return bodies, labels
+
+
+def _ktas_requests() -> tuple[list[TriageRequest], list[int]]:
+    bodies, labels = _ktas_bodies()
     return [TriageRequest(**body) for body in bodies], labels
 
 
@@ -531,15 +709,16 @@ def run() -> dict[str, Any]:
         "load_avg_1m_before": os.getloadavg()[0],
     }
     server = [str(BIN / "artemis-triage"), "--model-dir", str(model_dir), "--no-access-log"]
+    ktas_rows_accepted, _ = _ktas_bodies()
     with _server(server, "/readyz") as (base, pid), _pinned(CLIENT_CPU):
         # The floor of this generator + HTTP stack: an endpoint that does no work at all.
         figures["floor_get_healthz_c1"] = asyncio.run(_floor(base, 2000))
         figures["service"] = _http_figures(base, pid, ((1, 2000), (8, 4000), (32, 4000)), 10.0)
-        figures["service"]["batch_1000"] = _measured(pid, partial(_run, _batches, base, 1000, 100))
-        figures["service"]["batch_1000_c2"] = _measured(pid, partial(_run, _batches, base, 1000, 100, 2))
+        figures["service"].update(_batch_figures(base, pid, ktas_rows_accepted))
     figures["naive_baseline"] = _baseline_figures(model_dir)
     with _server_gc():
-        figures["in_process"] = _in_process_figures(state.model, model_dir)
+        figures["in_process"] = _in_process_figures(state.model, model_dir, ktas_rows_accepted)
+    figures["complaint_mapper"] = _mapper_figures(ktas_rows_accepted)
     figures["quality_ktas"] = _quality_figures(state.model)
     figures["load_avg_1m_after"] = os.getloadavg()[0]
     return figures
