@@ -12,7 +12,7 @@ against a real uvicorn process on 127.0.0.1; and, in the same run, a naive basel
   once, before the clock starts: the client's own JSON encoding (about 1 ms for a 1,000-item batch)
   is not the server's time, and with one connection it would sit in series with it.
 * Batches of 1,000 rows, 100 per phase, each body different: real KTAS rows (the contract-valid
-  ones of ``ktas/data_utf8.csv``: 1,265 rows, 417 distinct complaint texts), cycled in file order.
+  ones of ``ktas/data_utf8.csv``: 1,267 rows, 417 distinct complaint texts), cycled in file order.
   The service maps each distinct complaint text once and caches it, so which texts are new to it
   decides the figure: ``ktas_texts_all_new`` (every row's text new: each real text with a trailing
   run of punctuation, which the mapper drops, so it maps and costs as the real one),
