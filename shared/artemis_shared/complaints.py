@@ -1040,6 +1040,7 @@ def _compiled() -> tuple[tuple[str, re.Pattern[str]], ...]:
 # the first group that matches is the most urgent category starting at that boundary.
 
 _NOTHING: Final = 1 << 30
+_BOUNDARY_RE: Final = re.compile(r"\b")
 # Rank = ``categories`` order: specific categories most-urgent-first, then the fallbacks.
 _BY_RANK: Final[tuple[str, ...]] = tuple(
     sorted((c.name for c in CATEGORIES), key=lambda name: (name in FALLBACKS, CATEGORY_NAMES.index(name)))
@@ -1127,9 +1128,9 @@ def _bucket(patterns: list[tuple[str, str]]) -> re.Pattern[str]:
 
 
 @cache
-def _buckets() -> tuple[dict[str, re.Pattern[str]], re.Pattern[str], re.Pattern[str]]:
-    """Per first character, the regex to try there; the one for any other character; and the
-    boundaries worth trying (those before a listed character, unless some pattern is unbounded)."""
+def _buckets() -> tuple[dict[str, re.Pattern[str]], re.Pattern[str], bool]:
+    """Per first character, the regex to try there; the one for any other character; and whether
+    only the first characters of words need trying (every pattern begins with a letter or digit)."""
     bounded: dict[str, list[tuple[str, str]]] = {}
     unbounded: list[tuple[str, str]] = []
     for category in CATEGORIES:
@@ -1140,9 +1141,32 @@ def _buckets() -> tuple[dict[str, re.Pattern[str]], re.Pattern[str], re.Pattern[
             if first is None:
                 unbounded.append((category.name, pattern))
     by_char = {char: _bucket(pairs + unbounded) for char, pairs in bounded.items()}
-    listed = "".join(map(re.escape, sorted(by_char)))
-    starts = re.compile(r"\b" if unbounded else rf"\b(?=[{listed}])")
-    return by_char, _bucket(unbounded), starts
+    words_only = not unbounded and all(char.isascii() and char.isalnum() for char in by_char)
+    return by_char, _bucket(unbounded), words_only
+
+
+def _best_at_word_starts(norm: str, by_char: dict[str, re.Pattern[str]]) -> int:
+    """Best rank over the starts of ``norm``'s words: ``normalise`` leaves words of [a-z0-9] apart
+    by single spaces, so a boundary before a letter or digit is exactly a word's start."""
+    best, start = _NOTHING, 0
+    for word in norm.split(" "):
+        pattern = by_char.get(word[0])
+        found = pattern.match(norm, start) if pattern is not None else None
+        if found is not None:
+            best = min(best, _GROUP_RANK[found.lastgroup or ""])
+        start += len(word) + 1
+    return best
+
+
+def _best_at_boundaries(norm: str, by_char: dict[str, re.Pattern[str]], other: re.Pattern[str]) -> int:
+    """Best rank over every word boundary: for tables where some pattern may begin anywhere."""
+    best = _NOTHING
+    for boundary in _BOUNDARY_RE.finditer(norm):
+        start = boundary.start()
+        found = by_char.get(norm[start : start + 1], other).match(norm, start)
+        if found is not None:
+            best = min(best, _GROUP_RANK[found.lastgroup or ""])
+    return best
 
 
 def categories(text: str | None) -> list[str]:
@@ -1165,13 +1189,8 @@ def primary(text: str | None) -> str:
     norm = normalise(text)
     if not norm or _NO_COMPLAINT_RE.match(norm):
         return UNKNOWN
-    by_char, other, starts = _buckets()
-    best = _NOTHING
-    for boundary in starts.finditer(norm):
-        start = boundary.start()
-        found = by_char.get(norm[start : start + 1], other).match(norm, start)
-        if found is not None:
-            best = min(best, _GROUP_RANK[found.lastgroup or ""])
+    by_char, other, words_only = _buckets()
+    best = _best_at_word_starts(norm, by_char) if words_only else _best_at_boundaries(norm, by_char, other)
     return OTHER if best == _NOTHING else _BY_RANK[best]
 
 

@@ -9,12 +9,21 @@ model was trained on its old answers, so not one may change. Compared over every
 import csv
 import os
 import random
+import re
 from pathlib import Path
 
 import pytest
 from helpers import complaints_reference as reference
 
-from artemis_shared.complaints import _pattern_first, categories, normalise, primary
+from artemis_shared.complaints import (
+    _best_at_boundaries,
+    _best_at_word_starts,
+    _buckets,
+    _pattern_first,
+    categories,
+    normalise,
+    primary,
+)
 
 DATA = Path(os.environ.get("ARTEMIS_DATA_DIR", Path(__file__).resolve().parents[3] / "shared" / "data"))
 NHAMCS = DATA / "nhamcs_ed"
@@ -94,6 +103,23 @@ def test_normalise_equals_the_reference(corpus: dict[str, list[str]], name: str)
 def test_primary_is_the_first_of_categories(corpus: dict[str, list[str]]) -> None:
     texts = [*corpus["ktas"], *corpus["rfv"], *PHRASES]
     assert [t for t in texts if primary(t) != categories(t)[0]] == []
+
+
+def test_normalised_text_is_words_apart_by_single_spaces(corpus: dict[str, list[str]]) -> None:
+    """What the word-start scan relies on: a boundary before a letter or digit starts a word."""
+    texts = [normalise(t) for name in ("ktas", "rfv", "phrases") for t in corpus[name]]
+    odd = [t for t in texts if t and not re.fullmatch(r"[a-z0-9]+( [a-z0-9]+)*", t)]
+    assert odd == []
+
+
+def test_word_starts_equal_every_boundary(corpus: dict[str, list[str]]) -> None:
+    """The general scan (kept for tables whose patterns may begin anywhere) agrees with the fast one."""
+    by_char, other, words_only = _buckets()
+    assert words_only
+    norms = [n for name in ("ktas", "rfv", "joins") for t in corpus[name] if (n := normalise(t))]
+    assert [
+        n for n in norms if _best_at_word_starts(n, by_char) != _best_at_boundaries(n, by_char, other)
+    ] == []
 
 
 def test_the_corpus_is_the_real_one(corpus: dict[str, list[str]]) -> None:
