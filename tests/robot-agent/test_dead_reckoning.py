@@ -55,6 +55,14 @@ def test_leg_odometry_wins_over_the_command_so_pushing_against_rubble_does_not_m
     assert dr.distance_m == pytest.approx(dr.pose.x_m)
 
 
+def test_holding_skips_the_time_the_body_stood_still() -> None:
+    dr = DeadReckoner(Pose(0.0, 0.0, 0.0))
+    dr.update(0.0, 0.0, VelocityCommand(0.5, 0.0, 0.0), (0.5, 0.0))
+    dr.hold(60.0)  # a minute beside a victim: the last walking reading must not be integrated
+    dr.update(60.1, 0.3, VelocityCommand(0.0, 0.0, 0.0), (0.0, 0.0))
+    assert abs(dr.pose.x_m) < 1e-9 and dr.pose.yaw_rad == pytest.approx(0.03)
+
+
 def test_gyro_bias_needs_samples() -> None:
     with pytest.raises(ValueError, match="still_yaw_rates"):
         gyro_bias([])

@@ -32,10 +32,14 @@ class StopAfter(LocationOnlyHandler):
         super().__init__("demo", "r1")
         self.encounters: list[Encounter] = []
         self._wanted, self._stop = wanted, stop
+        self.mission: SearchMission | None = None
+        self.gyro_biases: list[float] = []  # the reckoner's bias at each arrival
 
     def handle(self, backend: object, encounter: Encounter, publish: Publish, next_seq: NextSeq) -> None:
         super().handle(backend, encounter, publish, next_seq)  # type: ignore[arg-type]
         self.encounters.append(encounter)
+        if self.mission is not None:
+            self.gyro_biases.append(self.mission.reckoner.bias)
         if len(self.encounters) >= self._wanted:
             self._stop.set()
 
@@ -62,6 +66,7 @@ def test_one_robot_finds_and_approaches_two_of_three_people() -> None:
         start=START,
         config=AgentConfig(max_duration_s=90.0),
     )
+    handler.mission = mission
     try:
         mission.run(stop)
     finally:
@@ -80,4 +85,5 @@ def test_one_robot_finds_and_approaches_two_of_three_people() -> None:
     assert detections and all(d.detector == "blazepose" and d.landmarks and d.snapshot for d in detections)
     assert all(len(d.model_dump_json()) < 512 * 1024 for d in detections)
     assert sum(isinstance(m, VictimReport) for m in published) >= 2
+    assert handler.gyro_biases[0] != handler.gyro_biases[1]  # re-learnt while standing at the first
     assert any(isinstance(m, TrackSample) for m in published)

@@ -63,6 +63,12 @@ class DeadReckoner:
         self._cmd, self._legs = command, body_velocity_m_s
         return self.pose
 
+    def hold(self, t: float) -> None:
+        """The body stood still until t (beside a victim): nothing to integrate, whatever the
+        gyro's noise would add over a long gap."""
+        self._t = t
+        self._cmd, self._legs = VelocityCommand(0.0, 0.0, 0.0), None
+
     def _velocity_over_interval(self, measured: tuple[float, float] | None) -> tuple[float, float]:
         if measured is None:
             return self._cmd.vx_m_s, self._cmd.vy_m_s

@@ -60,7 +60,11 @@ class AgentConfig:
     follow: FollowConfig = field(default_factory=FollowConfig)
     see_range_m: float = 5.0  # camera footprint: detection is reliable out to here (bench_detection)
     report_period_s: float = 1.0  # status and track batches (simulated/body time)
-    calibrate_s: float = 1.0  # stand still this long at the start to learn the gyro bias
+    # Stand still this long to learn the gyro bias: at the start, and again after every interview
+    # (the body has stood still for a minute anyway). The bias wanders, and a heading dead-reckoned
+    # on a stale one was off by a radian after ten minutes in the simulator's gyro; 3 s of samples
+    # leave a third of the error 1 s did (white noise averages as 1/sqrt(n)).
+    calibrate_s: float = 3.0
     driver: DriverConfig = field(default_factory=DriverConfig)
     revisit_radius_m: float = 1.5  # a line of sight this near a reported person is that person
     near_m: float = 2.5  # nearer than this, look at the whole frame
@@ -112,7 +116,7 @@ class SearchMission:
     # --- the loop -------------------------------------------------------------------------
 
     def calibrate(self) -> None:
-        """Stand still and average the gyro: its turn-on bias."""
+        """Stand still and average the gyro: its bias now. The pose is held, not integrated."""
         self.backend.command(STOP)
         rates, t0 = [], None
         while True:
@@ -122,7 +126,7 @@ class SearchMission:
             if frame_t - t0 >= self.config.calibrate_s:
                 break
         self.reckoner.bias = gyro_bias(rates)
-        self.reckoner.update(frame_t, rates[-1], STOP)
+        self.reckoner.hold(frame_t)
 
     def run(self, stop: threading.Event) -> None:
         self.calibrate()
@@ -222,6 +226,7 @@ class SearchMission:
         log.info("robot %s arrived beside %s at (%.1f, %.1f)", self._robot_id, encounter_id, x, y)
         self._report(force=True)
         self.handler.handle(self.backend, encounter, self._publish, self._next_seq)
+        self.calibrate()  # still beside the victim: re-learn the wandering gyro bias
         self.found.append(Found(encounter_id, (x, y), self.t))
         self.state = next_search(self.state)
         self._driver.drop_goal()
