@@ -71,3 +71,16 @@ def test_a_person_lost_for_too_long_is_given_up() -> None:
     state, _ = step(ApproachState(), Observation(t=0, heading_rad=0, range_m=None, bearing_rad=0.1), CFG)
     state, cmd = step(state, Observation(t=CFG.lost_after_s + 0.1, heading_rad=0, range_m=None), CFG)
     assert state.phase is Phase.SEARCH and cmd is None
+
+
+def test_an_approach_that_never_arrives_is_given_up_even_while_the_person_is_seen() -> None:
+    seen = Observation(t=0, heading_rad=0, range_m=None, bearing_rad=0.0, image_range_m=3.0)
+    state, _ = step(ApproachState(), seen, CFG)
+    state, cmd = step(
+        state, Observation(t=CFG.give_up_after_s - 1, heading_rad=0, range_m=None, bearing_rad=0.0), CFG
+    )
+    assert state.phase is Phase.APPROACH and not state.gave_up and cmd is not None
+    late = Observation(t=CFG.give_up_after_s + 0.1, heading_rad=0, range_m=None, bearing_rad=0.0)
+    state, cmd = step(state, late, CFG)
+    assert state.phase is Phase.SEARCH and state.gave_up and cmd is None
+    assert not next_search(state).gave_up

@@ -43,6 +43,9 @@ class ApproachConfig:
     obstacle_margin_m: float = 2.0  # echo this much nearer than the image range = an obstacle
     sidestep_s: float = 1.2
     sidestep_m_s: float = 0.3
+    # An approach that has not arrived by now is given up, whoever is still "seen": a robot drove
+    # into a wall for eight minutes after a sighting it could neither reach nor lose.
+    give_up_after_s: float = 90.0
 
 
 @dataclass(frozen=True)
@@ -62,6 +65,7 @@ class ApproachState:
     image_range_m: float | None = None
     sidestep_until_t: float = 0.0
     started_t: float = 0.0
+    gave_up: bool = False  # set on the tick an approach is abandoned, for the caller to note where
 
 
 def _seen(state: ApproachState, obs: Observation) -> ApproachState:
@@ -114,6 +118,8 @@ def step(
     near = state.image_range_m is not None and state.image_range_m < cfg.near_m
     if obs.t - state.last_seen_t > (cfg.lost_after_near_s if near else cfg.lost_after_s):
         return replace(state, phase=Phase.SEARCH), None
+    if obs.t - state.started_t > cfg.give_up_after_s:
+        return replace(state, phase=Phase.SEARCH, gave_up=True), None
     return _approach(state, obs, cfg)
 
 

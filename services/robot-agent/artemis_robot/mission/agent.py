@@ -67,6 +67,7 @@ class AgentConfig:
     calibrate_s: float = 3.0
     driver: DriverConfig = field(default_factory=DriverConfig)
     revisit_radius_m: float = 1.5  # a line of sight this near a reported person is that person
+    ignore_given_up_s: float = 120.0  # sightings toward an abandoned approach's target, ignored this long
     near_m: float = 2.5  # nearer than this, look at the whole frame
     max_duration_s: float = 3600.0
 
@@ -106,6 +107,7 @@ class SearchMission:
         self._share, self._peers = share, peers
         self.state = ApproachState()
         self.found: list[Found] = []
+        self._given_up: list[Found] = []  # targets of abandoned approaches, with when
         self.done = False
         self._cmd = STOP
         self._best: tuple[Sighting, CameraFrame, Pose] | None = None
@@ -152,6 +154,8 @@ class SearchMission:
             image_range_m=sighting.range_from_image_m if sighting else None,
         )
         self.state, cmd = step(self.state, obs, self.config.approach)
+        if self.state.gave_up:
+            self._give_up(pose)
         if self.state.phase is Phase.ARRIVED:
             self._arrive(pose, ranged.range_m)
             cmd = STOP
@@ -193,7 +197,8 @@ class SearchMission:
     def _already_found(self, pose: Pose, sighting: Sighting) -> bool:
         """A sighting whose line of sight passes near a person already reached, by this robot or a
         peer, is that person."""
-        reached = [f.position for f in self.found] + (self._peers.positions() if self._peers else [])
+        recent = [g.position for g in self._given_up if self.t - g.t < self.config.ignore_given_up_s]
+        reached = [f.position for f in self.found] + (self._peers.positions() if self._peers else []) + recent
         return sight_passes_near(
             (pose.x_m, pose.y_m),
             pose.yaw_rad + sighting.bearing_rad,
@@ -201,6 +206,16 @@ class SearchMission:
             reached,
             self.config.revisit_radius_m,
         )
+
+    def _give_up(self, pose: Pose) -> None:
+        """Note where the abandoned target was, so the next sightings of it do not start it again."""
+        reach = self.state.image_range_m or self.config.approach.arrive_range_m
+        heading = self.state.target_heading_rad
+        where = (pose.x_m + reach * math.cos(heading), pose.y_m + reach * math.sin(heading))
+        log.info("robot %s gave up an approach toward (%.1f, %.1f)", self._robot_id, *where)
+        self._given_up.append(Found("given-up", where, self.t))
+        self.state = next_search(self.state)
+        self._driver.drop_goal()
 
     def _search_command(self, pose: Pose, range_m: float | None) -> VelocityCommand:
         cmd = self._driver.command(self.t, pose, range_m, self.coverage)
