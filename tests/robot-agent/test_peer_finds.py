@@ -2,26 +2,16 @@
 
 import math
 import time
-from collections.abc import Callable
 
 import zenoh
 from helpers.hub import detection
-from helpers.processes import free_port
+from helpers.processes import free_port, wait_until
 
 from artemis_robot.config import RobotSettings
 from artemis_robot.search.peer_finds import PeerFinds
 from artemis_robot.search.revisit import sight_passes_near
 from artemis_shared.keys import encode_message, key_for, robot_key
 from artemis_shared.zenoh_session import ZenohSettings, close_session, open_session
-
-
-def _until(condition: Callable[[], bool], timeout_s: float = 10.0) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 def test_a_line_of_sight_near_a_reached_person_is_that_person() -> None:
@@ -53,16 +43,20 @@ def test_a_robot_learns_where_its_peers_reached_people_and_ignores_its_own() -> 
             first.put(key_for(theirs), encode_message(theirs))
             return peers.positions() == [(4.0, 6.0)]
 
-        assert _until(heard)  # peers need a moment to meet; a resent detection changes nothing
+        # Peers need a moment to meet; a resent detection changes nothing.
+        wait_until(heard, 10, "robot b to hear robot a's arrival")
         ours = detection("rb", "p1", 2, 9.0, 9.0)
         first.put(key_for(ours), encode_message(ours))
         first.put(robot_key("inc", "rx", "detection"), b'{"kind": "detection", "seq": "x"}')
         relabelled = detection("rc", "p7", 1, 1.0, 1.0)
         first.put(robot_key("inc", "rd", "detection"), encode_message(relabelled))  # wrong key
         later = detection("rc", "p9", 2, 2.0, 3.0)  # sent last: once it is heard, the rest was too
-        assert _until(
-            lambda: (first.put(key_for(later), encode_message(later)), len(peers.positions()))[1] > 1
-        )
+
+        def heard_later() -> bool:
+            first.put(key_for(later), encode_message(later))
+            return len(peers.positions()) > 1
+
+        wait_until(heard_later, 10, "the detection sent last")
         time.sleep(0.2)
         assert sorted(peers.positions()) == [(2.0, 3.0), (4.0, 6.0)]
     finally:

@@ -2,9 +2,8 @@
 
 import math
 import time
-from collections.abc import Callable
 
-from helpers.processes import free_port
+from helpers.processes import free_port, wait_until
 
 from artemis_robot.search.coverage import CoverageMap
 from artemis_robot.search.planners import FarthestPointPlanner
@@ -12,15 +11,6 @@ from artemis_robot.search.shared import CoverageShare, coverage_key
 from artemis_shared.zenoh_session import ZenohSettings, close_session, open_session
 
 FOV, REACH = math.radians(72), 5.0
-
-
-def _until(condition: Callable[[], bool], timeout_s: float = 10.0) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 def test_a_peer_marks_what_the_other_robot_saw_and_plans_elsewhere() -> None:
@@ -41,7 +31,8 @@ def test_a_peer_marks_what_the_other_robot_saw_and_plans_elsewhere() -> None:
             share_a.exchange()
             return share_b.exchange() > 0
 
-        assert _until(delivered)  # peers need a moment to meet; a lost batch is just resent poses
+        # Peers need a moment to meet; a lost batch is just resent poses.
+        wait_until(delivered, 10, "robot b to mark robot a's footprints")
         assert share_a.exchange() == 0  # a robot never applies its own poses
         assert map_b.seen[map_b.cell_of(8.0, 10.0)] and not map_b.seen[map_b.cell_of(18.0, 10.0)]
         assert map_b.fraction_seen() > 0.3
