@@ -196,7 +196,7 @@ class SearchMission:
 
     def _already_found(self, pose: Pose, sighting: Sighting) -> bool:
         """A sighting whose line of sight passes near a person already reached, by this robot or a
-        peer, is that person."""
+        peer, is that person; one toward a target just given up is not worth starting again."""
         recent = [g.position for g in self._given_up if self.t - g.t < self.config.ignore_given_up_s]
         reached = [f.position for f in self.found] + (self._peers.positions() if self._peers else []) + recent
         return sight_passes_near(
