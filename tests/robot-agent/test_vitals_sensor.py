@@ -74,28 +74,30 @@ def test_a_vital_the_record_lacks_is_absent_not_invented() -> None:
     assert signs["spo2_pct"].value is None and signs["spo2_pct"].absent_reason is AbsentReason.UNKNOWN
 
 
-def test_nearest_record_finds_the_victim_at_the_encounter() -> None:
-    other = PatientRecord(source="other", acuity=5, heart_rate_bpm=70)
+OTHER = PatientRecord(source="other", acuity=5, heart_rate_bpm=70)
+
+
+def two_victims() -> Scene:
+    """v1 with RECORD at (4.2, 1.1), v2 with OTHER at (8, 8)."""
     people = [
         SceneVictim(victim_id=vid, x_m=x, y_m=y, posture="lying", walks=False, responsive=True, record=record)
-        for vid, x, y, record in (("v1", 4.2, 1.1, RECORD), ("v2", 8.0, 8.0, other))
+        for vid, x, y, record in (("v1", 4.2, 1.1, RECORD), ("v2", 8.0, 8.0, OTHER))
     ]
-    scene = Scene(name="s", seed=0, width_m=10, height_m=10, rubble=[], victims=people)
+    return Scene(name="s", seed=0, width_m=10, height_m=10, rubble=[], victims=people)
+
+
+def test_nearest_record_finds_the_victim_at_the_encounter() -> None:
+    scene = two_victims()
     lookup = nearest_record(scene, max_distance_m=2.0)
     assert lookup(encounter(4.0, 1.0)) is RECORD
     assert lookup(encounter(1.0, 9.0)) is None
 
 
 def test_record_beside_reads_whom_the_world_says_the_robot_touches_wherever_it_believes_it_is() -> None:
-    other = PatientRecord(source="other", acuity=5, heart_rate_bpm=70)
-    people = [
-        SceneVictim(victim_id=vid, x_m=x, y_m=y, posture="lying", walks=False, responsive=True, record=record)
-        for vid, x, y, record in (("v1", 4.2, 1.1, RECORD), ("v2", 8.0, 8.0, other))
-    ]
-    scene = Scene(name="s", seed=0, width_m=10, height_m=10, rubble=[], victims=people)
+    scene = two_victims()
     beside: list[str | None] = ["v2"]
     lookup = record_beside(scene, lambda: beside[0])
-    assert lookup(encounter(4.0, 1.0)) is other  # the drifted estimate says v1; the robot is at v2
+    assert lookup(encounter(4.0, 1.0)) is OTHER  # the drifted estimate says v1; the robot is at v2
     beside[0] = None
     assert lookup(encounter(8.0, 8.0)) is None
 
