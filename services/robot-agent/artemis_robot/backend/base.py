@@ -12,6 +12,11 @@ import numpy as np
 import numpy.typing as npt
 
 
+class CameraLostError(RuntimeError):
+    """``camera()`` got no frame in time. Not fatal: the agent stands still and waits for frames
+    (a camera glitch on a robot in the field, or a simulated world that stopped first)."""
+
+
 @dataclass(frozen=True)
 class CameraFrame:
     t: float  # seconds, monotonic clock of the body
@@ -58,7 +63,9 @@ class AudioClip:
 class RobotBackend(Protocol):
     robot_id: str
 
-    def camera(self) -> CameraFrame: ...
+    def camera(self) -> CameraFrame:
+        """The next frame; raises ``CameraLostError`` when none came within the body's timeout."""
+        ...
 
     def range(self) -> RangeReading: ...
 

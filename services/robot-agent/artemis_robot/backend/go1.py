@@ -39,7 +39,14 @@ from typing import Any
 import cv2
 import numpy as np
 
-from artemis_robot.backend.base import AudioClip, CameraFrame, ImuReading, RangeReading, VelocityCommand
+from artemis_robot.backend.base import (
+    AudioClip,
+    CameraFrame,
+    CameraLostError,
+    ImuReading,
+    RangeReading,
+    VelocityCommand,
+)
 
 HIGHLEVEL = 0xEE
 HIGH_STATE_BYTES, HIGH_CMD_BYTES = 1087, 129  # the SDK's HIGH_STATE_LENGTH / HIGH_CMD_LENGTH
@@ -179,7 +186,11 @@ class Go1Backend:
             self._capture = cv2.VideoCapture(self._camera_source)
         ok, bgr = self._capture.read()
         if not ok:
-            raise RuntimeError(f"camera_source {self._camera_source!r} gave no frame")
+            # An unplugged or crashed camera stays dead in this capture: open it afresh next time,
+            # so the agent, which waits rather than dies, gets frames again when the camera is back.
+            self._capture.release()
+            self._capture = None
+            raise CameraLostError(f"camera_source {self._camera_source!r} gave no frame")
         return CameraFrame(time.monotonic(), cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), self._fov)
 
     def range(self) -> RangeReading:

@@ -14,7 +14,14 @@ from typing import Any, Literal
 import cv2
 import numpy as np
 
-from artemis_robot.backend.base import AudioClip, CameraFrame, ImuReading, RangeReading, VelocityCommand
+from artemis_robot.backend.base import (
+    AudioClip,
+    CameraFrame,
+    CameraLostError,
+    ImuReading,
+    RangeReading,
+    VelocityCommand,
+)
 from artemis_sim.mjcf import RANGE_MAX_M
 from artemis_sim.transport import dumps, loads, sim_key, unpack
 from artemis_sim.world import World
@@ -63,11 +70,20 @@ class SensorTimeoutError(RuntimeError):
     pass
 
 
+class CameraTimeoutError(SensorTimeoutError, CameraLostError):
+    pass
+
+
 class ZenohSimBackend:
-    def __init__(self, session: Any, robot_id: str, timeout_s: float = 5.0) -> None:
+    def __init__(
+        self, session: Any, robot_id: str, timeout_s: float = 5.0, camera_timeout_s: float | None = None
+    ) -> None:
         self.robot_id = robot_id
         self._zenoh = session
         self._timeout = timeout_s
+        # The agent stops the robot when the camera times out, so a mission sets this short: the
+        # robot drives blind until it expires. Default: the same as every other sensor's.
+        self._camera_timeout = timeout_s if camera_timeout_s is None else camera_timeout_s
         self._cond = threading.Condition()
         self._frame: CameraFrame | None = None
         self._frame_count = 0
@@ -113,9 +129,9 @@ class ZenohSimBackend:
 
     def camera(self) -> CameraFrame:
         with self._cond:
-            if not self._cond.wait_for(lambda: self._frame_count > self._returned, self._timeout):
-                raise SensorTimeoutError(
-                    f"no camera frame from the world for {self.robot_id} in {self._timeout} s"
+            if not self._cond.wait_for(lambda: self._frame_count > self._returned, self._camera_timeout):
+                raise CameraTimeoutError(
+                    f"no camera frame from the world for {self.robot_id} in {self._camera_timeout} s"
                 )
             self._returned = self._frame_count
             assert self._frame is not None
