@@ -4,7 +4,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from artemis_robot.backend.base import CameraFrame, RobotBackend
+from artemis_robot.backend.base import CameraFrame, CameraLostError, RobotBackend
 from artemis_robot.interview.dialogue import Exchange, Interview, InterviewOutcome
 from artemis_robot.interview.responsiveness import arm_raised
 from artemis_robot.interview.script import AnswerKind
@@ -71,4 +71,11 @@ def _say(backend: RobotBackend, text: str, pacing: Pacing) -> None:
 
 
 def _look(backend: RobotBackend, pose_probe: PoseProbe | None) -> Sequence[Landmark] | None:
-    return None if pose_probe is None else pose_probe(backend.camera())
+    """What BlazePose sees; None (the camera cannot tell) when there is no frame, so a camera
+    glitch leaves the command unjudged rather than ending the interview."""
+    if pose_probe is None:
+        return None
+    try:
+        return pose_probe(backend.camera())
+    except CameraLostError:
+        return None

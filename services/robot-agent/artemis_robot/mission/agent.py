@@ -5,15 +5,20 @@ map; look for a person (BlazePose); step Algorithm 1. While searching, the plann
 walking controller drive. On arrival the agent publishes the ``PersonDetection``, builds an
 ``Encounter`` and gives it to the arrival handler (the interview, or the location-only default),
 then remembers where the person is so it does not approach them twice.
+
+When the camera gives no frame the robot stands still, reports ``fault`` with the reason, keeps
+reporting, and goes on where it was when frames return (mission time skips the outage,
+mission/clock.py); a stop asked meanwhile ends the mission as usual.
 """
 
 import logging
 import math
 import threading
-from dataclasses import dataclass, field
+import time
+from dataclasses import dataclass, field, replace
 from typing import Any
 
-from artemis_robot.backend.base import CameraFrame, RobotBackend, VelocityCommand
+from artemis_robot.backend.base import CameraFrame, CameraLostError, RobotBackend, VelocityCommand
 from artemis_robot.control.approach import (
     STOP,
     ApproachConfig,
@@ -25,6 +30,7 @@ from artemis_robot.control.approach import (
 )
 from artemis_robot.localisation.dead_reckoning import DeadReckoner, Pose, gyro_bias
 from artemis_robot.localisation.victim import location_uncertainty_m, victim_position
+from artemis_robot.mission.clock import MissionClock
 from artemis_robot.mission.encounter import ArrivalHandler, Encounter, NextSeq, Publish
 from artemis_robot.navigation.follow import FollowConfig, PathFollower, mark_echo
 from artemis_robot.perception.detector import PersonDetector, Sighting, region_for_bearing, snapshot_jpeg
@@ -70,6 +76,9 @@ class AgentConfig:
     ignore_given_up_s: float = 120.0  # sightings toward an abandoned approach's target, ignored this long
     near_m: float = 2.5  # nearer than this, look at the whole frame
     max_duration_s: float = 3600.0
+    # Camera lost: try again this often (wall-clock s), which is also the status period meanwhile.
+    # A camera that fails at once must not spin the loop; one that blocks has waited already.
+    camera_retry_s: float = 1.0
 
 
 @dataclass
@@ -114,23 +123,28 @@ class SearchMission:
         self._track: list[PoseSample] = []
         self._last_report = -math.inf
         self.t = 0.0
+        self._clock = MissionClock()
+        self._camera_error: str | None = None  # why the camera is lost, while it is
+        self._stop = threading.Event()  # run() gives the real one
 
     # --- the loop -------------------------------------------------------------------------
 
     def calibrate(self) -> None:
         """Stand still and average the gyro: its bias now. The pose is held, not integrated."""
         self.backend.command(STOP)
-        rates, t0 = [], None
-        while True:
-            frame_t = self.backend.camera().t  # paces the wait at camera rate
+        rates: list[float] = []
+        t0: float | None = None
+        while (frame := self._frame()) is not None:  # paces the wait at camera rate
             rates.append(self.backend.imu().gyro_rad_s[2])
-            t0 = frame_t if t0 is None else t0
-            if frame_t - t0 >= self.config.calibrate_s:
-                break
-        self.reckoner.bias = gyro_bias(rates)
-        self.reckoner.hold(frame_t)
+            t0 = frame.t if t0 is None else t0
+            if frame.t - t0 >= self.config.calibrate_s:
+                self.reckoner.bias = gyro_bias(rates)
+                self.reckoner.hold(frame.t)
+                return
+        # Asked to stop before the end: keep the bias learnt before.
 
     def run(self, stop: threading.Event) -> None:
+        self._stop = stop
         self.calibrate()
         t_start = self.t = self.reckoner._t or 0.0
         while not stop.is_set() and not self.done and self.t - t_start < self.config.max_duration_s:
@@ -139,7 +153,9 @@ class SearchMission:
         self._report(force=True)
 
     def tick(self) -> None:
-        frame = self.backend.camera()
+        frame = self._frame()
+        if frame is None:  # asked to stop while the camera was lost
+            return
         ranged = self.backend.range()
         imu = self.backend.imu()
         self.t = frame.t
@@ -168,6 +184,42 @@ class SearchMission:
         self._report()
 
     # --- parts of a tick -------------------------------------------------------------------
+
+    def _frame(self) -> CameraFrame | None:
+        """The next frame, stamped in mission time, waiting as long as the camera gives none;
+        None when asked to stop first."""
+        while not self._stop.is_set():
+            began = time.monotonic()
+            try:
+                frame = self.backend.camera()
+            except CameraLostError as error:
+                self._camera_lost(str(error))
+                self._stop.wait(max(0.0, self.config.camera_retry_s - (time.monotonic() - began)))
+                continue
+            outage, self._camera_error = self._camera_error is not None, None
+            if outage:
+                log.info("robot %s: camera frames again, going on", self._robot_id)
+            return replace(frame, t=self._clock.time_of(frame.t, after_outage=outage))
+        return None
+
+    def _camera_lost(self, reason: str) -> None:
+        """Stand still and tell the operator, on every failed read while the camera is lost."""
+        if self._camera_error is None:
+            log.warning("robot %s: camera lost (%s); standing still until it is back", self._robot_id, reason)
+            self._reckon_blind_drive()
+        self._camera_error = f"camera lost: {reason}"[:500]
+        self._cmd = STOP
+        self.backend.command(STOP)  # again each time: a command sent over Zenoh may be lost
+        self._report(force=True)
+
+    def _reckon_blind_drive(self) -> None:
+        """The robot drove on its last command until the camera timed out; the outage is cut out of
+        mission time, so dead-reckon that stretch now, from the IMU's time and leg odometry."""
+        if self._clock.last_t is None:
+            return  # no frame yet: the robot has not moved
+        imu = self.backend.imu()
+        t = self._clock.time_of(imu.t)
+        self.reckoner.update(t, imu.gyro_rad_s[2], STOP, imu.body_velocity_m_s)
 
     def _observe_ground(self, pose: Pose, frame: CameraFrame, range_m: float | None) -> None:
         here = (pose.x_m, pose.y_m, pose.yaw_rad)
@@ -290,6 +342,8 @@ class SearchMission:
             self._publish(TrackSample(**self._envelope(), samples=self._track))
             self._track = []
         mode = RobotMode.DONE if self.done else _MODES[self.state.phase]
+        if self._camera_error is not None:
+            mode = RobotMode.FAULT
         battery = getattr(self.backend, "battery_pct", None)
         self._publish(
             RobotStatus(
@@ -298,5 +352,6 @@ class SearchMission:
                 # The simulated body has no battery model; a backend that knows its charge says so.
                 battery_pct=float(battery()) if callable(battery) else 100.0,
                 mode=mode,
+                last_error=self._camera_error,
             )
         )
