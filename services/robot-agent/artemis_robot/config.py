@@ -31,6 +31,9 @@ class RobotSettings(BaseSettings):
     sim_endpoint: str = Field(default="tcp/127.0.0.1:7450", description="the world process's Zenoh endpoint")
     planner: Literal["fps", "sweep", "random"] = Field(default="fps")
     stop_fraction: float = Field(default=0.9, gt=0, le=1, description="search until this much is covered")
+    # No camera frame this long: the robot stops, reports the camera lost, and waits for frames. It
+    # drives blind until then; the world's camera runs at 15 Hz, so a second is already a fault.
+    camera_timeout_s: float = Field(default=1.0, gt=0, description="no frame this long: stop and wait")
     start_x_m: float = 1.0
     start_y_m: float = 1.0
     start_yaw_rad: float = Field(default=0.785, ge=-3.1416, le=3.1416)

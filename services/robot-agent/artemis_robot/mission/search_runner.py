@@ -63,7 +63,7 @@ def _search(
     exit_when_done: bool,
 ) -> None:
     sim_session = open_session(ZenohSettings(connect=[settings.sim_endpoint]))
-    backend = ZenohSimBackend(sim_session, settings.robot_id)
+    backend = ZenohSimBackend(sim_session, settings.robot_id, camera_timeout_s=settings.camera_timeout_s)
     detector = PersonDetector()
     coverage = CoverageMap(width, height)
     config = AgentConfig()
