@@ -56,8 +56,8 @@ import numpy.typing as npt
 
 from artemis_shared import complaints
 from artemis_shared.triage import TriageRequest
-from artemis_triage.assessment.service import ANSWER_JSON, BATCH_JSON, assess_batch, assess_one
-from artemis_triage.assessment.views import BATCH_REQUEST
+from artemis_triage.assessment import wire
+from artemis_triage.assessment.service import assess_batch, assess_columns, assess_one
 from artemis_triage.cli import GC_YOUNG_THRESHOLD
 from artemis_triage.config import DEFAULT_MODEL_DIR
 from artemis_triage.model.encoding import complaint_category, encode_batch, encode_one
@@ -531,7 +531,10 @@ def _in_process_figures(model: OnnxModel, model_dir: Path, rows: Sequence[dict[s
     big = np.repeat(matrix, 1000, axis=0)
 
     def endpoint_work(raw: bytes = body) -> bytes:  # what POST /v1/triage/batch does, minus HTTP, metrics
-        return BATCH_JSON.dump_json(assess_batch(BATCH_REQUEST.validate_json(raw).items, model))
+        batch = wire.decode_batch(raw)
+        if batch is None:
+            raise RuntimeError("the benchmark's batch did not take the fast path")
+        return wire.encode(assess_columns(batch, model))
 
     # The batch above repeats four patients, so the complaint mapper (~50 us a text, cached per
     # distinct text) runs three times in all; a roster of free texts new to the service pays it
@@ -560,7 +563,7 @@ def _in_process_figures(model: OnnxModel, model_dir: Path, rows: Sequence[dict[s
         return work
 
     return {
-        "single_assess_us": _per_call_us(lambda: ANSWER_JSON.dump_json(assess_one(requests[0], model)), 2000),
+        "single_assess_us": _per_call_us(lambda: wire.encode(assess_one(requests[0], model)), 2000),
         "onnxruntime_one_row_us": _per_call_us(lambda: model.probabilities(matrix), 5000),
         "torch_replay_one_row_us": _per_call_us(lambda: replay(matrix), 2000),
         "onnxruntime_only_rows_per_s": _rows_per_s(lambda: model.probabilities(big), 1000, 200),

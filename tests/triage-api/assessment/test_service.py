@@ -1,4 +1,4 @@
-"""The batch path answers exactly what the one-patient path answers, and its serialiser writes exactly
+"""The batch path answers exactly what the one-patient path answers, and ``wire.encode`` writes exactly
 the JSON the shared response contract would write, without re-validating through it."""
 
 from pathlib import Path
@@ -7,16 +7,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from artemis_shared.triage import TriageBatchResponse, TriageRequest, TriageResponse
-from artemis_triage.assessment.service import (
-    ANSWER_JSON,
-    BATCH_JSON,
-    Answer,
-    BatchAnswer,
-    assess_batch,
-    assess_one,
-)
-from artemis_triage.model.inference import OnnxModel
+from artemis_shared.triage import ModelRef, TriageBatchResponse, TriageRequest, TriageResponse
+from artemis_triage.assessment import wire
+from artemis_triage.assessment.service import Answer, BatchAnswer, assess_batch, assess_one
+from artemis_triage.model.inference import ModelFields, OnnxModel
 from artemis_triage.model.registry import load_model
 
 
@@ -72,12 +66,13 @@ def test_serialisers_write_the_contracts_json(model: OnnxModel) -> None:
     ]
     answer = assess_batch(batch, model)
     contract = TriageBatchResponse.model_validate(answer).model_dump_json().encode()
-    assert BATCH_JSON.dump_json(answer) == contract
+    assert wire.encode(answer) == contract
     one = assess_one(batch[0], model)
-    assert ANSWER_JSON.dump_json(one) == TriageResponse.model_validate(one).model_dump_json().encode()
+    assert wire.encode(one) == TriageResponse.model_validate(one).model_dump_json().encode()
 
 
 def test_answer_types_have_the_contracts_fields_in_order() -> None:
     # The serialiser follows the typed dicts; a field added to the contract must be added there too.
     assert list(Answer.__annotations__) == list(TriageResponse.model_fields)
     assert list(BatchAnswer.__annotations__) == list(TriageBatchResponse.model_fields)
+    assert list(ModelFields.__annotations__) == list(ModelRef.model_fields)

@@ -4,6 +4,7 @@ import json
 from typing import Any
 
 import pytest
+from fastapi import Response
 from fastapi.testclient import TestClient
 
 from artemis_shared.triage import MAX_BATCH_ITEMS, TriageBatchResponse, TriageResponse
@@ -107,17 +108,21 @@ def test_batch_fast_path_answers_what_fastapis_own_path_answers(
 ) -> None:
     # Only "application/json" exactly takes the raw-bytes path; a charset parameter goes through
     # FastAPI's body parsing. Both must give the same answer.
-    fast_calls: list[bytes] = []
-    raw_batch = views._raw_batch
-    monkeypatch.setattr(
-        views, "_raw_batch", lambda body, *rest: fast_calls.append(body) or raw_batch(body, *rest)
-    )
+    fast_calls: list[tuple[bytes, bool]] = []
+    fast_batch = views._fast_batch
+
+    def recorded(body: bytes, *rest: Any) -> Response | None:
+        answered = fast_batch(body, *rest)
+        fast_calls.append((body, answered is not None))
+        return answered
+
+    monkeypatch.setattr(views, "_fast_batch", recorded)
     raw = json.dumps({"items": [SICK, {"chief_complaint": "cough"}, {"age_years": 3}]}).encode()
     fast = client.post("/v1/triage/batch", content=raw, headers={"content-type": "application/json"})
     framework = client.post(
         "/v1/triage/batch", content=raw, headers={"content-type": "application/json; charset=utf-8"}
     )
-    assert fast_calls == [raw]
+    assert fast_calls == [(raw, True)]  # the fast path answered it
     assert fast.status_code == framework.status_code == 200
     assert fast.content == framework.content
 

@@ -7,24 +7,20 @@ fields of the shared ``TriageResponse`` / ``TriageBatchResponse``, in the same o
 """
 
 from collections.abc import Sequence
+from typing import TypedDict
 
-from pydantic import TypeAdapter
-from typing_extensions import TypedDict  # pydantic needs this one, not typing's, before 3.12
-
-from artemis_shared.triage import MciCategory, ModelRef, TriageRequest
+from artemis_shared.triage import MciCategory, TriageRequest
 from artemis_triage import rules
-from artemis_triage.columns import numeric_columns
-from artemis_triage.model import encoding
-from artemis_triage.model.encoding import encode_batch, encode_one
-from artemis_triage.model.inference import OnnxModel
+from artemis_triage.columns import Batch
+from artemis_triage.model.encoding import encode_columns, encode_one
+from artemis_triage.model.inference import ModelFields, OnnxModel
 from artemis_triage.model.metadata import LEVELS
-from artemis_triage.model.registry import model_ref
 
 # The contract keys probabilities by level (int); the answers carry the keys as the JSON text they
 # become, because converting 5,000 int keys was a quarter of serialising a 1,000-item batch.
 LEVEL_KEYS = tuple(str(level) for level in LEVELS)
-
-NUMERIC = tuple(dict.fromkeys((*encoding.NUMERIC, *rules.esi.NUMERIC)))  # both lists, once each
+if LEVEL_KEYS != ("1", "2", "3", "4", "5"):  # ``assess_columns`` spells them out
+    raise RuntimeError(f"levels {LEVEL_KEYS}: assess_columns writes 1-5")
 
 
 class Answer(TypedDict):
@@ -34,25 +30,24 @@ class Answer(TypedDict):
     probabilities: dict[str, float]  # keyed "1".."5", the JSON's text: see ``LEVEL_KEYS``
     mci_category: MciCategory
     rules_fired: list[str]
-    model: ModelRef
+    model: ModelFields
 
 
 class BatchAnswer(TypedDict):
     """``TriageBatchResponse``'s fields."""
 
     results: list[Answer]
-    model: ModelRef
+    model: ModelFields
 
 
-# Serialisation only, no validation: the service built every field itself (levels 1-5 from
-# ``features.decide`` and the rules, probabilities that ``OnnxModel.probabilities`` checked are a
-# distribution), and re-validating 1,000 answers through the contract cost more than computing them.
-ANSWER_JSON = TypeAdapter(Answer)
-BATCH_JSON = TypeAdapter(BatchAnswer)
+# Answers are serialised (``wire.encode``), not validated: the service built every field itself
+# (levels 1-5 from ``features.decide`` and the rules, probabilities that ``OnnxModel.probabilities``
+# checked are a distribution), and re-validating 1,000 answers through the contract cost more than
+# computing them. The tests validate them through the contract.
 
 
 def _answer(
-    acuity: int, category: MciCategory, fired: list[str], probabilities: list[float], ref: ModelRef
+    acuity: int, category: MciCategory, fired: list[str], probabilities: list[float], ref: ModelFields
 ) -> Answer:
     return {
         "acuity": acuity,
@@ -67,24 +62,29 @@ def assess_one(request: TriageRequest, model: OnnxModel) -> Answer:
     """The answer for one patient (encoded by ``features.encode`` itself)."""
     probabilities = model.probabilities(encode_one(request, model.metadata.preprocessing))
     (level,) = model.levels(probabilities).tolist()
-    return _answer(*rules.apply(request, level), probabilities[0].tolist(), model_ref(model))
+    return _answer(*rules.apply(request, level), probabilities[0].tolist(), model.fields)
 
 
-def assess_batch(requests: Sequence[TriageRequest], model: OnnxModel) -> BatchAnswer:
-    """One answer per request, in order, each naming the model.
+def assess_columns(batch: Batch, model: OnnxModel) -> BatchAnswer:
+    """One answer per row, in order, each naming the model.
 
-    Column-wise throughout (``encode_batch``, one onnxruntime call, ``rules.apply_batch``); the tests
-    check it answers exactly what ``assess_one`` answers for each request.
+    Column-wise throughout (``encode_columns``, one onnxruntime call, ``rules.apply_columns``);
+    the tests check it answers exactly what ``assess_one`` answers for each request.
     """
-    ref = model_ref(model)
-    numbers = numeric_columns(requests, NUMERIC)  # read once, for the encoder and the rules
-    probabilities = model.probabilities(encode_batch(requests, model.metadata.preprocessing, numbers))
-    ruled = rules.apply_batch(requests, model.levels(probabilities).tolist(), numbers)
+    ref = model.fields
+    probabilities = model.probabilities(encode_columns(batch, model.metadata.preprocessing))
+    ruled = rules.apply_columns(batch, model.levels(probabilities).tolist())
     # Inline comprehensions, not ``_answer`` per row: the call and keyword overhead was a tenth of
-    # the whole batch. The same fields in the same order (``Answer``).
-    distributions = [dict(zip(LEVEL_KEYS, row, strict=True)) for row in probabilities.tolist()]
+    # the whole batch. The same fields in the same order (``Answer``); a dict display is 3x faster
+    # than ``dict(zip(LEVEL_KEYS, row))`` (``LEVEL_KEYS`` is checked to be exactly these keys).
+    distributions = [{"1": a, "2": b, "3": c, "4": d, "5": e} for a, b, c, d, e in probabilities.tolist()]
     results: list[Answer] = [
         {"acuity": a, "probabilities": p, "mci_category": c, "rules_fired": f, "model": ref}
         for a, c, f, p in zip(*ruled, distributions, strict=True)
     ]
     return {"results": results, "model": ref}
+
+
+def assess_batch(requests: Sequence[TriageRequest], model: OnnxModel) -> BatchAnswer:
+    """``assess_columns`` of validated requests."""
+    return assess_columns(Batch.of_requests(requests), model)

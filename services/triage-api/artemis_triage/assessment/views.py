@@ -6,7 +6,6 @@ from typing import Any
 from fastapi import APIRouter, Request, Response
 from fastapi.concurrency import run_in_threadpool
 from fastapi.routing import APIRoute
-from pydantic import TypeAdapter, ValidationError
 
 from artemis_shared.triage import (
     MAX_BATCH_ITEMS,
@@ -15,7 +14,8 @@ from artemis_shared.triage import (
     TriageRequest,
     TriageResponse,
 )
-from artemis_triage.assessment.service import ANSWER_JSON, BATCH_JSON, assess_batch, assess_one
+from artemis_triage.assessment import wire
+from artemis_triage.assessment.service import BatchAnswer, assess_batch, assess_columns, assess_one
 from artemis_triage.deps import MetricsDep, ModelDep
 from artemis_triage.metrics import TriageMetrics
 from artemis_triage.model.inference import OnnxModel
@@ -28,7 +28,6 @@ ERRORS: dict[int | str, dict[str, str]] = {
     },
     503: {"description": "no verified model is loaded; the detail says why"},
 }
-BATCH_REQUEST = TypeAdapter(TriageBatchRequest)
 Handler = Callable[[Request], Coroutine[Any, Any, Response]]
 
 
@@ -41,33 +40,31 @@ def _json(body: bytes) -> Response:
 @router.post("/triage", response_model=TriageResponse, responses=ERRORS)
 async def triage(request: TriageRequest, model: ModelDep, metrics: MetricsDep) -> Response:
     answer = assess_one(request, model)
-    body = ANSWER_JSON.dump_json(answer)
     metrics.observe_answers([answer])
-    return _json(body)
+    return _json(wire.encode(answer))
 
 
-def _batch(batch: TriageBatchRequest, model: OnnxModel, metrics: TriageMetrics) -> Response:
-    answer = assess_batch(batch.items, model)
-    body = BATCH_JSON.dump_json(answer)
+def _answered(answer: BatchAnswer, metrics: TriageMetrics) -> Response:
     metrics.observe_answers(answer["results"])
-    return _json(body)
+    return _json(wire.encode(answer))
 
 
-def _raw_batch(body: bytes, model: OnnxModel, metrics: TriageMetrics) -> Response:
-    return _batch(BATCH_REQUEST.validate_json(body), model, metrics)
+def _fast_batch(body: bytes, model: OnnxModel, metrics: TriageMetrics) -> Response | None:
+    batch = wire.decode_batch(body)
+    return None if batch is None else _answered(assess_columns(batch, model), metrics)
 
 
 class BatchRoute(APIRoute):
     """The batch route, with a fast path in front of FastAPI's own request handling.
 
-    FastAPI decodes a JSON body with ``json.loads`` and then validates the Python objects; for a
-    1,000-item batch pydantic-core validating the raw bytes itself saves about a millisecond (a
-    tenth of the whole request). So a JSON body that validates, while a model is loaded, goes
-    straight to ``BATCH_REQUEST.validate_json``. Everything else (another content type, a body
-    that does not validate, no model) goes to FastAPI's handler, which re-reads the cached body:
-    every refusal (422 and its wording, 413, 503) is FastAPI's own, and so is the OpenAPI entry,
-    built from the endpoint's signature as for any route. Decoding the same bytes, the two paths
-    accept the same bodies with the same values (pydantic in JSON and in Python mode).
+    FastAPI decodes a JSON body with ``json.loads`` and then validates the Python objects, one
+    ``TriageRequest`` per item: for a 1,000-item batch that was a third of the request. So a JSON
+    body, while a model is loaded, first goes to ``wire.decode_batch``, which turns the bytes into
+    columns directly and accepts only what the contract would accept, with the same values. Anything
+    it does not accept (another content type, a body that does not validate, no model) goes to
+    FastAPI's handler, which re-reads the cached body: every refusal (422 and its wording, 413, 503)
+    is FastAPI's own, and so is the OpenAPI entry, built from the endpoint's signature as for any
+    route.
     """
 
     def get_route_handler(self) -> Handler:
@@ -78,16 +75,14 @@ class BatchRoute(APIRoute):
             if request.headers.get("content-type") != "application/json" or model is None:
                 return await framework(request)
             body = await request.body()
-            try:
-                return await run_in_threadpool(_raw_batch, body, model, request.app.state.metrics)
-            except ValidationError:
-                return await framework(request)
+            answered = await run_in_threadpool(_fast_batch, body, model, request.app.state.metrics)
+            return answered if answered is not None else await framework(request)
 
         return handler
 
 
 def triage_batch(batch: TriageBatchRequest, model: ModelDep, metrics: MetricsDep) -> Response:
-    return _batch(batch, model, metrics)
+    return _answered(assess_batch(batch.items, model), metrics)
 
 
 router.add_api_route(  # ``router.post`` cannot take a route class

@@ -12,7 +12,7 @@ The free-text complaint is mapped once per distinct text (``complaint_category``
 
 from collections.abc import Mapping, Sequence
 from functools import lru_cache
-from typing import Any, Final
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -20,7 +20,7 @@ import numpy.typing as npt
 from artemis_shared import complaints
 from artemis_shared.triage import TriageRequest
 from artemis_triage import features
-from artemis_triage.columns import Columns, numeric_columns
+from artemis_triage.columns import Batch, Columns
 
 Spec = Mapping[str, Any]
 UNKNOWN_AGE_AS_YEARS = 30.0  # features._flags: unknown age takes the adult limits
@@ -40,9 +40,6 @@ def request_fields(request: TriageRequest) -> dict[str, Any]:
 def encode_one(request: TriageRequest, spec: Spec) -> npt.NDArray[Any]:
     """A (1, n_features) float32 matrix, built by the training code's own ``features.encode``."""
     return features.encode(request_fields(request), spec)[np.newaxis, :]
-
-
-NUMERIC: Final = features.CONTINUOUS[:-1]  # read from the request; the last, shock index, is computed
 
 
 def _raw_continuous(columns: Columns) -> npt.NDArray[Any]:
@@ -89,29 +86,30 @@ def _one_hot(values: Sequence[str | None], levels: Sequence[str]) -> npt.NDArray
     return hot[:, :unlisted]
 
 
-def _categorical(requests: Sequence[TriageRequest], spec: Spec) -> npt.NDArray[Any]:
-    mental = _one_hot([r.mental_status and str(r.mental_status) for r in requests], features.MENTAL)
-    injury = [r.injury for r in requests]
+def _categorical(batch: Batch, spec: Spec) -> npt.NDArray[Any]:
+    mental = _one_hot(batch.mental_status, features.MENTAL)
+    injury = batch.numbers["injury"]
     return np.column_stack(
         [
-            _one_hot([r.sex and str(r.sex) for r in requests], features.SEXES),
+            _one_hot(batch.sex, features.SEXES),
             mental,
             ~mental.any(axis=1),
-            np.array([i is True for i in injury]),
-            np.array([i is None for i in injury]),
-            _one_hot([complaint_category(r.chief_complaint) for r in requests], spec["complaint_categories"]),
+            injury == 1.0,
+            np.isnan(injury),
+            _one_hot(list(map(complaint_category, batch.chief_complaint)), spec["complaint_categories"]),
         ]
     )
 
 
-def encode_batch(
-    requests: Sequence[TriageRequest], spec: Spec, numbers: Columns | None = None
-) -> npt.NDArray[Any]:
-    """An (n, n_features) float32 matrix equal, row for row, to ``features.encode``; ``numbers``
-    holds the ``NUMERIC`` columns when the caller has read them already."""
-    columns = numeric_columns(requests, NUMERIC) if numbers is None else numbers
-    raw = _raw_continuous(columns)
+def encode_columns(batch: Batch, spec: Spec) -> npt.NDArray[Any]:
+    """An (n, n_features) float32 matrix equal, row for row, to ``features.encode``."""
+    raw = _raw_continuous(batch.numbers)
     matrix = np.column_stack(
-        [_scaled(raw, spec), np.isnan(raw[:, :-1]), _danger_flags(columns), _categorical(requests, spec)]
+        [_scaled(raw, spec), np.isnan(raw[:, :-1]), _danger_flags(batch.numbers), _categorical(batch, spec)]
     )
     return matrix.astype(np.float32)
+
+
+def encode_batch(requests: Sequence[TriageRequest], spec: Spec) -> npt.NDArray[Any]:
+    """``encode_columns`` of validated requests."""
+    return encode_columns(Batch.of_requests(requests), spec)

@@ -9,7 +9,7 @@ chose them in training.
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -52,11 +52,20 @@ def _check_signature(session: ort.InferenceSession, metadata: ModelMetadata) -> 
         raise InferenceError(f"the graph takes {width} features; model.json lists {declared.n_features}")
 
 
+class ModelFields(TypedDict):
+    """``ModelRef``'s fields, as every answer carries them."""
+
+    name: str
+    version: str
+    sha256: str
+
+
 @dataclass(frozen=True)
 class OnnxModel:
     session: ort.InferenceSession
     metadata: ModelMetadata
     ref: ModelRef  # built once: every answer names the model
+    fields: ModelFields  # the same, as the plain mapping the answers hold
     decision: dict[str, Any]  # features.decide's thresholds, as a plain mapping
 
     @classmethod
@@ -64,7 +73,8 @@ class OnnxModel:
         session = open_session(model_file)
         _check_signature(session, metadata)
         ref = ModelRef(name=metadata.name, version=metadata.version, sha256=metadata.sha256)
-        return cls(session, metadata, ref, metadata.decision.model_dump())
+        fields = ModelFields(name=ref.name, version=ref.version, sha256=ref.sha256)
+        return cls(session, metadata, ref, fields, metadata.decision.model_dump())
 
     def probabilities(self, matrix: npt.NDArray[np.float32]) -> npt.NDArray[np.float64]:
         """(n, 5) probabilities of levels 1..5, each row summing to 1."""

@@ -6,7 +6,7 @@ from typing import NamedTuple
 import numpy as np
 
 from artemis_shared.triage import MciCategory, TriageRequest
-from artemis_triage.columns import Columns
+from artemis_triage.columns import Batch
 from artemis_triage.rules import esi, mci
 
 ACUITY_1_IS_IMMEDIATE = "mci_acuity_1_is_immediate"
@@ -51,12 +51,10 @@ _CATEGORIES = np.array([step.category for step in mci.DECISIONS], dtype=object)
 _STEP_NAMES = [step.name for step in mci.DECISIONS]
 
 
-def apply_batch(
-    requests: Sequence[TriageRequest], model_acuities: Sequence[int], numbers: Columns | None = None
-) -> RuledBatch:
-    """``apply`` for each request, on whole columns: the ESI floors, the colour and the level-1 rule.
-    ``numbers``: the ``esi.NUMERIC`` columns, when the caller has read them already."""
-    reading = esi.Reading.of_batch(requests, numbers)
+def apply_columns(batch: Batch, model_acuities: Sequence[int]) -> RuledBatch:
+    """``apply`` for each row of a batch, on whole columns: the ESI floors, the colour and the
+    level-1 rule."""
+    reading = esi.Reading.of_columns(batch)
     caps, fired = esi.floors(reading)
     acuities = np.minimum(np.asarray(model_acuities, dtype=np.int64), caps)
     decisions = mci.colour_batch(reading)
@@ -70,5 +68,19 @@ def apply_batch(
     return RuledBatch(acuities.tolist(), categories.tolist(), fired)
 
 
+def apply_batch(requests: Sequence[TriageRequest], model_acuities: Sequence[int]) -> RuledBatch:
+    """``apply_columns`` of validated requests."""
+    return apply_columns(Batch.of_requests(requests), model_acuities)
+
+
 ALL_RULE_NAMES: tuple[str, ...] = (*esi.RULE_NAMES, *mci.STEP_NAMES, ACUITY_1_IS_IMMEDIATE)
-__all__ = ["ALL_RULE_NAMES", "RuledAnswer", "RuledBatch", "apply", "apply_batch", "esi", "mci"]
+__all__ = [
+    "ALL_RULE_NAMES",
+    "RuledAnswer",
+    "RuledBatch",
+    "apply",
+    "apply_batch",
+    "apply_columns",
+    "esi",
+    "mci",
+]

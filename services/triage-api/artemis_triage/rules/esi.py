@@ -36,7 +36,7 @@ import numpy.typing as npt
 
 from artemis_shared.messages import MentalStatus
 from artemis_shared.triage import TriageRequest
-from artemis_triage.columns import Columns, numeric_columns
+from artemis_triage.columns import Batch
 
 ADULT_FROM_YEARS: Final = 8.0  # the reference's "over 8 years" band; 8.0 itself counts as adult
 FEVER_C: Final = 38.0
@@ -63,6 +63,7 @@ AVPU: Final = {
     MentalStatus.PAIN: 2.0,
     MentalStatus.UNRESPONSIVE: 3.0,
 }
+AVPU_BY_TEXT: Final = {str(status): value for status, value in AVPU.items()}  # a batch's plain text
 VERBAL, PAIN = AVPU[MentalStatus.VERBAL], AVPU[MentalStatus.PAIN]
 NUMERIC: Final = (
     "age_years",
@@ -72,7 +73,7 @@ NUMERIC: Final = (
     "systolic_bp_mmhg",
     "temperature_c",
     "ambulatory",  # True/False/None -> 1/0/NaN
-)  # the fields ``Reading.of_batch`` reads as columns
+)  # the ``Batch`` columns ``Reading.of_columns`` reads
 Values = Any  # a float for one patient, a numpy column for a batch
 
 
@@ -108,14 +109,13 @@ class Reading(NamedTuple):
         return cls(_value(r.age_years), adult, hr, rr, spo2, sbp, temp, avpu, danger_hr, danger_rr, walks)
 
     @classmethod
-    def of_batch(cls, requests: Sequence[TriageRequest], numbers: Columns | None = None) -> "Reading":
-        """``numbers``: the ``NUMERIC`` columns, when the caller has read them already."""
-        columns = numeric_columns(requests, NUMERIC) if numbers is None else numbers
+    def of_columns(cls, batch: Batch) -> "Reading":
+        columns = batch.numbers
         age, hr, rr, spo2, sbp, temp, ambulatory = (columns[name] for name in NUMERIC)
         bands = np.array(DANGER_ZONE)
         # The first band whose upper age bound is above the age; unknown age -> the adult band.
         band = np.searchsorted(bands[:, 0], np.nan_to_num(age, nan=ADULT_FROM_YEARS), side="right")
-        avpu = np.array([math.nan if r.mental_status is None else AVPU[r.mental_status] for r in requests])
+        avpu = np.array([math.nan if m is None else AVPU_BY_TEXT[m] for m in batch.mental_status])
         adult = np.isnan(age) | (age >= ADULT_FROM_YEARS)
         danger_hr, danger_rr = bands[band, 1], bands[band, 2]
         return cls(age, adult, hr, rr, spo2, sbp, temp, avpu, danger_hr, danger_rr, ambulatory == 1)
@@ -165,7 +165,7 @@ def floor(request: TriageRequest) -> tuple[int, list[str]]:
 
 def floor_batch(requests: Sequence[TriageRequest]) -> tuple[npt.NDArray[np.int64], list[list[str]]]:
     """``floor`` for every request at once: the same rules, evaluated on whole columns."""
-    return floors(Reading.of_batch(requests))
+    return floors(Reading.of_columns(Batch.of_requests(requests)))
 
 
 def floors(reading: Reading) -> tuple[npt.NDArray[np.int64], list[list[str]]]:
