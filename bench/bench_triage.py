@@ -21,9 +21,10 @@ against a real uvicorn process on 127.0.0.1; and, in the same run, a naive basel
 * Baseline: the same weights, run per request the naive way: a FastAPI ``def`` endpoint (thread
   hop), pandas for the row, ``features.encode_rows``, the ONNX graph re-executed node by node in
   eager PyTorch, and response validation through ``response_model``.
-* In process: rows/s of the serving core (request validation, encode, onnxruntime, decision, rules,
-  response serialisation) without HTTP, and per-request inference time of onnxruntime vs the
-  PyTorch baseline.
+* In process: rows/s of the serving core (the batch route's fast JSON decoding to columns, encode,
+  onnxruntime, decision, rules, response serialisation) without HTTP; the same batch through the
+  contract's own validation (``TriageBatchRequest``, the route's fallback for bodies the fast path
+  leaves to it); and per-request inference time of onnxruntime vs the PyTorch baseline.
 * Quality side figures on KTAS (``../shared/data/ktas``): how often the safety rules changed the
   model's level, and how often worsening one vital made the trained model's answer less urgent
   (the service guarantees monotonicity only where the rules fire; see
@@ -55,7 +56,7 @@ import numpy as np
 import numpy.typing as npt
 
 from artemis_shared import complaints
-from artemis_shared.triage import TriageRequest
+from artemis_shared.triage import TriageBatchRequest, TriageRequest
 from artemis_triage.assessment import wire
 from artemis_triage.assessment.service import assess_batch, assess_columns, assess_one
 from artemis_triage.cli import GC_YOUNG_THRESHOLD
@@ -536,6 +537,9 @@ def _in_process_figures(model: OnnxModel, model_dir: Path, rows: Sequence[dict[s
             raise RuntimeError("the benchmark's batch did not take the fast path")
         return wire.encode(assess_columns(batch, model))
 
+    def contract_work(raw: bytes = body) -> bytes:  # the route's fallback: pydantic validation
+        return wire.encode(assess_batch(TriageBatchRequest.model_validate_json(raw).items, model))
+
     # The batch above repeats four patients, so the complaint mapper (~50 us a text, cached per
     # distinct text) runs three times in all; a roster of free texts new to the service pays it
     # for every row.
@@ -572,6 +576,7 @@ def _in_process_figures(model: OnnxModel, model_dir: Path, rows: Sequence[dict[s
         ),
         "batch_assess_rows_per_s": _rows_per_s(lambda: assess_batch(requests, model), 1000),
         "batch_with_json_and_validation_rows_per_s": _rows_per_s(endpoint_work, 1000),
+        "batch_through_the_contracts_validation_rows_per_s": _rows_per_s(contract_work, 1000),
         "batch_1000_new_complaint_texts_rows_per_s": _rows_per_s(distinct_complaints, 1000, 5),
         "batch_1000_ktas_texts_all_new_rows_per_s": _rows_per_s(ktas_work("every", False), 1000, 10),
         "batch_1000_ktas_texts_new_per_roster_rows_per_s": _rows_per_s(
