@@ -2,9 +2,12 @@
 
 Every tick: read camera, ranger and IMU; dead-reckon; mark the camera footprint on the coverage
 map; look for a person (BlazePose); step Algorithm 1. While searching, the planner's goal and the
-walking controller drive. On arrival the agent publishes the ``PersonDetection``, builds an
-``Encounter`` and gives it to the arrival handler (the interview, or the location-only default),
-then remembers where the person is so it does not approach them twice.
+walking controller drive. On arrival the agent asks the camera whether a person is in front
+(mission/confirm.py), publishes the ``PersonDetection``, builds an ``Encounter`` and gives it to
+the arrival handler (the interview, or the location-only default), then remembers where the person
+is so it does not approach them twice. An arrival the camera did not confirm is held back until the
+interview is over: unseen, silent and without a pulse it is rubble, not reported but ignored for a
+while like an abandoned approach's target.
 
 When the camera gives no frame the robot stands still, reports ``fault`` with the reason, keeps
 reporting, and goes on where it was when frames return (mission time skips the outage,
@@ -31,6 +34,13 @@ from artemis_robot.control.approach import (
 from artemis_robot.localisation.dead_reckoning import DeadReckoner, Pose, gyro_bias
 from artemis_robot.localisation.victim import location_uncertainty_m, victim_position
 from artemis_robot.mission.clock import MissionClock
+from artemis_robot.mission.confirm import (
+    ConfirmConfig,
+    look_command,
+    seen_just_before,
+    sighting_fits,
+    worth_reporting,
+)
 from artemis_robot.mission.encounter import ArrivalHandler, Encounter, NextSeq, Publish
 from artemis_robot.navigation.follow import FollowConfig, PathFollower, mark_echo
 from artemis_robot.perception.detector import PersonDetector, Sighting, region_for_bearing, snapshot_jpeg
@@ -44,6 +54,7 @@ from artemis_shared.messages import (
     PersonDetection,
     Pose2D,
     PoseSample,
+    RobotMessage,
     RobotMode,
     RobotStatus,
     SitePoint,
@@ -74,6 +85,7 @@ class AgentConfig:
     driver: DriverConfig = field(default_factory=DriverConfig)
     revisit_radius_m: float = 1.5  # a line of sight this near a reported person is that person
     ignore_given_up_s: float = 120.0  # sightings toward an abandoned approach's target, ignored this long
+    confirm: ConfirmConfig = field(default_factory=ConfirmConfig)  # is a person in front on arrival
     near_m: float = 2.5  # nearer than this, look at the whole frame
     max_duration_s: float = 3600.0
     # Camera lost: try again this often (wall-clock s), which is also the status period meanwhile.
@@ -116,7 +128,8 @@ class SearchMission:
         self._share, self._peers = share, peers
         self.state = ApproachState()
         self.found: list[Found] = []
-        self._given_up: list[Found] = []  # targets of abandoned approaches, with when
+        self._given_up: list[Found] = []  # targets of abandoned approaches and of non-persons, with when
+        self._arrivals = 0  # encounter ids count every arrival, so an unreported one's id is never reused
         self.done = False
         self._cmd = STOP
         self._best: tuple[Sighting, CameraFrame, Pose] | None = None
@@ -279,9 +292,14 @@ class SearchMission:
     def _arrive(self, pose: Pose, range_m: float | None) -> None:
         reach = range_m if range_m is not None else self.config.approach.arrive_range_m
         x, y = victim_position(pose, reach)
-        encounter_id = f"{self._robot_id}-p{len(self.found) + 1}"
+        self._arrivals += 1
+        encounter_id = f"{self._robot_id}-p{self._arrivals}"
+        seen = self._person_in_front(range_m)
+        held: list[RobotMessage] = []
+        # What the camera did not confirm waits for the interview's and the vitals' word.
+        publish = self._publish if seen else held.append
         detection = self._detection(encounter_id, pose, reach, (x, y))
-        self._publish(detection)
+        publish(detection)
         encounter = Encounter(
             encounter_id=encounter_id,
             detection=detection,
@@ -290,14 +308,69 @@ class SearchMission:
             location_uncertainty_m=location_uncertainty_m(self.reckoner.distance_m, reach),
             landmarks_at_arrival=detection.landmarks,
         )
-        log.info("robot %s arrived beside %s at (%.1f, %.1f)", self._robot_id, encounter_id, x, y)
+        log.info(
+            "robot %s arrived beside %s at (%.1f, %.1f), echo %s m, target last seen %.1f s before; %s",
+            self._robot_id,
+            encounter_id,
+            x,
+            y,
+            "none" if range_m is None else f"{range_m:.2f}",
+            self.t - self.state.last_seen_t,
+            "a person in view" if seen else "no person in view: held back until the interview",
+        )
         self._report(force=True)
-        self.handler.handle(self.backend, encounter, self._publish, self._next_seq)
+        self.handler.handle(self.backend, encounter, publish, self._next_seq)
+        self._settle_arrival(seen, held, Found(encounter_id, (x, y), self.t))
         self.calibrate()  # still beside the victim: re-learn the wandering gyro bias
-        self.found.append(Found(encounter_id, (x, y), self.t))
         self.state = next_search(self.state)
         self._driver.drop_goal()
         self._best = None
+
+    def _person_in_front(self, echo_m: float | None) -> bool:
+        """The camera's word: the target seen just before the arrival, else a person ahead in the
+        whole frame while the robot stands, then backs away (``confirm.look_command``)."""
+        cfg = self.config.confirm
+        bearing = self.state.target_heading_rad - self.reckoner.pose.yaw_rad
+        fresh = seen_just_before(self.state.last_seen_t, self.t, cfg)
+        if fresh and sighting_fits(bearing, self.state.image_range_m, echo_m, cfg):
+            return True
+        return self._look_ahead()
+
+    def _look_ahead(self) -> bool:
+        """Stand, then back away slowly, looking with the whole frame for a person ahead."""
+        cfg = self.config.confirm
+        cmd, t0, seen = self._cmd, None, False
+        while not seen and (frame := self._frame()) is not None:  # paces the look at camera rate
+            imu = self.backend.imu()
+            self.reckoner.update(frame.t, imu.gyro_rad_s[2], cmd, imu.body_velocity_m_s)
+            echo_m = self.backend.range().range_m
+            sighting = self.detector.detect(frame.rgb, frame.horizontal_fov_rad, "full")
+            seen = sighting is not None and sighting_fits(
+                sighting.bearing_rad, sighting.range_from_image_m, echo_m, cfg
+            )
+            t0 = frame.t if t0 is None else t0
+            if (next_cmd := look_command(frame.t - t0, cfg)) is None:
+                break
+            cmd = next_cmd
+            self.backend.command(cmd)
+        self.backend.command(STOP)
+        return seen
+
+    def _settle_arrival(self, seen: bool, held: list[RobotMessage], arrival: Found) -> None:
+        """Send what was held back, or drop an unseen, silent arrival without a pulse: rubble."""
+        if not worth_reporting(seen, held):
+            log.warning(
+                "robot %s: %s at (%.1f, %.1f) was not seen, did not answer and has no pulse: "
+                "not a person, not reported",
+                self._robot_id,
+                arrival.encounter_id,
+                *arrival.position,
+            )
+            self._given_up.append(replace(arrival, encounter_id="not-a-person"))
+            return
+        for message in held:
+            self._publish(message)
+        self.found.append(arrival)
 
     def _detection(
         self, encounter_id: str, pose: Pose, range_m: float, where: tuple[float, float]
