@@ -176,3 +176,66 @@ def test_driver_forgets_rubble_that_walls_it_in_before_the_site_is_covered() -> 
     cov.blocked[:, 10] = True  # the wall is real: found again, and no reset is left
     driver.drop_goal()
     assert driver.command(1.0, Pose(2.0, 3.0, 0.0), None, cov) is None
+
+
+def test_follower_held_by_the_site_wall_gives_up_the_waypoint_behind_it() -> None:
+    """Robot-2's last eight minutes in a scenario run, as its track and the scene show them: rubble
+    mapped east of x = 18.5 m from y = 1 m up, so every path west runs along the grid's edge row,
+    first to (21.75, 0.25); walking there, the robot came to (22.08, 0.89) facing the south wall
+    0.6 m ahead. The echo stopped forward motion but fell outside the map, so nothing was marked
+    and no plan changed; turned straight at the waypoint, the robot asked for nothing, and not
+    walking, the stuck check never fired. Paths to goals west of the rubble all begin with that
+    waypoint, so the new goals that 45 s timeouts gave changed nothing."""
+    cov = CoverageMap(30, 30)
+    cov.blocked[2:9, 37:43] = True
+    follower, pose = PathFollower(), Pose(22.08, 0.89, -2.06)
+    commands = []
+    for tick in range(600):  # a minute standing there, the goal changing every 20 s
+        goal = ((17.25, 0.75), (16.25, 0.25), (10.25, 0.75))[tick // 200]
+        cmd = follower.command(0.1 * tick, pose, goal, 0.6, cov)
+        assert cmd is not None
+        commands.append(cmd)
+    assert commands[0].vx_m_s == 0.0 and abs(commands[0].yaw_rate_rad_s) < 0.05  # the hold
+    assert any(c.vx_m_s < 0 for c in commands[:50])  # within 5 s: marked and backing off
+    assert cov.blocked[cov.cell_of(21.8, 0.36)]  # the ground ahead, 0.6 m, marked: the way is shut
+    assert any(abs(c.yaw_rate_rad_s) > 0.5 for c in commands)  # turning to a way round
+
+
+def _site_echo(pose: Pose, size: tuple[float, float], box: tuple[float, float, float, float]) -> float | None:
+    """The ranger's three rays (centre and +-10 degrees) against the site's walls and one rubble box."""
+    hits = []
+    for side in (0.0, math.radians(10.0), -math.radians(10.0)):
+        c, s = math.cos(pose.yaw_rad + side), math.sin(pose.yaw_rad + side)
+        for k in range(1, 40):
+            x, y = pose.x_m + (0.33 + 0.1 * k) * c, pose.y_m + (0.33 + 0.1 * k) * s
+            outside = not (0.0 < x < size[0] and 0.0 < y < size[1])
+            if outside or (box[0] <= x <= box[2] and box[1] <= y <= box[3]):
+                hits.append(0.1 * k)
+                break
+    return min(hits) if hits else None
+
+
+def _site_walk(pose: Pose, cmd: VelocityCommand, dt: float, size: tuple[float, float]) -> Pose:
+    moved = _walk(pose, cmd, dt, (-1.0, -1.0, -1.0, -1.0))
+    inside = 0.3 < moved.x_m < size[0] - 0.3 and 0.3 < moved.y_m < size[1] - 0.3
+    return moved if inside else Pose(pose.x_m, pose.y_m, moved.yaw_rad)
+
+
+def test_follower_reaches_a_goal_by_the_site_wall_it_was_held_away_from() -> None:
+    """The same hold, driven: the run's rubble and wall shifted west; the goal's cell is marked on
+    the way, so the path ends at the free cell beside it; 0.2 m short of that cell the wall's echo
+    holds the robot, 0.84 m from the goal (0.8 is reached). It stood there; now it backs off and
+    comes at the goal from another side."""
+    size, rubble = (12.0, 8.0), (6.73, 1.48, 9.03, 4.14)  # the run's rubble and wall, shifted west
+    cov = CoverageMap(*size)
+    cov.blocked[2:9, 13:19] = True  # the rubble as the ranger had mapped it: the edge row is left open
+    follower, pose, goal = PathFollower(), Pose(11.0, 2.2, -2.7), (1.0, 0.75)
+    t, moved_at, last = 0.0, 0.0, (pose.x_m, pose.y_m)
+    while t < 120.0 and not follower.reached(pose, goal):
+        cmd = follower.command(t, pose, goal, _site_echo(pose, size, rubble), cov)
+        assert cmd is not None
+        pose, t = _site_walk(pose, cmd, 0.1, size), t + 0.1
+        if math.dist(last, (pose.x_m, pose.y_m)) > 0.3:
+            moved_at, last = t, (pose.x_m, pose.y_m)
+        assert t - moved_at < 20.0, f"standing at ({pose.x_m:.2f}, {pose.y_m:.2f}) since t = {moved_at:.1f} s"
+    assert follower.reached(pose, goal)

@@ -5,8 +5,11 @@ Each tick the rangefinder's echo is written into the coverage map's ``blocked`` 
 (``grid_path``) and replans whenever the layer changed under its path or the goal moved. Between
 waypoints it steers with the P yaw controller. Escape behaviour: an echo nearer than ``backoff_m``
 backs the robot off; an echo nearer than ``obstacle_m`` straight ahead stops forward motion
-(the echo has already put that rubble on the map, so the next plan goes round it); a robot that
-commands forward motion and does not move for ``stuck_s`` marks the ground ahead as blocked.
+(the echo has usually put that rubble on the map, so the next plan goes round it); a robot that
+wants to walk forward, whether it commands it or such an echo holds it, and does not move for
+``stuck_s`` marks the ground ahead as blocked and backs off. The hold alone is not enough: the site
+wall's echo falls outside the map and changes no plan, and a robot once stood facing it for ten
+minutes, its waypoint on the grid's edge row between mapped rubble and the wall.
 """
 
 import math
@@ -62,7 +65,7 @@ class PathFollower:
         self._planned_blocked = -1
         self._backoff_until = -1.0
         self._progress: tuple[float, float, float] | None = None  # (t, x, y) when last moving
-        self._walking = False  # the last command asked for forward motion
+        self._walking = False  # the last command wanted forward motion (perhaps held by an echo)
 
     def reached(self, pose: Pose, goal: Point) -> bool:
         return math.dist((pose.x_m, pose.y_m), goal) <= self.config.reached_m
@@ -82,9 +85,7 @@ class PathFollower:
         replan = goal != self._goal or self._path_invalid(coverage)
         if replan and not self._plan(pose, goal, coverage):
             return None
-        cmd = self._steer(pose, range_m)
-        self._walking = cmd.vx_m_s > 0.05
-        return cmd
+        return self._steer(pose, range_m)
 
     def _check_stuck(self, t: float, pose: Pose, coverage: CoverageMap) -> None:
         last = self._progress
@@ -130,6 +131,9 @@ class PathFollower:
         target = self._waypoints[0] if self._waypoints else (pose.x_m, pose.y_m)
         bearing = wrap(math.atan2(target[1] - pose.y_m, target[0] - pose.x_m) - pose.yaw_rad)
         speed = forward_speed(bearing, cfg.cruise_m_s, cfg.turn_in_place_rad)
+        # Wanting to walk is what the stuck check watches, also when the echo below holds the robot:
+        # an echo that changes no plan (the site wall's falls outside the map) would hold it for ever.
+        self._walking = speed > 0.05
         if range_m is not None and range_m < cfg.obstacle_m and abs(bearing) < cfg.turn_in_place_rad:
             speed = 0.0  # rubble straight ahead: turn on the spot while the new plan takes effect
         return VelocityCommand(speed, 0.0, p_yaw_rate(bearing, cfg.yaw_gain, cfg.max_yaw_rate_rad_s))
