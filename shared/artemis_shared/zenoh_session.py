@@ -17,6 +17,13 @@ class ZenohSettings(BaseModel):
     )
 
 
+def given_fields(value: object) -> object:
+    """A service's ``zenoh`` field is typed with its own subclass, whose field defaults are the
+    service's (so the environment can set one field and keep the rest). A plain ``ZenohSettings``
+    given in code is taken field by field, every value as it holds it: use as a before-validator."""
+    return value.model_dump() if isinstance(value, ZenohSettings) else value
+
+
 def zenoh_config(settings: ZenohSettings) -> zenoh.Config:
     config = zenoh.Config()
     config.insert_json5("mode", json.dumps(settings.mode))

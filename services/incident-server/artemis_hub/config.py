@@ -9,9 +9,16 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 from artemis_hub.auth.models import Principal
 from artemis_hub.auth.service import parse_tokens
 from artemis_hub.ingest.service import MergePolicy
-from artemis_shared.zenoh_session import ZenohSettings
+from artemis_shared.zenoh_session import ZenohSettings, given_fields
 
 _ID = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"
+
+
+class HubZenohSettings(ZenohSettings):
+    """The hub's Zenoh defaults as field defaults, so that setting one field from the environment
+    (``ARTEMIS_ZENOH__MODE``) keeps the others: robots connect to the hub's listen endpoint."""
+
+    listen: list[str] = Field(default_factory=lambda: ["tcp/127.0.0.1:7447"])
 
 
 class HubSettings(BaseSettings):
@@ -44,7 +51,8 @@ class HubSettings(BaseSettings):
         default=900.0, ge=0, description="…if reported within this time of each other"
     )
     stream_poll_s: float = Field(default=0.5, gt=0, description="websocket poll for other hubs' events")
-    zenoh: ZenohSettings = Field(default_factory=lambda: ZenohSettings(listen=["tcp/127.0.0.1:7447"]))
+    zenoh: HubZenohSettings = Field(default_factory=HubZenohSettings)
+    _zenoh_given = field_validator("zenoh", mode="before")(given_fields)
 
     @field_validator("tokens")
     @classmethod

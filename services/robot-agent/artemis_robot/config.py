@@ -3,12 +3,26 @@
 from pathlib import Path
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
-from artemis_shared.zenoh_session import ZenohSettings
+from artemis_shared.zenoh_session import ZenohSettings, given_fields
 
 _ID = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"
+
+
+class RobotZenohSettings(ZenohSettings):
+    """The robot's Zenoh defaults, as field defaults: the environment may set one field
+    (``ARTEMIS_ROBOT_ZENOH__CONNECT``) and the others keep the robot's values. As a default *instance*
+    they did not: setting CONNECT built a plain ``ZenohSettings`` with no listen endpoint.
+
+    A peer also listens (any free port) so the hub can introduce robots to each other: peers that
+    only connect never hear one another, and shared coverage and peers' finds then go nowhere.
+    With a router (docker-compose: client mode) no robot needs to listen.
+    """
+
+    listen: list[str] = Field(default_factory=lambda: ["tcp/127.0.0.1:0"])
+    connect: list[str] = Field(default_factory=lambda: ["tcp/127.0.0.1:7447"])
 
 
 class RobotSettings(BaseSettings):
@@ -39,12 +53,8 @@ class RobotSettings(BaseSettings):
     start_yaw_rad: float = Field(default=0.785, ge=-3.1416, le=3.1416)
     site_width_m: float | None = Field(default=None, gt=0, description="search area; default: the scene's")
     site_height_m: float | None = Field(default=None, gt=0)
-    # A peer also listens (any free port) so the hub can introduce robots to each other: peers that
-    # only connect never hear one another, and shared coverage and peers' finds then go nowhere.
-    # With a router (docker-compose: client mode) no robot needs to listen.
-    zenoh: ZenohSettings = Field(
-        default_factory=lambda: ZenohSettings(connect=["tcp/127.0.0.1:7447"], listen=["tcp/127.0.0.1:0"])
-    )
+    zenoh: RobotZenohSettings = Field(default_factory=RobotZenohSettings)
+    _zenoh_given = field_validator("zenoh", mode="before")(given_fields)
 
     def outbox_path(self) -> Path:
         return self.state_dir / f"{self.robot_id}.outbox.sqlite"
