@@ -31,9 +31,13 @@ OUT = Path(os.environ.get("GBX", "/tmp/gbx"))
 OUT.mkdir(parents=True, exist_ok=True)
 GB = {
     # scikit-learn's defaults (lr 0.1, 31 leaves, 20 rows a leaf), up to 500 rounds
-    "gb_a": dict(learning_rate=0.1, max_leaf_nodes=31, min_samples_leaf=20, l2_regularization=0.0, max_iter=500),
+    "gb_a": dict(
+        learning_rate=0.1, max_leaf_nodes=31, min_samples_leaf=20, l2_regularization=0.0, max_iter=500
+    ),
     # slower and more regularised
-    "gb_b": dict(learning_rate=0.05, max_leaf_nodes=15, min_samples_leaf=50, l2_regularization=1.0, max_iter=1000),
+    "gb_b": dict(
+        learning_rate=0.05, max_leaf_nodes=15, min_samples_leaf=50, l2_regularization=1.0, max_iter=1000
+    ),
 }
 BLEND_W = 0.5  # fixed in advance, not tuned
 
@@ -55,7 +59,7 @@ def fold_arrays(split, k, fold) -> dict[str, np.ndarray]:
     k_train, k_val = data.inner_split(k.iloc[fold.train], seed=fold.repeat * 100 + fold.fold)
     train = pd.concat([split.train, k_train], ignore_index=True)
     val = pd.concat([split.validation, k_val], ignore_index=True)
-    spec, (x, x_val) = data.fit_encode(train, val)
+    _, (x, x_val) = data.fit_encode(train, val)
     y, y_val = data.labels(train), data.labels(val)
     sample_w = joint._domain_weights(len(split.train), len(k_train), joint.KTAS_BATCH_SHARE)
     val_w = joint._domain_weights(len(split.validation), len(k_val), 0.5)
@@ -78,8 +82,10 @@ def fold_arrays(split, k, fold) -> dict[str, np.ndarray]:
                     best, best_raw = len(losses) - 1, raw.copy()
         out[name] = best_raw
         out[f"iters_{name}"] = np.array(best + 1)
+        out[f"losses_{name}"] = np.array(losses)
         out[f"sec_{name}"] = np.array(time.time() - t)
-        print(name, "best iteration", best + 1, "of", params["max_iter"], f"{time.time() - t:.0f} s", flush=True)
+        took = f"{time.time() - t:.0f} s"
+        print(name, "best iteration", best + 1, "of", params["max_iter"], took, flush=True)
     np.savez(path, **out)
     return out
 
@@ -114,19 +120,35 @@ def main() -> None:
             chosen = decision.choose(p_k, y_k, joint.MAX_UNDER_TRIAGE, joint.MAX_OVER_TRIAGE)
             s = metrics.summary(y_val[:n_nh], p_nh.argmax(1) + 1, p_nh)
             d = per.setdefault(name, {"nh": [], "ky": [], "kp": [], "kd": []})
-            d["nh"].append({"macro_f1": s["macro_f1"], "kappa": s["quadratic_kappa"], "acc": s["accuracy"], "ece": s["ece"]})
-            d["ky"].append(y_k); d["kp"].append(p_k); d["kd"].append(decision.decide(p_k, chosen))
+            d["nh"].append(
+                {
+                    "macro_f1": s["macro_f1"],
+                    "kappa": s["quadratic_kappa"],
+                    "acc": s["accuracy"],
+                    "ece": s["ece"],
+                }
+            )
+            d["ky"].append(y_k)
+            d["kp"].append(p_k)
+            d["kd"].append(decision.decide(p_k, chosen))
     with (OUT / "results.jsonl").open("a") as f:
         for name, d in per.items():
             ky, kp, kd = (np.concatenate(d[c]) for c in ("ky", "kp", "kd"))
             ks = metrics.summary(ky, kp.argmax(1) + 1, kp)
             row = {
-                "name": name, "repeat": repeat, "blend_w": BLEND_W if name.startswith("blend") else None,
+                "name": name,
+                "repeat": repeat,
+                "blend_w": BLEND_W if name.startswith("blend") else None,
                 "gb_params": GB.get(name.removeprefix("blend_")),
                 "gb_best_iters": iters.get(name.removeprefix("blend_")),
                 "nh2019": {m: round(float(np.mean([r[m] for r in d["nh"]])), 4) for m in d["nh"][0]},
-                "ktas_val": {"macro_f1": round(ks["macro_f1"], 4), "kappa": round(ks["quadratic_kappa"], 4),
-                             "acc": round(ks["accuracy"], 4), "ece": round(ks["ece"], 4), "n": int(len(ky))},
+                "ktas_val": {
+                    "macro_f1": round(ks["macro_f1"], 4),
+                    "kappa": round(ks["quadratic_kappa"], 4),
+                    "acc": round(ks["accuracy"], 4),
+                    "ece": round(ks["ece"], 4),
+                    "n": len(ky),
+                },
                 "ktas_val_decision_insample": {m: round(v, 4) for m, v in decision.rates(ky, kd).items()},
                 "fit_seconds_per_fold": secs,
             }
