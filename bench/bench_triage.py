@@ -25,6 +25,9 @@ against a real uvicorn process on 127.0.0.1; and, in the same run, a naive basel
   onnxruntime, decision, rules, response serialisation) without HTTP; the same batch through the
   contract's own validation (``TriageBatchRequest``, the route's fallback for bodies the fast path
   leaves to it); and per-request inference time of onnxruntime vs the PyTorch baseline.
+* Machine stalls: before anything else, the longest gap a busy loop sees on each core. On a shared
+  virtual machine the host can take the whole machine away for tens of milliseconds; latency
+  percentiles near that figure are the host's, not the service's.
 * Quality side figures on KTAS (``../shared/data/ktas``): how often the safety rules changed the
   model's level, and how often worsening one vital made the trained model's answer less urgent
   (the service guarantees monotonicity only where the rules fire; see
@@ -41,6 +44,7 @@ import importlib.util
 import json
 import os
 import socket
+import statistics
 import subprocess
 import sys
 import time
@@ -496,11 +500,15 @@ def _baseline_figures(model_dir: Path) -> dict[str, Any]:
 
 
 def _per_call_us(function: Callable[[], Any], repeats: int) -> float:
+    """The median call: on a shared machine a mean takes in every stall a neighbour causes (the same
+    batch's mean varied by 30% between runs of this benchmark)."""
     function()
-    started = time.perf_counter()
+    times = []
     for _ in range(repeats):
+        started = time.perf_counter()
         function()
-    return round((time.perf_counter() - started) / repeats * 1e6, 1)
+        times.append(time.perf_counter() - started)
+    return round(statistics.median(times) * 1e6, 1)
 
 
 def _rows_per_s(function: Callable[[], Any], rows: int, repeats: int = 20) -> int:
@@ -583,6 +591,9 @@ def _in_process_figures(model: OnnxModel, model_dir: Path, rows: Sequence[dict[s
             ktas_work("per_pass", False), 1000, 10
         ),
         "batch_1000_ktas_texts_cached_rows_per_s": _rows_per_s(ktas_work("never", True), 1000),
+        "batch_1000_ktas_texts_cached_through_the_contract_rows_per_s": _rows_per_s(
+            partial(contract_work, ktas_bodies["never"]), 1000
+        ),
     }
 
 
@@ -705,6 +716,22 @@ def _quality_figures(model: OnnxModel) -> dict[str, Any]:
     }
 
 
+def _machine_stalls(seconds: float = 3.0) -> dict[str, float]:
+    """How long this machine takes a running process off its core, with nothing of ours running: the
+    longest gap a busy loop on each core sees. A virtual machine whose host deschedules it shows
+    stalls here that no server can avoid; a p99 latency near them measures the host, not the service."""
+    gaps = {}
+    for cpu in (SERVER_CPU, CLIENT_CPU):
+        with _pinned(cpu):
+            started = last = time.perf_counter()
+            worst = 0.0
+            while last - started < seconds:
+                now = time.perf_counter()
+                worst, last = max(worst, now - last), now
+        gaps[f"cpu{cpu}_longest_gap_ms"] = round(worst * 1e3, 2)
+    return gaps
+
+
 def run() -> dict[str, Any]:
     model_dir = Path(os.environ.get("ARTEMIS_TRIAGE_MODEL_DIR", DEFAULT_MODEL_DIR))
     state = load_model(model_dir)
@@ -715,6 +742,7 @@ def run() -> dict[str, Any]:
         "model": state.reason,
         "cpus": os.cpu_count(),
         "load_avg_1m_before": os.getloadavg()[0],
+        "machine_stalls_before": _machine_stalls(),
     }
     server = [str(BIN / "artemis-triage"), "--model-dir", str(model_dir), "--no-access-log"]
     ktas_rows_accepted, _ = _ktas_bodies()
