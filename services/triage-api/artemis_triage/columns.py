@@ -19,20 +19,10 @@ from artemis_shared.triage import TriageRequest
 
 Columns = Mapping[str, npt.NDArray[np.float64]]
 
-# Every TriageRequest field is one of these two kinds (a test holds the contract to it).
-NUMBER_FIELDS: Final = (
-    "age_years",
-    "heart_rate_bpm",
-    "resp_rate_per_min",
-    "spo2_pct",
-    "systolic_bp_mmhg",
-    "diastolic_bp_mmhg",
-    "temperature_c",
-    "pain_0_10",
-    "injury",  # True/False/None -> 1/0/NaN
-    "ambulatory",  # likewise
-)
+# The contract's fields in its order, as two kinds: text (str, or an enum whose members are str) and
+# the rest, numbers (floats, the pain score, and the booleans ``injury`` and ``ambulatory`` as 1/0).
 TEXT_FIELDS: Final = ("sex", "mental_status", "chief_complaint")
+NUMBER_FIELDS: Final = tuple(name for name in TriageRequest.model_fields if name not in TEXT_FIELDS)
 
 
 def float_matrix(rows: Iterable[Sequence[Any]], count: int, width: int) -> npt.NDArray[np.float64]:

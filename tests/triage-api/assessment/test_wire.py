@@ -123,3 +123,10 @@ def test_a_schema_shape_it_cannot_mirror_is_an_error() -> None:
         wire._optional(
             {"anyOf": [{"type": "number"}, {"type": "string"}, {"type": "null"}], "default": None}, {}
         )
+
+
+def test_number_fields_are_the_contracts_numbers_and_booleans() -> None:
+    # ``columns.NUMBER_FIELDS`` is every field not named text; a new text field must be named there.
+    properties = TriageRequest.model_json_schema()["properties"]
+    kinds = {name: {o.get("type") for o in properties[name]["anyOf"]} - {"null"} for name in NUMBER_FIELDS}
+    assert all(kind <= {"number", "integer", "boolean"} and kind for kind in kinds.values()), kinds
