@@ -3,7 +3,7 @@
 The probabilities in the answer are the model's own; ``acuity`` is the model's level after the
 rules (``rules.apply``), which can only make it more urgent. Answers are typed dicts with the
 fields of the shared ``TriageResponse`` / ``TriageBatchResponse``, in the same order, and
-``ANSWER_JSON`` / ``BATCH_JSON`` serialise them to exactly the JSON those contracts would (tested).
+``wire.encode`` serialises them to exactly the JSON those contracts would (tested).
 """
 
 from collections.abc import Sequence
