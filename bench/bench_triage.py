@@ -11,7 +11,8 @@ against a real uvicorn process on 127.0.0.1; and, in the same run, a naive basel
 * Latency is what the client sees, from send to the last byte of the answer. Bodies are encoded
   once, before the clock starts: the client's own JSON encoding (about 1 ms for a 1,000-item batch)
   is not the server's time, and with one connection it would sit in series with it.
-* Batches of 1,000 rows, 100 per phase, each body different: real KTAS rows (the contract-valid
+* Batches of 1,000 rows, 100 per phase, each body different, every phase run three times (rounds
+  interleaved, median and range reported; so is the open loop): real KTAS rows (the contract-valid
   ones of ``ktas/data_utf8.csv``: 1,267 rows, 417 distinct complaint texts), cycled in file order.
   The service maps each distinct complaint text once and caches it, so which texts are new to it
   decides the figure: ``ktas_texts_all_new`` (every row's text new: each real text with a trailing
@@ -34,7 +35,7 @@ against a real uvicorn process on 127.0.0.1; and, in the same run, a naive basel
   ``tests/triage-api/assessment/test_monotone.py``).
 
 Uses the shipped model in ``services/triage-api/models``; without one every figure would be of a
-model nobody ships, so the benchmark reports that and stops. Bounded: about 2 minutes in all.
+model nobody ships, so the benchmark reports that and stops. Bounded: about 3 minutes in all.
 """
 
 import asyncio
@@ -266,6 +267,7 @@ async def _batches(base: str, bodies: Sequence[bytes], rows: int, concurrency: i
 # --- batch bodies: real KTAS rows, their complaint texts new to the service or not -------------------
 
 BATCH_ROWS, BATCHES = 1000, 100
+ROUNDS = 3  # each batch phase and the open loop, interleaved: see ``_over_rounds``
 # Appended after a space, a run of these (no letter, digit or apostrophe) is dropped by the
 # mapper's normalisation: the text maps exactly as the real one and costs the mapper the same, but
 # is a string the service's per-text cache has not seen.
@@ -341,11 +343,9 @@ KTAS_PHASES = {  # figure name: (which texts are new to the service, what the fi
 }
 
 
-def _batch_figures(base: str, pid: int, rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    texts = {row["chief_complaint"] for row in rows if "chief_complaint" in row}
-    if any(complaints.normalise(unseen(t, 12345) or "") != complaints.normalise(t) for t in texts):
-        raise RuntimeError("an unseen text would map differently from the real one")
-    tags, figures = Tags(), {}
+def _batch_round(base: str, pid: int, rows: Sequence[dict[str, Any]], tags: Tags) -> dict[str, Any]:
+    """Every batch phase once, one connection then two."""
+    figures = {}
     four = [[PATIENTS[i % len(PATIENTS)] for i in range(BATCH_ROWS)]] * (BATCHES + 1)
     repeated = "four synthetic patients repeated (the old figure): the mapper's cache answers every row"
     for concurrency, suffix in ((1, ""), (2, "_c2")):
@@ -356,6 +356,29 @@ def _batch_figures(base: str, pid: int, rows: Sequence[dict[str, Any]]) -> dict[
             batches = ktas_rows(rows, BATCHES + 1, tags, new_text)
             figures[name + suffix] = _batch_phase(base, pid, batches, label, concurrency)
     return figures
+
+
+def _batch_figures(base: str, pid: int, rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    texts = {row["chief_complaint"] for row in rows if "chief_complaint" in row}
+    if any(complaints.normalise(unseen(t, 12345) or "") != complaints.normalise(t) for t in texts):
+        raise RuntimeError("an unseen text would map differently from the real one")
+    tags = Tags()  # shared by all rounds: no round's "new" texts were seen in an earlier one
+    rounds = [_batch_round(base, pid, rows, tags) for _ in range(ROUNDS)]
+    return {name: _over_rounds([r[name] for r in rounds], ("rows_per_s",)) for name in rounds[0]}
+
+
+def _over_rounds(rounds: Sequence[dict[str, Any]], keys: Sequence[str]) -> dict[str, Any]:
+    """A phase repeated ``ROUNDS`` times, rounds interleaved with the other phases: the median, the
+    lowest and the highest of each figure in ``keys`` and of the server's CPU per request, and every
+    round as measured. One round is not a figure on this machine: the same work was measured at
+    6 and at 11 ms of server CPU a batch in two runs minutes apart, nothing else running."""
+    summary: dict[str, Any] = {k: v for k, v in rounds[0].items() if not isinstance(v, int | float)}
+    for key in (*keys, "server_cpu_ms_per_request"):
+        values = [r[key] for r in rounds]
+        summary[key] = statistics.median(values)
+        summary[f"{key}_range"] = [min(values), max(values)]
+    summary["rounds"] = list(rounds)
+    return summary
 
 
 def _measured(pid: int, work: Callable[[], dict[str, float]]) -> dict[str, float]:
@@ -371,7 +394,8 @@ def _http_figures(base: str, pid: int, closed: Sequence[tuple[int, int]], open_s
     figures: dict[str, Any] = {}
     for concurrency, total in closed:
         figures[f"c{concurrency}"] = _measured(pid, partial(_run, _closed_loop, base, concurrency, total))
-    figures["open_loop_500rps"] = _measured(pid, partial(_run, _open_loop, base, 500.0, open_s))
+    open_loop = [_measured(pid, partial(_run, _open_loop, base, 500.0, open_s)) for _ in range(ROUNDS)]
+    figures["open_loop_500rps"] = _over_rounds(open_loop, ("p50_ms", "p99_ms", "generator_late_p99_ms"))
     return figures
 
 
@@ -756,6 +780,7 @@ def run() -> dict[str, Any]:
         figures["in_process"] = _in_process_figures(state.model, model_dir, ktas_rows_accepted)
     figures["complaint_mapper"] = _mapper_figures(ktas_rows_accepted)
     figures["quality_ktas"] = _quality_figures(state.model)
+    figures["machine_stalls_after"] = _machine_stalls()
     figures["load_avg_1m_after"] = os.getloadavg()[0]
     return figures
 
