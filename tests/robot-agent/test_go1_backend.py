@@ -180,6 +180,11 @@ class FakeGo1:
                         gyro=(s.gyro[0], s.gyro[1], yaw),
                         position=(x + (c * vx - sn * vy) * dt, y + (sn * vx + c * vy) * dt, z),
                     )
+                elif ok and mode == 0:  # idle in the default stand
+                    s = self.state
+                    self.state = replace(
+                        s, mode=0, velocity=(0.0, 0.0, 0.0), yaw_speed=0.0, gyro=(s.gyro[0], s.gyro[1], 0.0)
+                    )
                 raw = pack_high_state(self.state)
                 answer = self.answering
             if answer:
@@ -264,7 +269,9 @@ def test_imu_range_and_battery_are_parsed_from_the_robots_high_state(fake: FakeG
         assert state.foot_force == (101, 99, 87, 120)
         assert state.range_obstacle_m == pytest.approx((0.9, 1.2, 0.6, 0.0), abs=1e-6)
         assert (state.battery_current_ma, state.cell_voltage_mv) == (-1500, tuple(range(3300, 3310)))
-        assert (state.mode, state.gait_type) == (WALK_MODE, TROT_GAIT)  # it walks once commanded
+        # It is sent a stand until it is heard, then the agent's command (walk mode, standing still).
+        until(lambda: backend.state().mode == WALK_MODE)
+        assert backend.state().gait_type == TROT_GAIT
         assert time.monotonic() - imu.t < 1.0  # readings carry the state's arrival time
     finally:
         backend.close()
@@ -314,7 +321,9 @@ def test_a_controller_that_falls_silent_makes_readings_fail_not_freeze(fake: Fak
         assert backend.battery_pct() == 77.0
         fake.answering = False
         time.sleep(0.6)  # longer than state_timeout_s
-        with pytest.raises(Go1StateTimeoutError, match="s ago"):
+        with pytest.raises(
+            Go1StateTimeoutError, match=r"no state from the Go1 at 127\.0\.0\.1:\d+ for \d+\.\d s"
+        ):
             backend.range()
         fake.answering = True
         assert backend.imu().accel_m_s2[2] == pytest.approx(9.8, abs=1e-6)  # it recovers
@@ -334,3 +343,24 @@ def test_no_robot_at_all_reads_as_a_timeout() -> None:
     finally:
         backend.close()
         peer.close()
+
+
+def test_a_silent_controller_is_sent_a_stand_and_not_walked_on_when_it_answers_again(fake: FakeGo1) -> None:
+    backend = connect(fake)
+    try:
+        backend.command(VelocityCommand(0.3, 0.0, 0.2))
+        until(lambda: bool(fake.commands) and fake.commands[-1].vx > 0.29)
+        fake.answering = False
+        until(lambda: fake.commands[-1].mode == 0)  # once the state is older than state_timeout_s
+        stand = fake.commands[-1]
+        assert (stand.vx, stand.vy, stand.yaw, stand.crc_ok, stand.header_ok) == (0.0, 0.0, 0.0, True, True)
+        assert backend.battery_pct() == 77.0  # the last charge heard, for the agent's fault status
+        heard_again = len(fake.commands)
+        fake.answering = True
+        until(lambda: fake.commands[-1].mode == WALK_MODE)
+        resumed = [c for c in fake.commands[heard_again:] if c.mode == WALK_MODE]
+        assert all((c.vx, c.vy, c.yaw) == (0.0, 0.0, 0.0) for c in resumed)  # the old walk is not resumed
+        backend.command(VelocityCommand(0.3, 0.0, 0.0))
+        until(lambda: fake.commands[-1].vx > 0.29)  # a fresh command is
+    finally:
+        backend.close()

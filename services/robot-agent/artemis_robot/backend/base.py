@@ -12,9 +12,25 @@ import numpy as np
 import numpy.typing as npt
 
 
-class CameraLostError(RuntimeError):
-    """``camera()`` got no frame in time. Not fatal: the agent stands still and waits for frames
-    (a camera glitch on a robot in the field, or a simulated world that stopped first)."""
+class SensorLostError(RuntimeError):
+    """A part of the body gave no reading in time. Not fatal: the agent stands still, reports the
+    fault (``what`` and the message) and waits for readings to return."""
+
+    what = "sensor lost"  # how the operator's status names the fault
+
+
+class CameraLostError(SensorLostError):
+    """``camera()`` got no frame in time (a camera glitch on a robot in the field, or a simulated
+    world that stopped first)."""
+
+    what = "camera lost"
+
+
+class ControllerSilentError(SensorLostError):
+    """The body's controller, which gives the range, IMU and battery, sent no state in time (a UDP
+    hiccup, a controller rebooting)."""
+
+    what = "robot controller silent"
 
 
 @dataclass(frozen=True)
@@ -67,9 +83,13 @@ class RobotBackend(Protocol):
         """The next frame; raises ``CameraLostError`` when none came within the body's timeout."""
         ...
 
-    def range(self) -> RangeReading: ...
+    def range(self) -> RangeReading:
+        """The latest range; raises ``ControllerSilentError`` when the body's controller went quiet."""
+        ...
 
-    def imu(self) -> ImuReading: ...
+    def imu(self) -> ImuReading:
+        """The latest IMU sample; raises ``ControllerSilentError`` like ``range``."""
+        ...
 
     def command(self, cmd: VelocityCommand) -> None: ...
 

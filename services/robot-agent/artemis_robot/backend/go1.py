@@ -24,7 +24,15 @@ tests/robot-agent/test_go1_backend.py against its own ``Recv``):
 
 Readings come from the latest accepted state and carry the time it arrived. When no state newer
 than ``state_timeout_s`` arrives within ``state_timeout_s``, a reading raises
-``Go1StateTimeoutError``: a silent controller must not look like a robot that stands still.
+``Go1StateTimeoutError`` (a ``ControllerSilentError``: the agent stands by and waits, it does not
+die): a silent controller must not look like a robot that stands still.
+
+While the controller is silent the exchange goes on, because the Go1 answers commands with its
+state and we must keep talking to hear it again; but what it is sent is the SDK's all-zero command
+(mode 0, "idle, default stand"), not the agent's: a robot whose state we cannot see must not walk
+on, nor keep stepping in place (walk mode at zero speed may), nor stand down or go limp (a Go1 lying
+in rubble may not get up). The agent's velocity is zeroed too, so when state returns the robot moves again
+only when the agent, which then hears it, commands it afresh.
 
 Tested only against a fake Go1 controller on 127.0.0.1 (tests/robot-agent/test_go1_backend.py).
 """
@@ -43,6 +51,7 @@ from artemis_robot.backend.base import (
     AudioClip,
     CameraFrame,
     CameraLostError,
+    ControllerSilentError,
     ImuReading,
     RangeReading,
     VelocityCommand,
@@ -56,7 +65,7 @@ CAMERA_FOV_RAD = 1.74  # the Go1 head fisheye stereo pair, about 100 degrees aft
 _DRAIN_MAX = 64  # Recv takes one datagram a call; read at most this many per exchange
 
 
-class Go1StateTimeoutError(RuntimeError):
+class Go1StateTimeoutError(ControllerSilentError):
     pass
 
 
@@ -132,11 +141,14 @@ class Go1Backend:
         self._sdk = sdk
         self._udp = sdk.UDP(HIGHLEVEL, local_port, robot_ip, robot_port)
         self._cmd = sdk.HighCmd()
+        self._stand = sdk.HighCmd()  # all zero: mode 0, idle in the default stand
         self._state = sdk.HighState()
         self._udp.InitCmdData(self._cmd)
+        self._udp.InitCmdData(self._stand)
         self._lock = threading.Lock()
         self._arrived = threading.Condition(self._lock)
         self._latest: Go1State | None = None
+        self._silent = True  # not heard yet: stand, but keep a command given before the first state
         self._state_timeout = state_timeout_s
         self._robot = f"{robot_ip}:{robot_port}"
         self._period = 1.0 / rate_hz
@@ -151,33 +163,51 @@ class Go1Backend:
     def _exchange(self) -> None:
         while not self._stop.is_set():
             with self._arrived:
-                fresh = False
-                for _ in range(_DRAIN_MAX):
-                    if self._udp.Recv() != 0:
-                        break
-                    fresh = True
-                if fresh:
-                    self._udp.GetRecv(self._state)
-                    self._latest = decode_state(self._state, time.monotonic())
-                    self._arrived.notify_all()
-                self._udp.SetSend(self._cmd)
+                self._receive()
+                self._udp.SetSend(self._command_to_send())
                 self._udp.Send()
             self._stop.wait(self._period)
 
+    def _receive(self) -> None:
+        """Take every state waiting (the controller may have answered several commands)."""
+        fresh = False
+        for _ in range(_DRAIN_MAX):
+            if self._udp.Recv() != 0:
+                break
+            fresh = True
+        if fresh:
+            self._udp.GetRecv(self._state)
+            self._latest = decode_state(self._state, time.monotonic())
+            self._arrived.notify_all()
+
+    def _heard(self) -> bool:
+        return self._latest is not None and time.monotonic() - self._latest.t <= self._state_timeout
+
+    def _command_to_send(self) -> Any:
+        """The agent's command while we hear the controller; a stand while we do not (see the
+        module's docstring)."""
+        if self._heard():
+            self._silent = False
+            return self._cmd
+        if not self._silent:  # it just went quiet: forget the motion, lest hearing it again restart it
+            self._silent = True
+            self._cmd.velocity = [0.0, 0.0]
+            self._cmd.yawSpeed = 0.0
+        return self._stand
+
     def state(self) -> Go1State:
         """The latest state, waiting up to ``state_timeout_s`` for one that is not older than that."""
-
-        def fresh() -> bool:
-            return self._latest is not None and time.monotonic() - self._latest.t <= self._state_timeout
-
         with self._arrived:
-            if not self._arrived.wait_for(fresh, self._state_timeout):
-                age = "never" if self._latest is None else f"{time.monotonic() - self._latest.t:.2f} s ago"
-                raise Go1StateTimeoutError(
-                    f"no HighState from the Go1 at {self._robot} within {self._state_timeout} s (last: {age})"
-                )
+            if not self._arrived.wait_for(self._heard, self._state_timeout):
+                raise Go1StateTimeoutError(self._silence())
             assert self._latest is not None
             return self._latest
+
+    def _silence(self) -> str:
+        """How long the controller has been silent, for the operator's status."""
+        if self._latest is None:
+            return f"no state from the Go1 at {self._robot} yet (never heard it)"
+        return f"no state from the Go1 at {self._robot} for {time.monotonic() - self._latest.t:.1f} s"
 
     # --- RobotBackend -----------------------------------------------------------------------
 
@@ -205,7 +235,12 @@ class Go1Backend:
         return ImuReading(state.t, state.gyro_rad_s, state.accel_m_s2, legs)
 
     def battery_pct(self) -> float:
-        return float(min(100, max(0, self.state().battery_soc_pct)))
+        """The charge in the last state heard, without waiting for a fresh one: the agent's status
+        while the controller is silent needs a figure too (its fault says how old)."""
+        with self._lock:
+            latest = self._latest
+        soc = (latest or self.state()).battery_soc_pct
+        return float(min(100, max(0, soc)))
 
     def command(self, cmd: VelocityCommand) -> None:
         with self._lock:
