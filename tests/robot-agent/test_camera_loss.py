@@ -1,7 +1,9 @@
-"""A robot whose camera stops stands still, says so, waits, and goes on where it was.
+"""A robot whose camera stops, or whose controller falls silent, stands still, says so, waits, and
+goes on where it was.
 
 No simulator: a scripted body whose camera gives frames, then none for a while (its clock runs on,
-as a Go1's monotonic clock does), then frames again, and a detector that sees a person on demand.
+as a Go1's monotonic clock does), then frames again, whose controller can fall silent likewise, and a
+detector that sees a person on demand.
 """
 
 import itertools
@@ -16,6 +18,7 @@ from artemis_robot.backend.base import (
     AudioClip,
     CameraFrame,
     CameraLostError,
+    ControllerSilentError,
     ImuReading,
     RangeReading,
     VelocityCommand,
@@ -37,7 +40,7 @@ from artemis_shared.messages import RobotMode, RobotStatus
 PERIOD_S = 0.1  # the scripted camera's frame period
 TIMEOUT_S = 1.0  # how long a lost read takes on the body's clock (the camera's timeout)
 CONFIG = AgentConfig(calibrate_s=0.3, camera_retry_s=0.01)
-FRAME, LOST = "frame", "lost"
+FRAME, LOST, SILENT = "frame", "lost", "silent"  # SILENT: a frame, but no range or IMU after it
 
 
 @dataclass
@@ -51,6 +54,7 @@ class BlinkingBody:
     t: float = 0.0
     events: list[tuple[str, object]] = field(default_factory=list)
     _cmd: VelocityCommand = STOP
+    _silent: bool = False
 
     def camera(self) -> CameraFrame:
         read = self.script.pop(0) if self.script else (LOST if self.lost_after_script else FRAME)
@@ -59,13 +63,21 @@ class BlinkingBody:
             self.events.append((LOST, self.t))
             raise CameraLostError("test camera gave no frame")
         self.t += PERIOD_S
-        self.events.append((FRAME, self.t))
+        self._silent = read == SILENT
+        self.events.append((read, self.t))
         return CameraFrame(self.t, np.zeros((48, 64, 3), dtype=np.uint8), 1.0)
 
+    def _controller(self) -> None:
+        if self._silent:
+            self.t += TIMEOUT_S
+            raise ControllerSilentError("no state for 1.0 s")
+
     def range(self) -> RangeReading:
+        self._controller()
         return RangeReading(self.t, None, 4.0)
 
     def imu(self) -> ImuReading:
+        self._controller()
         return ImuReading(self.t, (0.0, 0.0, 0.0), (0.0, 0.0, 9.81), (self._cmd.vx_m_s, self._cmd.vy_m_s))
 
     def command(self, cmd: VelocityCommand) -> None:
@@ -222,3 +234,21 @@ def test_a_camera_lost_during_the_command_leaves_it_unjudged_and_the_interview_g
         pacing=Pacing(clock=lambda: 0.0, sleep=lambda _s: None),
     )
     assert outcome.command_obeyed is None and outcome.exchanges
+
+
+def test_a_silent_controller_stands_the_robot_reports_it_and_the_gap_is_not_dead_reckoned() -> None:
+    body, _detector, agent = approaching()
+    x_before, t_before = agent.reckoner.pose.x_m, agent.t
+    body.script = [SILENT] * 100  # 100 reads without state, the body's clock running on
+    del body.events[:]
+    agent.tick()
+    during = faults(body.events)
+    assert len(during) == 100
+    assert all(s.last_error == "robot controller silent: no state for 1.0 s" for s in during)
+    assert next(c for kind, c in body.events if kind == "cmd") == STOP  # at once
+    assert agent.state.phase is Phase.APPROACH  # its timers were paused, not expired
+    assert agent.t == pytest.approx(t_before)  # the first frame after the gap takes the last one's time
+    assert agent.reckoner.pose.x_m == pytest.approx(x_before)  # nothing integrated across it
+    assert statuses(body.events)[-1].mode is RobotMode.APPROACHING  # told at once that it goes on
+    agent.tick()
+    assert body._cmd.vx_m_s > 0  # and it drives on

@@ -7,17 +7,29 @@ backend's ``Recv`` accepts it exactly as it would a Go1's; every field is then r
 SDK's own ``HighState``, which proves the layout below field by field.
 """
 
+import itertools
 import math
+import signal
 import socket
 import struct
+import subprocess
+import sys
 import threading
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
+import numpy as np
 import pytest
 
-from artemis_robot.backend.base import VelocityCommand
+from artemis_robot.backend.base import CameraFrame, VelocityCommand
+from artemis_robot.localisation.dead_reckoning import Pose
+from artemis_robot.mission.agent import AgentConfig, SearchMission
+from artemis_robot.mission.location_report import LocationOnlyHandler
+from artemis_robot.search.coverage import CoverageMap
+from artemis_robot.search.planners import FarthestPointPlanner
+from artemis_shared.messages import RobotMessage, RobotMode, RobotStatus, TrackSample
 
 sdk = pytest.importorskip("unitree_legged_sdk.robot_interface")
 from artemis_robot.backend.go1 import (  # noqa: E402
@@ -345,6 +357,9 @@ def test_no_robot_at_all_reads_as_a_timeout() -> None:
         peer.close()
 
 
+# --- a controller that falls silent under a running agent ----------------------------------------
+
+
 def test_a_silent_controller_is_sent_a_stand_and_not_walked_on_when_it_answers_again(fake: FakeGo1) -> None:
     backend = connect(fake)
     try:
@@ -364,3 +379,119 @@ def test_a_silent_controller_is_sent_a_stand_and_not_walked_on_when_it_answers_a
         until(lambda: fake.commands[-1].vx > 0.29)  # a fresh command is
     finally:
         backend.close()
+
+
+class Go1WithBlankCamera(Go1Backend):
+    """The Go1 backend with a blank 20 fps camera in place of OpenCV's: the controller is under test."""
+
+    def camera(self) -> CameraFrame:
+        time.sleep(0.05)
+        return CameraFrame(time.monotonic(), np.zeros((48, 64, 3), dtype=np.uint8), 1.0)
+
+
+class NoOne:
+    def next_search_region(self) -> str:
+        return "full"
+
+    def detect(self, rgb: object, horizontal_fov_rad: float, region: str) -> None:
+        return None
+
+
+def search_on(backend: Go1Backend, published: list[RobotMessage]) -> SearchMission:
+    seq = itertools.count()
+    return SearchMission(
+        backend,
+        FarthestPointPlanner(),
+        NoOne(),  # type: ignore[arg-type]
+        LocationOnlyHandler("demo", "go1-test"),
+        CoverageMap(10.0, 10.0),
+        ("demo", "go1-test"),
+        published.append,
+        lambda: next(seq),
+        start=Pose(5.0, 5.0, 0.0),
+        config=AgentConfig(calibrate_s=0.3, camera_retry_s=0.2),
+    )
+
+
+def statuses(published: list[RobotMessage]) -> list[RobotStatus]:
+    return [m for m in list(published) if isinstance(m, RobotStatus)]
+
+
+@pytest.mark.timeout(30)
+def test_a_mission_on_a_go1_whose_controller_falls_silent_stands_reports_it_and_goes_on(
+    fake: FakeGo1,
+) -> None:
+    fake.set(range_obstacle=(0.0, 0.0, 0.0, 0.0))  # nothing ahead
+    backend = Go1WithBlankCamera(
+        "go1-test", robot_ip="127.0.0.1", robot_port=fake.port, local_port=0, state_timeout_s=0.3
+    )
+    published: list[RobotMessage] = []
+    mission, stop, failures = search_on(backend, published), threading.Event(), []
+
+    def run() -> None:
+        try:
+            mission.run(stop)
+        except BaseException as exc:
+            failures.append(exc)
+
+    runner = threading.Thread(target=run, daemon=True)
+    runner.start()
+    try:
+        until(lambda: any(s.mode is RobotMode.SEARCHING for s in statuses(published)), 5)
+        until(lambda: any(c.vx > 0 and c.mode == WALK_MODE for c in fake.commands), 5)  # it walks
+        fake.answering = False
+        until(lambda: len([s for s in statuses(published) if s.mode is RobotMode.FAULT]) >= 2, 5)
+        faults = [s for s in statuses(published) if s.mode is RobotMode.FAULT]
+        assert all(
+            f.last_error and f.last_error.startswith("robot controller silent: no state") for f in faults
+        )
+        assert fake.commands[-1].mode == 0 and fake.commands[-1].vx == 0.0  # the robot is stood
+        seen = len(published)
+        fake.answering = True
+        until(lambda: any(s.mode is not RobotMode.FAULT for s in statuses(published[seen:])), 5)
+        back = next(s for s in statuses(published[seen:]) if s.mode is not RobotMode.FAULT)
+        assert back.mode is RobotMode.SEARCHING and back.last_error is None
+        until(lambda: any(isinstance(m, TrackSample) for m in published[seen:]), 5)
+        first = next(m for m in published[seen:] if isinstance(m, TrackSample)).samples[0].pose
+        held = faults[-1].pose
+        assert (first.x_m, first.y_m, first.yaw_rad) == (
+            held.x_m,
+            held.y_m,
+            held.yaw_rad,
+        )  # nothing across the gap
+        walking_again = len(fake.commands)
+        until(lambda: any(c.vx > 0 and c.mode == WALK_MODE for c in fake.commands[walking_again:]), 5)
+    finally:
+        stop.set()
+        runner.join(timeout=10)
+        backend.close()
+    assert not runner.is_alive() and failures == []
+
+
+AGENT = Path(__file__).with_name("go1_agent.py")
+
+
+@pytest.mark.timeout(60)
+def test_sigterm_while_the_controller_is_silent_stops_the_agent_cleanly(fake: FakeGo1) -> None:
+    agent = subprocess.Popen(
+        [sys.executable, str(AGENT), str(fake.port)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(agent.stdout or []), daemon=True)
+    reader.start()
+    try:
+        until(lambda: any("status searching" in line for line in lines), 20)
+        fake.answering = False
+        until(lambda: any("status fault robot controller silent" in line for line in lines), 10)
+        agent.send_signal(signal.SIGTERM)
+        assert agent.wait(timeout=15) == 0, "".join(lines)
+    finally:
+        if agent.poll() is None:
+            agent.kill()
+            agent.wait()
+    reader.join(timeout=5)
+    assert "stopped cleanly\n" in lines, "".join(lines)
+    assert fake.commands[-1].crc_ok and (fake.commands[-1].vx, fake.commands[-1].yaw) == (0.0, 0.0)

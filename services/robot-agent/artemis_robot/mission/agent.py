@@ -9,11 +9,13 @@ is so it does not approach them twice. An arrival the camera did not confirm is 
 interview is over: unseen, silent and without a pulse it is rubble, not reported but ignored for a
 while like an abandoned approach's target.
 
-When the camera gives no frame the robot stands still, reports ``fault`` with the reason, keeps
-reporting, and goes on where it was when frames return (mission time skips the outage,
-mission/clock.py); a stop asked meanwhile ends the mission as usual.
+When the camera gives no frame, or the body's controller no state (range, IMU: a Go1's UDP
+hiccup or reboot), the robot stands still, reports ``fault`` with the reason, keeps reporting, and
+goes on where it was when readings return (mission time skips the outage, mission/clock.py); a stop
+asked meanwhile ends the mission as usual.
 """
 
+import contextlib
 import logging
 import math
 import threading
@@ -21,7 +23,15 @@ import time
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from artemis_robot.backend.base import CameraFrame, CameraLostError, RobotBackend, VelocityCommand
+from artemis_robot.backend.base import (
+    CameraFrame,
+    CameraLostError,
+    ImuReading,
+    RangeReading,
+    RobotBackend,
+    SensorLostError,
+    VelocityCommand,
+)
 from artemis_robot.control.approach import (
     STOP,
     ApproachConfig,
@@ -88,9 +98,19 @@ class AgentConfig:
     confirm: ConfirmConfig = field(default_factory=ConfirmConfig)  # is a person in front on arrival
     near_m: float = 2.5  # nearer than this, look at the whole frame
     max_duration_s: float = 3600.0
-    # Camera lost: try again this often (wall-clock s), which is also the status period meanwhile.
-    # A camera that fails at once must not spin the loop; one that blocks has waited already.
+    # Camera lost or controller silent: try again this often (wall-clock s), which is also the
+    # status period meanwhile. A read that fails at once must not spin the loop; one that blocks
+    # has waited already.
     camera_retry_s: float = 1.0
+
+
+@dataclass(frozen=True)
+class Senses:
+    """One reading of the camera, ranger and IMU; the frame's time is mission time."""
+
+    frame: CameraFrame
+    ranged: RangeReading
+    imu: ImuReading
 
 
 @dataclass
@@ -137,7 +157,8 @@ class SearchMission:
         self._last_report = -math.inf
         self.t = 0.0
         self._clock = MissionClock()
-        self._camera_error: str | None = None  # why the camera is lost, while it is
+        self._fault: SensorLostError | None = None  # what the body lost, while it is lost
+        self._battery_pct = 100.0  # the last charge the body told (the simulated one has none)
         self._stop = threading.Event()  # run() gives the real one
 
     # --- the loop -------------------------------------------------------------------------
@@ -147,12 +168,12 @@ class SearchMission:
         self.backend.command(STOP)
         rates: list[float] = []
         t0: float | None = None
-        while (frame := self._frame()) is not None:  # paces the wait at camera rate
-            rates.append(self.backend.imu().gyro_rad_s[2])
-            t0 = frame.t if t0 is None else t0
-            if frame.t - t0 >= self.config.calibrate_s:
+        while (senses := self._sense()) is not None:  # paces the wait at camera rate
+            rates.append(senses.imu.gyro_rad_s[2])
+            t0 = senses.frame.t if t0 is None else t0
+            if senses.frame.t - t0 >= self.config.calibrate_s:
                 self.reckoner.bias = gyro_bias(rates)
-                self.reckoner.hold(frame.t)
+                self.reckoner.hold(senses.frame.t)
                 return
         # Asked to stop before the end: keep the bias learnt before.
 
@@ -166,11 +187,10 @@ class SearchMission:
         self._report(force=True)
 
     def tick(self) -> None:
-        frame = self._frame()
-        if frame is None:  # asked to stop while the camera was lost
+        senses = self._sense()
+        if senses is None:  # asked to stop while the camera was lost or the controller silent
             return
-        ranged = self.backend.range()
-        imu = self.backend.imu()
+        frame, ranged, imu = senses.frame, senses.ranged, senses.imu
         self.t = frame.t
         pose = self.reckoner.update(frame.t, imu.gyro_rad_s[2], self._cmd, imu.body_velocity_m_s)
         self._observe_ground(pose, frame, ranged.range_m)
@@ -198,29 +218,37 @@ class SearchMission:
 
     # --- parts of a tick -------------------------------------------------------------------
 
-    def _frame(self) -> CameraFrame | None:
-        """The next frame, stamped in mission time, waiting as long as the camera gives none;
-        None when asked to stop first."""
+    def _sense(self) -> Senses | None:
+        """The next frame, stamped in mission time, with the range and IMU read after it, waiting
+        as long as any of them gives none; None when asked to stop first."""
         while not self._stop.is_set():
             began = time.monotonic()
             try:
                 frame = self.backend.camera()
-            except CameraLostError as error:
-                self._camera_lost(str(error))
+                ranged, imu = self.backend.range(), self.backend.imu()
+            except SensorLostError as error:
+                self._sensor_lost(error)
                 self._stop.wait(max(0.0, self.config.camera_retry_s - (time.monotonic() - began)))
                 continue
-            outage, self._camera_error = self._camera_error is not None, None
+            outage, self._fault = self._fault is not None, None
             if outage:
-                log.info("robot %s: camera frames again, going on", self._robot_id)
-            return replace(frame, t=self._clock.time_of(frame.t, after_outage=outage))
+                log.info("robot %s: readings again, going on", self._robot_id)
+                self._report(force=True)  # the operator sees the fault end now, not a period later
+            # After an outage the frame takes the last frame's time, so dead reckoning integrates
+            # nothing across the gap: the body stood (or was stood by its backend) meanwhile.
+            frame = replace(frame, t=self._clock.time_of(frame.t, after_outage=outage))
+            return Senses(frame, ranged, imu)
         return None
 
-    def _camera_lost(self, reason: str) -> None:
-        """Stand still and tell the operator, on every failed read while the camera is lost."""
-        if self._camera_error is None:
-            log.warning("robot %s: camera lost (%s); standing still until it is back", self._robot_id, reason)
-            self._reckon_blind_drive()
-        self._camera_error = f"camera lost: {reason}"[:500]
+    def _sensor_lost(self, error: SensorLostError) -> None:
+        """Stand still and tell the operator, on every failed read while the fault lasts."""
+        if self._fault is None:
+            log.warning(
+                "robot %s: %s (%s); standing still until it is back", self._robot_id, error.what, error
+            )
+            if isinstance(error, CameraLostError):  # else no IMU to tell the stretch by
+                self._reckon_blind_drive()
+        self._fault = error
         self._cmd = STOP
         self.backend.command(STOP)  # again each time: a command sent over Zenoh may be lost
         self._report(force=True)
@@ -228,9 +256,12 @@ class SearchMission:
     def _reckon_blind_drive(self) -> None:
         """The robot drove on its last command until the camera timed out; the outage is cut out of
         mission time, so dead-reckon that stretch now, from the IMU's time and leg odometry."""
-        if self._clock.last_t is None:
-            return  # no frame yet: the robot has not moved
-        imu = self.backend.imu()
+        if self._clock.last_t is None or self._cmd == STOP:
+            return  # no frame yet, or standing (beside a victim, say): nothing driven to reckon
+        try:
+            imu = self.backend.imu()
+        except SensorLostError:
+            return  # the controller is silent too: nothing is known of that stretch, nothing is added
         t = self._clock.time_of(imu.t)
         self.reckoner.update(t, imu.gyro_rad_s[2], STOP, imu.body_velocity_m_s)
 
@@ -319,6 +350,7 @@ class SearchMission:
             "a person in view" if seen else "no person in view: held back until the interview",
         )
         self._report(force=True)
+        self._cmd = STOP  # it stands beside the victim from here on
         self.handler.handle(self.backend, encounter, publish, self._next_seq)
         self._settle_arrival(seen, held, Found(encounter_id, (x, y), self.t))
         self.calibrate()  # still beside the victim: re-learn the wandering gyro bias
@@ -340,10 +372,9 @@ class SearchMission:
         """Stand, then back away slowly, looking with the whole frame for a person ahead."""
         cfg = self.config.confirm
         cmd, t0, seen = self._cmd, None, False
-        while not seen and (frame := self._frame()) is not None:  # paces the look at camera rate
-            imu = self.backend.imu()
+        while not seen and (senses := self._sense()) is not None:  # paces the look at camera rate
+            frame, imu, echo_m = senses.frame, senses.imu, senses.ranged.range_m
             self.reckoner.update(frame.t, imu.gyro_rad_s[2], cmd, imu.body_velocity_m_s)
-            echo_m = self.backend.range().range_m
             sighting = self.detector.detect(frame.rgb, frame.horizontal_fov_rad, "full")
             seen = sighting is not None and sighting_fits(
                 sighting.bearing_rad, sighting.range_from_image_m, echo_m, cfg
@@ -415,16 +446,23 @@ class SearchMission:
             self._publish(TrackSample(**self._envelope(), samples=self._track))
             self._track = []
         mode = RobotMode.DONE if self.done else _MODES[self.state.phase]
-        if self._camera_error is not None:
+        if self._fault is not None:
             mode = RobotMode.FAULT
-        battery = getattr(self.backend, "battery_pct", None)
         self._publish(
             RobotStatus(
                 **self._envelope(),
                 pose=self._pose2d(self.reckoner.pose),
-                # The simulated body has no battery model; a backend that knows its charge says so.
-                battery_pct=float(battery()) if callable(battery) else 100.0,
+                battery_pct=self._battery(),
                 mode=mode,
-                last_error=self._camera_error,
+                last_error=None if self._fault is None else f"{self._fault.what}: {self._fault}"[:500],
             )
         )
+
+    def _battery(self) -> float:
+        """The simulated body has no battery model; a backend that knows its charge says so. A
+        status must carry a figure, so a body that cannot tell now keeps the last one told."""
+        battery = getattr(self.backend, "battery_pct", None)
+        if callable(battery):
+            with contextlib.suppress(SensorLostError):
+                self._battery_pct = float(battery())
+        return self._battery_pct

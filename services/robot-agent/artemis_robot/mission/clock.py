@@ -1,4 +1,5 @@
-"""Mission time: the body's frame time with the stretches the camera was lost cut out.
+"""Mission time: the body's frame time with the stretches the camera was lost cut out (or the
+controller silent: its frames are not used then).
 
 While the camera gives no frame the robot stands still and nothing of the mission happens. Every
 timer of the mission (the approach's lost-person and give-up timers, the driver's goal timeout,
