@@ -1,5 +1,5 @@
 """A robot whose camera stops, or whose controller falls silent, stands still, says so, waits, and
-goes on where it was.
+goes on where it was; a camera lost during an interview is reported then.
 
 No simulator: a scripted body whose camera gives frames, then none for a while (its clock runs on,
 as a Go1's monotonic clock does), then frames again, whose controller can fall silent likewise, and a
@@ -21,37 +21,41 @@ from artemis_robot.backend.base import (
     ControllerSilentError,
     ImuReading,
     RangeReading,
+    RobotBackend,
     VelocityCommand,
 )
 from artemis_robot.control.approach import STOP, Phase
-from artemis_robot.interview.dialogue import Interview
+from artemis_robot.interview.dialogue import Interview, InterviewOutcome
 from artemis_robot.interview.runner import Pacing, run_interview
 from artemis_robot.interview.script import RAISE_ARM
 from artemis_robot.localisation.dead_reckoning import Pose
 from artemis_robot.mission.agent import AgentConfig, SearchMission
 from artemis_robot.mission.clock import MissionClock
+from artemis_robot.mission.encounter import ArrivalHandler, Encounter, NextSeq, Publish
 from artemis_robot.mission.location_report import LocationOnlyHandler
 from artemis_robot.perception.detector import Sighting
 from artemis_robot.search.coverage import CoverageMap
 from artemis_robot.search.planners import FarthestPointPlanner
 from artemis_robot.speech.recognition import Recognition
-from artemis_shared.messages import RobotMode, RobotStatus
+from artemis_shared.messages import Landmark, RobotMode, RobotStatus
 
 PERIOD_S = 0.1  # the scripted camera's frame period
 TIMEOUT_S = 1.0  # how long a lost read takes on the body's clock (the camera's timeout)
 CONFIG = AgentConfig(calibrate_s=0.3, camera_retry_s=0.01)
+LANDMARKS = [Landmark(x=0.5, y=0.5, z=0.0, visibility=0.9)] * 33
 FRAME, LOST, SILENT = "frame", "lost", "silent"  # SILENT: a frame, but no range or IMU after it
 
 
 @dataclass
 class BlinkingBody:
     """Camera reads follow ``script`` (then frames, or lost reads when ``lost_after_script``); the
-    body moves at the last command, which its leg odometry reports."""
+    body moves at the last command, which its leg odometry reports; the ranger echoes ``echo_m``."""
 
     script: list[str] = field(default_factory=list)
     lost_after_script: bool = False
     robot_id: str = "r1"
     t: float = 0.0
+    echo_m: float | None = None
     events: list[tuple[str, object]] = field(default_factory=list)
     _cmd: VelocityCommand = STOP
     _silent: bool = False
@@ -74,7 +78,7 @@ class BlinkingBody:
 
     def range(self) -> RangeReading:
         self._controller()
-        return RangeReading(self.t, None, 4.0)
+        return RangeReading(self.t, self.echo_m, 4.0)
 
     def imu(self) -> ImuReading:
         self._controller()
@@ -95,10 +99,10 @@ class BlinkingBody:
 
 
 class PersonAhead:
-    """A detector that sees a person straight ahead, 3 m off, while ``sees`` is set."""
+    """A detector that sees a person straight ahead, ``range_m`` off, while ``sees`` is set."""
 
-    def __init__(self) -> None:
-        self.sees = False
+    def __init__(self, range_m: float = 3.0) -> None:
+        self.sees, self.range_m = False, range_m
 
     def next_search_region(self) -> str:
         return "full"
@@ -106,16 +110,21 @@ class PersonAhead:
     def detect(self, rgb: object, horizontal_fov_rad: float, region: str) -> Sighting | None:
         if not self.sees:
             return None
-        return Sighting(0.0, 3.0, 0.9, [], (0, 0, 10, 20), region)
+        return Sighting(0.0, self.range_m, 0.9, LANDMARKS, (0, 0, 10, 20), region)
 
 
-def mission(body: BlinkingBody, detector: PersonAhead, events: list[tuple[str, object]]) -> SearchMission:
+def mission(
+    body: BlinkingBody,
+    detector: PersonAhead,
+    events: list[tuple[str, object]],
+    handler: ArrivalHandler | None = None,
+) -> SearchMission:
     seq = itertools.count()
     return SearchMission(
         body,
         FarthestPointPlanner(),
         detector,  # type: ignore[arg-type]
-        LocationOnlyHandler("demo", "r1"),
+        handler or LocationOnlyHandler("demo", "r1"),
         CoverageMap(10.0, 10.0),
         ("demo", "r1"),
         lambda message: events.append(("published", message)),
@@ -133,10 +142,10 @@ def faults(events: list[tuple[str, object]]) -> list[RobotStatus]:
     return [s for s in statuses(events) if s.mode is RobotMode.FAULT]
 
 
-def approaching() -> tuple[BlinkingBody, PersonAhead, SearchMission]:
+def approaching(handler: ArrivalHandler | None = None) -> tuple[BlinkingBody, PersonAhead, SearchMission]:
     """A mission calibrated and driving toward a person it sees."""
     body, detector = BlinkingBody(), PersonAhead()
-    agent = mission(body, detector, body.events)
+    agent = mission(body, detector, body.events, handler)
     agent.calibrate()
     detector.sees = True
     for _ in range(3):
@@ -236,6 +245,39 @@ def test_a_camera_lost_during_the_command_leaves_it_unjudged_and_the_interview_g
     assert outcome.command_obeyed is None and outcome.exchanges
 
 
+class Deaf:
+    def recognise(self, _clip: AudioClip) -> Recognition:
+        return Recognition("okay", 0.9, "test")
+
+
+def interviewed(body: BlinkingBody, backend: RobotBackend) -> InterviewOutcome:
+    """The interview's arm-raise question through ``backend``, as the real handler asks it."""
+    return run_interview(
+        backend,
+        Deaf(),  # type: ignore[arg-type]
+        Interview((RAISE_ARM,)),
+        pose_probe=lambda _frame: [],
+        pacing=Pacing(clock=lambda: 0.0, sleep=lambda _s: None),
+    )
+
+
+@dataclass
+class ArmCheck:
+    """An arrival handler that asks to raise an arm while the camera gives no frame for the first
+    look and one for the second, noting what the mission had published when the interview ended."""
+
+    body: BlinkingBody
+    outcome: InterviewOutcome | None = None
+    published_by_then: list[RobotStatus] = field(default_factory=list)
+
+    def handle(
+        self, backend: RobotBackend, encounter: Encounter, publish: Publish, next_seq: NextSeq
+    ) -> None:
+        self.body.script = [LOST, FRAME]
+        self.outcome = interviewed(self.body, backend)
+        self.published_by_then = statuses(self.body.events)
+
+
 def test_a_silent_controller_stands_the_robot_reports_it_and_the_gap_is_not_dead_reckoned() -> None:
     body, _detector, agent = approaching()
     x_before, t_before = agent.reckoner.pose.x_m, agent.t
@@ -252,3 +294,16 @@ def test_a_silent_controller_stands_the_robot_reports_it_and_the_gap_is_not_dead
     assert statuses(body.events)[-1].mode is RobotMode.APPROACHING  # told at once that it goes on
     agent.tick()
     assert body._cmd.vx_m_s > 0  # and it drives on
+
+
+def test_a_camera_lost_mid_interview_is_reported_then_and_the_interview_goes_on() -> None:
+    handler = ArmCheck(BlinkingBody())
+    body, detector, agent = approaching(handler)
+    handler.body = body
+    detector.range_m, body.echo_m = 1.5, 0.8  # the person close ahead: arrive now
+    agent.tick()
+    assert handler.outcome is not None and handler.outcome.command_obeyed is None  # unjudged, not ended
+    during = [s for s in handler.published_by_then if s.mode is RobotMode.FAULT]
+    assert len(during) == 1 and during[0].last_error == "camera lost: test camera gave no frame"
+    after = handler.published_by_then[-1]  # the second look got a frame
+    assert after.mode is RobotMode.INTERVIEWING and after.last_error is None
