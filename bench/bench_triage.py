@@ -16,7 +16,9 @@ against a real uvicorn process on 127.0.0.1; and, in the same run, a naive basel
   ones of ``ktas/data_utf8.csv``: 1,267 rows, 417 distinct complaint texts), cycled in file order.
   The service maps each distinct complaint text once and caches it, so which texts are new to it
   decides the figure: ``ktas_texts_all_new`` (every row's text new: each real text with a trailing
-  run of punctuation, which the mapper drops, so it maps and costs as the real one),
+  run of punctuation, which the mapper drops, so it maps and costs as the real one; its words are
+  KTAS words, which the mapper remembers per word, as it would a site's vocabulary — the mapper's
+  figure ``us_per_text_words_never_seen`` is the cost without that),
   ``ktas_texts_new_per_roster`` (texts repeat as in KTAS, new once per pass over the file),
   ``ktas_texts_cached`` (all seen before). ``4_patients_repeated`` is the old synthetic figure.
 * Baseline: the same weights, run per request the naive way: a FastAPI ``def`` endpoint (thread
@@ -660,10 +662,21 @@ def _mapper_figures(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     reference = _reference_mapper()
     figures: dict[str, Any] = {}
     for name, texts in corpora.items():
-        figures[name] = {"distinct_texts": len(texts), "us_per_text": _us_per_text(complaints.primary, texts)}
+        figures[name] = {
+            "distinct_texts": len(texts),
+            "us_per_text": _us_per_text(complaints.primary, texts),
+            "us_per_text_words_never_seen": _us_per_text(_mapped_with_words_unseen, texts),
+        }
         if reference is not None:
             figures[name]["reference_us_per_text"] = _us_per_text(reference, texts)
     return figures
+
+
+def _mapped_with_words_unseen(text: str) -> str:
+    """``primary`` with its per-word memo emptied first: a text none of whose words was seen before
+    (the memo is what makes a new text of known words cheap; this is its cost without it)."""
+    complaints._word_memo.clear()
+    return complaints.primary(text)
 
 
 # --- quality side figures on KTAS -----------------------------------------------------------------

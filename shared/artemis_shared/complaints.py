@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import importlib
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import cache
 from typing import Any, Final
@@ -1006,23 +1007,42 @@ _NO_COMPLAINT_RE: Final = re.compile(
 )
 
 
-# The expansions as whole-word replacements, applied in the table's order; most texts name none of
-# the shorthand, and one search tells so without 37 replacements.
-_EXPANSIONS: Final = tuple((f" {short} ", f" {long} ") for short, long in _ABBREVIATIONS.items())
-_SHORTHAND_RE: Final = re.compile(r"\b(?:" + "|".join(map(re.escape, _ABBREVIATIONS)) + r")\b")
+# The expansions as whole-word replacements, applied in the table's order, each with the first word of
+# its shorthand: a replacement whose first word the text does not hold changes nothing (no expansion
+# writes a word that begins a shorthand), so only those whose first word is there are made.
+_EXPANSIONS: Final = tuple(
+    (short.split(" ")[0], f" {short} ", f" {long} ") for short, long in _ABBREVIATIONS.items()
+)
+_SHORTHAND_FIRST_WORDS: Final = frozenset(first for first, _, _ in _EXPANSIONS)
+
+
+# ASCII text (nearly every complaint) is cleaned by one byte-table pass instead of a regex: every
+# byte but [a-z0-9] becomes a space and an apostrophe is dropped; ``split`` then drops the runs.
+_ASCII_WORD_BYTES: Final = bytes(
+    code if chr(code) in "abcdefghijklmnopqrstuvwxyz0123456789" else 0x20 for code in range(256)
+)
+
+
+def _plain_words(text: str) -> str:
+    lowered = text.lower()
+    if lowered.isascii():
+        return b" ".join(lowered.encode("ascii").translate(_ASCII_WORD_BYTES, b"'").split()).decode("ascii")
+    return _WORD_RE.sub(" ", lowered.replace("'", "")).strip()
 
 
 def normalise(text: str) -> str:
     """Lower-case, strip punctuation and expand shorthand, so patterns see plain words.
 
-    ``_WORD_RE`` leaves single spaces between words of [a-z0-9] and every expansion is such words,
-    so no run of spaces is left to collapse."""
-    words = _WORD_RE.sub(" ", text.lower().replace("'", "")).strip()
-    if not _SHORTHAND_RE.search(words):
+    Words of [a-z0-9] are left apart by single spaces and every expansion is such words, so no run
+    of spaces is left to collapse."""
+    words = _plain_words(text)
+    present = _SHORTHAND_FIRST_WORDS.intersection(words.split(" "))
+    if not present:
         return words
     padded = f" {words} "
-    for short, long in _EXPANSIONS:
-        padded = padded.replace(short, long)
+    for first, short, long in _EXPANSIONS:
+        if first in present:
+            padded = padded.replace(short, long)
     return padded.strip()
 
 
@@ -1037,7 +1057,9 @@ def _compiled() -> tuple[tuple[str, re.Pattern[str]], ...]:
 # matches iff one of its patterns matches at some word boundary, and a pattern can only match where
 # the text holds one of the characters its match can begin with. So at each boundary only the
 # patterns that can begin with the character there are tried, grouped by category in rank order:
-# the first group that matches is the most urgent category starting at that boundary.
+# the first group that matches is the most urgent category starting at that boundary. When every
+# pattern begins with a letter or digit, the boundaries that matter are the starts of words, and
+# what each word allows there is remembered (the word memo below).
 
 _NOTHING: Final = 1 << 30
 _BOUNDARY_RE: Final = re.compile(r"\b")
@@ -1145,16 +1167,210 @@ def _buckets() -> tuple[dict[str, re.Pattern[str]], re.Pattern[str], bool]:
     return by_char, _bucket(unbounded), words_only
 
 
-def _best_at_word_starts(norm: str, by_char: dict[str, re.Pattern[str]]) -> int:
-    """Best rank over the starts of ``norm``'s words: ``normalise`` leaves words of [a-z0-9] apart
-    by single spaces, so a boundary before a letter or digit is exactly a word's start."""
-    best, start = _NOTHING, 0
+# --- the word memo behind the scan ------------------------------------------------------------------
+#
+# Most patterns can only match inside one word (letters, digits, ``\w``): whether such a pattern
+# matches at a word's start depends on that word alone, so the best rank among them is worked out
+# once per distinct word and remembered. Complaint texts are new far more often than their words.
+# The other patterns (several words, look-arounds) are still tried as regexes at the word's start,
+# but only those whose first word can be this word, also worked out once per word.
+
+_WORD_LOCAL_CHARS: Final = frozenset("abcdefghijklmnopqrstuvwxyz0123456789|()?*+{},[]-")
+_MEMO_LIMIT: Final = 100_000  # distinct words remembered before the memo starts again
+
+
+def _only_word_characters(pattern: str) -> bool:
+    """True if ``pattern`` can only ever match [a-z0-9]: no space, dot, anchor, look-around or escape
+    but ``\\w`` and ``\\d``. Conservative: a pattern it cannot vouch for is treated as contextual. No
+    range between two of the allowed characters reaches the space, which sorts below them all."""
+    plain = pattern.replace("(?:", "(").replace("\\w", "").replace("\\d", "")
+    return set(plain) <= _WORD_LOCAL_CHARS
+
+
+def _is_word_local(pattern: str) -> bool:
+    """Every match is a non-empty run of [a-z0-9]: whether it matches at a word's start (and ends at
+    a boundary) is whether it matches that whole word."""
+    return _pattern_first(pattern) is not None and _only_word_characters(pattern)
+
+
+def _first_word(pattern: str) -> str | None:
+    """The part of ``pattern`` before its first top-level space, when that space is required, that
+    part can only match [a-z0-9] and the pattern has no top-level alternation: a match at a word's
+    start then has to match that whole word with it (a space must follow it, and it cannot reach
+    past one). None when no such part can be vouched for."""
+    for index, char in _top_level(pattern):
+        if char == "|":
+            return None
+        if char == " ":
+            head, rest = pattern[:index], pattern[index + 1 :]
+            required = not rest.startswith(("?", "*", "+", "{"))  # "sore ?throat" matches "sorethroat"
+            alternation = any(c == "|" for _, c in _top_level(rest))
+            return head if required and not alternation and _only_word_characters(head) else None
+    return None
+
+
+def _top_level(pattern: str) -> Iterator[tuple[int, str]]:
+    """(index, character) of ``pattern`` outside any group, class or escape."""
+    depth, in_class, escaped = 0, False, False
+    for index, char in enumerate(pattern):
+        if escaped:
+            escaped = False
+        elif char == "\\":
+            escaped = True
+        elif in_class:
+            in_class = char != "]"
+        elif char == "[":
+            in_class = True
+        elif char in "()":
+            depth += 1 if char == "(" else -1
+        elif depth == 0:
+            yield index, char
+
+
+@dataclass(frozen=True)
+class _Contextual:
+    """A pattern tried as a regex at a word's start, and what a word must be for it to match there:
+    its first word (then another word must follow), or else begin with one of its literal prefixes,
+    or else with one of its first characters."""
+
+    name: str
+    pattern: str
+    first_word: re.Pattern[str] | None
+    prefixes: tuple[str, ...] | None
+    first_chars: frozenset[str] | None  # None: any
+
+    def may_begin(self, word: str) -> bool:
+        """At a word's start, with another word after it (``first_word`` needs one)."""
+        if self.first_word is not None:
+            return self.first_word.fullmatch(word) is not None
+        if self.prefixes is not None:
+            return word.startswith(self.prefixes)
+        return self.first_chars is None or word[0] in self.first_chars
+
+
+def _literal_prefixes(pattern: str) -> tuple[str, ...] | None:
+    """The literal strings a match of ``pattern`` must begin with, cut at the first space (a word
+    must begin with one of them); None when some match may begin otherwise."""
+    try:
+        parsed = _sre_parser().parse(pattern)
+    except Exception:  # another Python's parser: no prefixes, still correct
+        return None
+    prefixes = None if parsed.state.flags & re.IGNORECASE else _prefixes_of(list(parsed))
+    words = tuple(prefix.split(" ")[0] for prefix in prefixes or ())
+    return words if words and all(words) else None
+
+
+def _prefixes_of(items: Any) -> list[str]:
+    """Literal prefixes of a parsed sequence: literals in a row (zero-width items skipped), then the
+    prefixes of each branch of a leading group or alternation; any other item ends them."""
+    out = [""]
+    for op, arg in items:
+        name = getattr(op, "name", "")
+        if name in ("AT", "ASSERT", "ASSERT_NOT"):
+            continue
+        if name == "LITERAL":
+            out = [prefix + chr(arg) for prefix in out]
+            continue
+        if name == "SUBPATTERN" and not arg[1] & re.IGNORECASE:
+            out = [prefix + inner for prefix in out for inner in _prefixes_of(arg[-1])]
+        elif name == "BRANCH":
+            out = [prefix + inner for prefix in out for branch in arg[1] for inner in _prefixes_of(branch)]
+        break
+    return out
+
+
+@dataclass(frozen=True)
+class _WordTables:
+    local: dict[str, re.Pattern[str]]  # per first character: the word-local patterns, to fullmatch a word
+    contextual: tuple[_Contextual, ...]
+    # The contextual patterns that may begin a word: by its first two characters where all of a
+    # pattern's literal prefixes have two, else by its first character; and those with no bound.
+    contextual_by_pair: dict[str, tuple[int, ...]]
+    contextual_by_char: dict[str, tuple[int, ...]]
+    contextual_anywhere: tuple[int, ...]
+
+    def contextual_candidates(self, word: str) -> tuple[int, ...]:
+        """Indices, in rank-table order, of the contextual patterns that may begin at ``word``."""
+        pair, char = self.contextual_by_pair.get(word[:2], ()), self.contextual_by_char.get(word[0], ())
+        return tuple(sorted({*pair, *char, *self.contextual_anywhere}))
+
+
+@cache
+def _word_tables() -> _WordTables:
+    local: dict[str, list[tuple[str, str]]] = {}
+    contextual: list[_Contextual] = []
+    by_pair: dict[str, list[int]] = {}
+    by_char: dict[str, list[int]] = {}
+    anywhere: list[int] = []
+    for category in CATEGORIES:
+        for pattern in category.patterns:
+            first = _pattern_first(pattern)
+            if first is not None and _is_word_local(pattern):
+                for char in first:
+                    local.setdefault(char, []).append((category.name, pattern))
+                continue
+            head, prefixes = _first_word(pattern), _literal_prefixes(pattern)
+            if prefixes is not None and all(len(prefix) >= 2 for prefix in prefixes):
+                for pair in {prefix[:2] for prefix in prefixes}:
+                    by_pair.setdefault(pair, []).append(len(contextual))
+            elif first is not None:
+                for char in first:
+                    by_char.setdefault(char, []).append(len(contextual))
+            else:
+                anywhere.append(len(contextual))
+            word_re = re.compile(head) if head is not None else None
+            contextual.append(_Contextual(category.name, pattern, word_re, prefixes, first))
+    return _WordTables(
+        {char: _bucket(pairs) for char, pairs in local.items()},
+        tuple(contextual),
+        {pair: tuple(indices) for pair, indices in by_pair.items()},
+        {char: tuple(indices) for char, indices in by_char.items()},
+        tuple(anywhere),
+    )
+
+
+@cache
+def _contextual_bucket(indices: tuple[int, ...]) -> re.Pattern[str]:
+    contextual = _word_tables().contextual
+    return _bucket([(contextual[i].name, contextual[i].pattern) for i in indices])
+
+
+# Best word-local rank; the contextual regex to try when another word follows, and when it is the last.
+_WordEntry = tuple[int, re.Pattern[str] | None, re.Pattern[str] | None]
+_word_memo: dict[str, _WordEntry] = {}
+
+
+def _learn_word(word: str) -> _WordEntry:
+    tables = _word_tables()
+    pattern = tables.local.get(word[0])
+    found = pattern.fullmatch(word) if pattern is not None else None
+    rank = _GROUP_RANK[found.lastgroup or ""] if found is not None else _NOTHING
+    followed = tuple(i for i in tables.contextual_candidates(word) if tables.contextual[i].may_begin(word))
+    last = tuple(i for i in followed if tables.contextual[i].first_word is None)
+    entry = (
+        rank,
+        _contextual_bucket(followed) if followed else None,
+        _contextual_bucket(last) if last else None,
+    )
+    if len(_word_memo) >= _MEMO_LIMIT:
+        _word_memo.clear()  # bounded: a flood of made-up words cannot grow the process without end
+    _word_memo[word] = entry
+    return entry
+
+
+def _best_by_words(norm: str) -> int:
+    """Best rank over the starts of ``norm``'s words, from the memo: ``normalise`` leaves words of
+    [a-z0-9] apart by single spaces, so a boundary before a letter or digit is exactly a word's start."""
+    best, start, end = _NOTHING, 0, len(norm)
     for word in norm.split(" "):
-        pattern = by_char.get(word[0])
-        found = pattern.match(norm, start) if pattern is not None else None
-        if found is not None:
-            best = min(best, _GROUP_RANK[found.lastgroup or ""])
-        start += len(word) + 1
+        rank, followed, last = _word_memo.get(word) or _learn_word(word)
+        start_next = start + len(word) + 1
+        contextual = last if start_next > end else followed
+        if contextual is not None and (found := contextual.match(norm, start)) is not None:
+            rank = min(rank, _GROUP_RANK[found.lastgroup or ""])
+        if rank < best:  # not ``min``: a call per word was a tenth of the scan
+            best = rank
+        start = start_next
     return best
 
 
@@ -1183,14 +1399,15 @@ def categories(text: str | None) -> list[str]:
 
 def primary(text: str | None) -> str:
     """The single most urgent category named by the text: ``categories(text)[0]``, found in one
-    pass over the text's word boundaries instead of one search per category."""
+    pass over the text's words (what each word allows is remembered) instead of one search per
+    category."""
     if text is None:
         return UNKNOWN
     norm = normalise(text)
     if not norm or _NO_COMPLAINT_RE.match(norm):
         return UNKNOWN
     by_char, other, words_only = _buckets()
-    best = _best_at_word_starts(norm, by_char) if words_only else _best_at_boundaries(norm, by_char, other)
+    best = _best_by_words(norm) if words_only else _best_at_boundaries(norm, by_char, other)
     return OTHER if best == _NOTHING else _BY_RANK[best]
 
 

@@ -14,11 +14,19 @@ from pathlib import Path
 
 import pytest
 from helpers import complaints_reference as reference
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from artemis_shared.complaints import (
+    _ABBREVIATIONS,
+    _SHORTHAND_FIRST_WORDS,
+    CATEGORIES,
     _best_at_boundaries,
-    _best_at_word_starts,
+    _best_by_words,
     _buckets,
+    _first_word,
+    _is_word_local,
+    _literal_prefixes,
     _pattern_first,
     categories,
     normalise,
@@ -113,13 +121,65 @@ def test_normalised_text_is_words_apart_by_single_spaces(corpus: dict[str, list[
 
 
 def test_word_starts_equal_every_boundary(corpus: dict[str, list[str]]) -> None:
-    """The general scan (kept for tables whose patterns may begin anywhere) agrees with the fast one."""
+    """The general scan (kept for tables whose patterns may begin anywhere) agrees with the word memo."""
     by_char, other, words_only = _buckets()
     assert words_only
     norms = [n for name in ("ktas", "rfv", "joins") for t in corpus[name] if (n := normalise(t))]
-    assert [
-        n for n in norms if _best_at_word_starts(n, by_char) != _best_at_boundaries(n, by_char, other)
-    ] == []
+    assert [n for n in norms if _best_by_words(n) != _best_at_boundaries(n, by_char, other)] == []
+
+
+# Words the rules are made of (and pieces of them), so generated texts hit multi-word patterns,
+# optional spaces ("sore ?throat") and look-arounds far more often than real complaints do.
+_RULE_WORDS = sorted(
+    {w for c in CATEGORIES for p in c.patterns for w in re.findall(r"[a-z0-9]+", p)}
+    | {"sorethroat", "postop", "chestpain", "x", "s", "my", "the", "and", "not", "in", "of"}
+)
+
+
+@settings(max_examples=3000, deadline=None, derandomize=True)
+@given(
+    st.lists(st.sampled_from(_RULE_WORDS), min_size=1, max_size=6), st.sampled_from([" ", ", ", "-", " and "])
+)
+def test_primary_equals_the_reference_on_texts_made_of_rule_words(words: list[str], joint: str) -> None:
+    text = joint.join(words)
+    assert primary(text) == reference.primary(text)
+
+
+@pytest.mark.parametrize(
+    ("pattern", "first"),
+    [
+        ("short(ness)? (of|on) breath", "short(ness)?"),
+        (r"difficult\w* (in )?breath\w*", r"difficult\w*"),
+        ("sore ?throat", None),  # the space is optional: "sorethroat" is one word
+        ("sore +throat", None),
+        ("a b|c", None),  # the other alternative begins with another word
+        ("a|b c", None),
+        ("(cant|can not) wake", None),  # the first part may itself hold a space
+        (r"a\ b", None),  # an escaped space is no top-level space
+        ("a[ ]b", None),
+        (r"(?<!congestion in )chest(?! cold)", None),
+        (r"a\s+b", None),
+    ],
+)
+def test_first_word_is_only_claimed_when_it_must_be_the_whole_first_word(
+    pattern: str, first: str | None
+) -> None:
+    assert _first_word(pattern) == first
+
+
+@pytest.mark.parametrize(
+    ("pattern", "local"),
+    [
+        ("fits?", True),
+        (r"drown\w*", True),
+        ("a b", False),
+        ("a.b", False),
+        ("ab$", False),
+        ("(?!x)ab", False),
+    ],
+)
+def test_word_local_patterns_cannot_match_across_words(pattern: str, local: bool) -> None:
+    assert _is_word_local(pattern) is local
 
 
 def test_the_corpus_is_the_real_one(corpus: dict[str, list[str]]) -> None:
@@ -142,3 +202,43 @@ def test_the_corpus_is_the_real_one(corpus: dict[str, list[str]]) -> None:
 )
 def test_first_character_bound_never_excludes_a_match(pattern: str, bound: set[str] | None) -> None:
     assert _pattern_first(pattern) == (None if bound is None else frozenset(bound))
+
+
+def test_no_expansion_writes_a_word_that_begins_a_shorthand() -> None:
+    """What lets ``normalise`` skip the replacements whose first word the text does not hold."""
+    written = {word for long in _ABBREVIATIONS.values() for word in long.split(" ")}
+    assert written.isdisjoint(_SHORTHAND_FIRST_WORDS)
+
+
+_SHORTHAND_WORDS = sorted(
+    {w for short in _ABBREVIATIONS for w in short.split(" ")} | {"pain", "x", "and", "b"}
+)
+
+
+@settings(max_examples=3000, deadline=None, derandomize=True)
+@given(
+    st.lists(st.sampled_from(_SHORTHAND_WORDS), min_size=1, max_size=7),
+    st.sampled_from([" ", "/", ", ", "  "]),
+)
+def test_normalise_equals_the_reference_on_shorthand(words: list[str], joint: str) -> None:
+    text = joint.join(words)
+    assert normalise(text) == reference.normalise(text)
+
+
+@pytest.mark.parametrize(
+    ("pattern", "prefixes"),
+    [
+        (r"post ?op\w*", ("post",)),
+        ("(cant|cannot|can not|unable to) wake", ("cant", "cannot", "can", "unable")),
+        ("(?<!congestion in )chest(?! cold)", ("chest",)),
+        ("black(ed)? ?out", ("black",)),
+        ("a|bc", ("a", "bc")),
+        ("(blood )?sugar", None),  # may begin with "sugar": no prefix every match shares
+        ("[ab]c", None),
+        ("(?i)chest", None),
+    ],
+)
+def test_literal_prefixes_are_what_every_match_begins_with(
+    pattern: str, prefixes: tuple[str, ...] | None
+) -> None:
+    assert _literal_prefixes(pattern) == prefixes
