@@ -2,8 +2,10 @@
 
 Shared by the agent (mission/agent.py) and the search benchmark, so both run the same navigation.
 A goal is finished when it is reached, when (for farthest-point sampling) the camera has already
-seen it on the way, or after ``goal_timeout_s`` (then it is marked blocked so it is not chosen
-again). A goal with no known path around the rubble is skipped at once.
+seen the ground within ``goal_region_m`` of it on the way (``goal_region``: seeing its one cell
+finished it as soon as the robot turned to face it, and goals flipped sides every half second), or
+after ``goal_timeout_s`` (then it is marked blocked so it is not chosen again). A goal with no
+known path around the rubble is skipped at once.
 
 When the planner finds no open ground it can reach while the site is not yet covered, the map's
 rubble is forgotten (``rubble_resets`` times) and the search goes on: the rubble on the map is only
@@ -19,6 +21,7 @@ from artemis_robot.backend.base import VelocityCommand
 from artemis_robot.localisation.dead_reckoning import Pose
 from artemis_robot.navigation.follow import PathFollower
 from artemis_robot.search.coverage import CoverageMap
+from artemis_robot.search.goal_region import ground_around_seen
 from artemis_robot.search.planners import Planner
 
 log = logging.getLogger(__name__)
@@ -31,6 +34,9 @@ class DriverConfig:
     goal_timeout_s: float = 45.0
     goals_per_tick: int = 20  # goals with no known path tried in one tick before turning on the spot
     rubble_resets: int = 3  # times the rubble on the map is forgotten when nothing open is reachable
+    # An FPS goal is done when the ground this near it is seen: about the walk (0.6 m/s) that a half
+    # turn on the spot (1 rad/s) costs, so every goal chosen is worth at least its turn.
+    goal_region_m: float = 2.0
 
 
 class SearchDriver:
@@ -80,7 +86,9 @@ class SearchDriver:
         if self.goal is None:
             return
         cell = coverage.cell_of(*self.goal)
-        seen = cell is not None and bool(coverage.seen[cell]) and self.planner.name == "fps"
+        seen = self.planner.name == "fps" and ground_around_seen(
+            coverage, self.goal, self.config.goal_region_m
+        )
         late = t - self._goal_since > self.config.goal_timeout_s
         if late and cell is not None:
             coverage.blocked[cell] = True
