@@ -1,9 +1,10 @@
 """Robot agent settings, read from ARTEMIS_ROBOT_* environment variables (and .env)."""
 
+import ipaddress
 from pathlib import Path
-from typing import Literal
+from typing import Literal, Self
 
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 from artemis_shared.zenoh_session import ZenohSettings, given_fields
@@ -53,8 +54,47 @@ class RobotSettings(BaseSettings):
     start_yaw_rad: float = Field(default=0.785, ge=-3.1416, le=3.1416)
     site_width_m: float | None = Field(default=None, gt=0, description="search area; default: the scene's")
     site_height_m: float | None = Field(default=None, gt=0)
+    # The body: the MuJoCo world (`artemis-sim world`, over Zenoh at sim_endpoint) or a real Unitree
+    # Go1 (unitree-legged-sdk high-level UDP to its controller, and an OpenCV camera). The go1_*
+    # defaults are the SDK's: the controller at 192.168.123.161:8082, this computer on 8080.
+    backend: Literal["sim", "go1"] = Field(default="sim", description="sim or go1")
+    go1_ip: str = Field(default="192.168.123.161", description="the Go1 controller's IPv4 address")
+    go1_port: int = Field(default=8082, ge=1, le=65535, description="the controller's high-level UDP port")
+    go1_local_port: int = Field(default=8080, ge=0, le=65535, description="our UDP port; 0: any free")
+    go1_camera: int | str = Field(default=0, description="OpenCV camera index, device path or URL")
+    go1_camera_fov_rad: float = Field(default=1.74, gt=0, lt=3.1416, description="camera's horizontal FOV")
+    go1_state_timeout_s: float = Field(default=0.5, gt=0, description="no state this long: controller silent")
+    go1_start_timeout_s: float = Field(default=5.0, gt=0, description="wait this long at start for state")
     zenoh: RobotZenohSettings = Field(default_factory=RobotZenohSettings)
     _zenoh_given = field_validator("zenoh", mode="before")(given_fields)
+
+    @field_validator("go1_ip")
+    @classmethod
+    def _an_ipv4_address(cls, value: str) -> str:
+        # The SDK takes the address as it is: a name or a typo would only look like a silent robot.
+        try:
+            return str(ipaddress.IPv4Address(value))
+        except ValueError:
+            raise ValueError(f"{value!r} is not an IPv4 address (the Go1's is 192.168.123.161)") from None
+
+    @field_validator("go1_camera", mode="before")
+    @classmethod
+    def _camera_index(cls, value: object) -> object:
+        """``"0"`` (as the environment gives it) is camera index 0; anything else a path or URL."""
+        if isinstance(value, str) and value.strip().isdigit():
+            return int(value)
+        if isinstance(value, str) and not value.strip():
+            raise ValueError("empty: give a camera index (0), a device path or a URL")
+        return value
+
+    @model_validator(mode="after")
+    def _a_body_for_the_mission(self) -> Self:
+        if self.backend == "go1" and self.mission != "search":
+            raise ValueError(
+                "backend 'go1' needs mission 'search' (--mission search): the scripted mission replays "
+                "a path and drives no body"
+            )
+        return self
 
     def outbox_path(self) -> Path:
         return self.state_dir / f"{self.robot_id}.outbox.sqlite"
