@@ -1,7 +1,9 @@
-"""Wire the search mission for `artemis-robot --mission search`: world over Zenoh, outbox, hub link."""
+"""Wire the search mission for `artemis-robot --mission search`: world over Zenoh (or a Go1 that
+cli.open_go1 connected), outbox, hub link."""
 
 import logging
 import threading
+from typing import TYPE_CHECKING
 
 from artemis_robot.backend.sim import ZenohSimBackend
 from artemis_robot.config import RobotSettings
@@ -18,6 +20,9 @@ from artemis_robot.vitals.sensor import record_beside
 from artemis_shared.zenoh_session import ZenohSettings, close_session, open_session
 from artemis_sim.mjcf import horizontal_fov_rad
 from artemis_sim.scene import Scene
+
+if TYPE_CHECKING:
+    from artemis_robot.backend.go1 import Go1Backend
 
 log = logging.getLogger("artemis_robot")
 
@@ -48,10 +53,77 @@ def _assessment(settings: RobotSettings, backend: ZenohSimBackend, detector: Per
     return build_assessment(settings.incident_id, scene=scene, detector=detector, truth=truth)
 
 
-def run_search(settings: RobotSettings, stop: threading.Event, exit_when_done: bool) -> None:
+def run_search(
+    settings: RobotSettings, stop: threading.Event, exit_when_done: bool, body: "Go1Backend | None" = None
+) -> None:
+    """The search on the simulated world, or on ``body`` when given (the caller closes it)."""
     width, height = site_extent(settings)
     with open_reporting(settings) as reporting:
+        if body is not None:
+            _search_on_go1(settings, reporting, body, width, height, stop, exit_when_done)
+            return
         _search(settings, reporting, width, height, stop, exit_when_done)
+
+
+def _search_on_go1(
+    settings: RobotSettings,
+    reporting: Reporting,
+    body: "Go1Backend",
+    width: float,
+    height: float,
+    stop: threading.Event,
+    exit_when_done: bool,
+) -> None:
+    """As ``_search``, on a real robot: no world to ask who is beside it, and no vitals sensor on a
+    Go1 (its reports carry no vitals reading); a scene gives only the site's extent."""
+    detector = PersonDetector()
+    coverage = CoverageMap(width, height)
+    config = AgentConfig()
+    share = CoverageShare(
+        reporting.session,
+        settings.incident_id,
+        settings.robot_id,
+        coverage,
+        settings.go1_camera_fov_rad,
+        config.see_range_m,
+    )
+    peers = PeerFinds(reporting.session, settings.incident_id, settings.robot_id)
+    mission = SearchMission(
+        body,
+        make_planner(settings.planner, width, height, settings.stop_fraction, hash(settings.robot_id) % 1000),
+        detector,
+        build_assessment(settings.incident_id, detector=detector),
+        coverage,
+        (settings.incident_id, settings.robot_id),
+        reporting.publish,
+        reporting.next_seq,
+        start=Pose(settings.start_x_m, settings.start_y_m, settings.start_yaw_rad),
+        config=config,
+        share=share,
+        peers=peers,
+    )
+    log.info(
+        "robot %s searching a %.0f x %.0f m site on the Go1 at %s:%d (%s)",
+        settings.robot_id,
+        width,
+        height,
+        settings.go1_ip,
+        settings.go1_port,
+        settings.planner,
+    )
+    try:
+        mission.run(stop)
+        log.info(
+            "robot %s done: %d people reached, %.0f%% covered",
+            settings.robot_id,
+            len(mission.found),
+            100 * coverage.fraction_seen(),
+        )
+        reporting.wait_for_acks(stop, exit_when_done)
+    finally:
+        peers.close()
+        share.close()
+        detector.close()
 
 
 def _search(
