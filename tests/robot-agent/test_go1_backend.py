@@ -35,6 +35,7 @@ sdk = pytest.importorskip("unitree_legged_sdk.robot_interface")
 from artemis_robot.backend.go1 import (  # noqa: E402
     HIGH_CMD_BYTES,
     HIGH_STATE_BYTES,
+    STAND_MODE,
     TROT_GAIT,
     WALK_MODE,
     Go1Backend,
@@ -267,6 +268,21 @@ def test_velocity_commands_reach_the_robot_as_valid_high_cmd_packets(fake: FakeG
     until(lambda: fake.commands[-1].crc_ok and (fake.commands[-1].vx, fake.commands[-1].yaw) == (0.0, 0.0))
 
 
+def test_a_stop_stands_the_robot_instead_of_walking_on_the_spot(fake: FakeGo1) -> None:
+    """Walk mode at zero speed may keep a Go1 stepping: beside a victim, for a whole interview."""
+    backend = connect(fake)
+    try:
+        backend.command(VelocityCommand(0.3, 0.0, 0.0))
+        until(lambda: fake.commands[-1].mode == WALK_MODE and fake.commands[-1].vx > 0.29)
+        backend.command(VelocityCommand(0.0, 0.0, 0.0))
+        until(lambda: fake.commands[-1].mode == STAND_MODE)
+        assert (fake.commands[-1].gait, fake.commands[-1].vx, fake.commands[-1].yaw) == (0, 0.0, 0.0)
+        backend.command(VelocityCommand(0.0, 0.0, 0.2))  # turning on the spot is a walk
+        until(lambda: fake.commands[-1].mode == WALK_MODE and fake.commands[-1].gait == TROT_GAIT)
+    finally:
+        backend.close()
+
+
 def test_imu_range_and_battery_are_parsed_from_the_robots_high_state(fake: FakeGo1) -> None:
     backend = connect(fake)
     try:
@@ -281,9 +297,8 @@ def test_imu_range_and_battery_are_parsed_from_the_robots_high_state(fake: FakeG
         assert state.foot_force == (101, 99, 87, 120)
         assert state.range_obstacle_m == pytest.approx((0.9, 1.2, 0.6, 0.0), abs=1e-6)
         assert (state.battery_current_ma, state.cell_voltage_mv) == (-1500, tuple(range(3300, 3310)))
-        # It is sent a stand until it is heard, then the agent's command (walk mode, standing still).
-        until(lambda: backend.state().mode == WALK_MODE)
-        assert backend.state().gait_type == TROT_GAIT
+        # Stood until it is heard, and by the agent's first (all-zero) command after: no walk mode.
+        until(lambda: backend.state().mode == STAND_MODE)
         assert time.monotonic() - imu.t < 1.0  # readings carry the state's arrival time
     finally:
         backend.close()
@@ -372,9 +387,11 @@ def test_a_silent_controller_is_sent_a_stand_and_not_walked_on_when_it_answers_a
         assert backend.battery_pct() == 77.0  # the last charge heard, for the agent's fault status
         heard_again = len(fake.commands)
         fake.answering = True
-        until(lambda: fake.commands[-1].mode == WALK_MODE)
-        resumed = [c for c in fake.commands[heard_again:] if c.mode == WALK_MODE]
-        assert all((c.vx, c.vy, c.yaw) == (0.0, 0.0, 0.0) for c in resumed)  # the old walk is not resumed
+        until(lambda: backend.state().t > time.monotonic() - 0.2 and len(fake.commands) > heard_again + 10)
+        resumed = fake.commands[heard_again:]
+        assert all(
+            (c.mode, c.vx, c.vy, c.yaw) == (STAND_MODE, 0.0, 0.0, 0.0) for c in resumed
+        )  # not walked on
         backend.command(VelocityCommand(0.3, 0.0, 0.0))
         until(lambda: fake.commands[-1].vx > 0.29)  # a fresh command is
     finally:

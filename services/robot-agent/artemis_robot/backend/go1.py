@@ -59,7 +59,7 @@ from artemis_robot.backend.base import (
 
 HIGHLEVEL = 0xEE
 HIGH_STATE_BYTES, HIGH_CMD_BYTES = 1087, 129  # the SDK's HIGH_STATE_LENGTH / HIGH_CMD_LENGTH
-WALK_MODE, TROT_GAIT = 2, 1
+STAND_MODE, WALK_MODE, TROT_GAIT = 0, 2, 1  # HighCmd.mode 0: idle in the default stand
 GO1_RANGE_MAX_M = 1.5  # rangeObstacle reports up to about this; beyond it is "nothing"
 CAMERA_FOV_RAD = 1.74  # the Go1 head fisheye stereo pair, about 100 degrees after rectification
 _DRAIN_MAX = 64  # Recv takes one datagram a call; read at most this many per exchange
@@ -191,6 +191,7 @@ class Go1Backend:
             return self._cmd
         if not self._silent:  # it just went quiet: forget the motion, lest hearing it again restart it
             self._silent = True
+            self._cmd.mode, self._cmd.gaitType = STAND_MODE, 0
             self._cmd.velocity = [0.0, 0.0]
             self._cmd.yawSpeed = 0.0
         return self._stand
@@ -243,9 +244,13 @@ class Go1Backend:
         return float(min(100, max(0, soc)))
 
     def command(self, cmd: VelocityCommand) -> None:
+        """Walk at ``cmd``; an all-zero command stands the robot (mode 0) instead: in walk mode at
+        zero speed a Go1 may keep stepping in place, and it stands still beside a victim for a
+        whole interview, and while the agent starts."""
+        moving = (cmd.vx_m_s, cmd.vy_m_s, cmd.yaw_rate_rad_s) != (0.0, 0.0, 0.0)
         with self._lock:
-            self._cmd.mode = WALK_MODE
-            self._cmd.gaitType = TROT_GAIT
+            self._cmd.mode = WALK_MODE if moving else STAND_MODE
+            self._cmd.gaitType = TROT_GAIT if moving else 0
             self._cmd.velocity = [cmd.vx_m_s, cmd.vy_m_s]
             self._cmd.yawSpeed = cmd.yaw_rate_rad_s
 
