@@ -1,4 +1,5 @@
-"""Zenoh settings from the environment keep the robot's other defaults."""
+"""Robot settings: Zenoh settings from the environment keep the robot's other defaults; a search area
+is given whole or not at all."""
 
 import pytest
 
@@ -20,3 +21,15 @@ def test_listen_can_still_be_switched_off(monkeypatch: pytest.MonkeyPatch) -> No
     zenoh = RobotSettings(robot_id="robot-1").zenoh
     assert zenoh.listen == []
     assert zenoh.connect == ["tcp/127.0.0.1:7447"]
+
+
+@pytest.mark.parametrize("given", [{"site_width_m": 30.0}, {"site_height_m": 20.0}])
+def test_half_a_search_area_is_refused_naming_both_fields(given: dict[str, float]) -> None:
+    # The sim search used to crash on an assertion when only the width was set.
+    with pytest.raises(ValueError, match="site_width_m and site_height_m go together"):
+        RobotSettings.model_validate({"robot_id": "robot-1", **given})
+
+
+def test_a_whole_search_area_is_taken() -> None:
+    settings = RobotSettings(robot_id="robot-1", site_width_m=30.0, site_height_m=20.0)
+    assert (settings.site_width_m, settings.site_height_m) == (30.0, 20.0)

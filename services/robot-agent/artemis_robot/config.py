@@ -88,6 +88,15 @@ class RobotSettings(BaseSettings):
         return value
 
     @model_validator(mode="after")
+    def _a_whole_search_area(self) -> Self:
+        if (self.site_width_m is None) != (self.site_height_m is None):
+            raise ValueError(
+                "site_width_m and site_height_m go together: give both (metres, from the start corner) "
+                "or neither (the scene's extent)"
+            )
+        return self
+
+    @model_validator(mode="after")
     def _a_body_for_the_mission(self) -> Self:
         if self.backend == "go1" and self.mission != "search":
             raise ValueError(
