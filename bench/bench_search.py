@@ -12,7 +12,9 @@ Figures per strategy: median time to find all over the 20 scenes (a scene where 
 within the 15 min limit counts as longer than the limit), the per-scene times, median time to the
 first level-1/2 victim (victims are bound to NHAMCS 2020 records when the data is readable here),
 coverage at 2, 5 and 10 min, share of victims missed; and in how many scenes FPS found everyone
-sooner than each baseline.
+sooner than each baseline. How steadily each strategy holds its goals: goals chosen per minute of
+search, the median time from one goal to the next, and the share of search ticks spent turning on
+the spot (FPS goals once flipped sides every half second: search/goal_region.py).
 """
 
 import itertools
@@ -124,6 +126,8 @@ class Run:
         self.target: SceneVictim | None = None
         self.coverage_at: dict[str, float] = {}
         self.t, self.since = 0.0, 0.0  # since: when the current goal or target was chosen
+        self.goal_times: list[float] = []  # when each goal was chosen
+        self.search_ticks, self.turning_ticks = 0, 0
 
     def detect(self) -> None:
         for v in self.scene.victims:
@@ -147,7 +151,14 @@ class Run:
         return cmd
 
     def search(self, rng_m: float | None) -> VelocityCommand | None:
-        return self.driver.command(self.t, self.pose, rng_m, self.cov)
+        before = self.driver.goal
+        cmd = self.driver.command(self.t, self.pose, rng_m, self.cov)
+        if self.driver.goal is not None and self.driver.goal != before:
+            self.goal_times.append(self.t)
+        if cmd is not None:
+            self.search_ticks += 1
+            self.turning_ticks += abs(cmd.vx_m_s) < 0.05
+        return cmd
 
     def tick(self) -> bool:
         """One step; False when the planner has nothing left to search."""
@@ -177,7 +188,14 @@ def simulate(
         pass
     for mark in ("120", "300", "600"):  # a robot that stopped early keeps the coverage it ended with
         run.coverage_at.setdefault(mark, round(run.cov.fraction_seen(), 3))
-    return {"found": run.found, "t_end": run.t, "coverage_at": run.coverage_at}
+    return {
+        "found": run.found,
+        "t_end": run.t,
+        "coverage_at": run.coverage_at,
+        "goal_times": run.goal_times,
+        "search_ticks": run.search_ticks,
+        "turning_ticks": run.turning_ticks,
+    }
 
 
 def move(scene: Scene, pose: Pose, cmd: VelocityCommand) -> Pose:
@@ -239,6 +257,17 @@ def summary(runs: list[dict[str, Any]], sites: list[Scene]) -> dict[str, Any]:
         "median_coverage_at_s": {
             k: statistics.median([r["coverage_at"][k] for r in runs]) for k in ("120", "300", "600")
         },
+        **goal_steadiness(runs),
+    }
+
+
+def goal_steadiness(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    search_s = DT * sum(r["search_ticks"] for r in runs)
+    gaps = [b - a for r in runs for a, b in itertools.pairwise(r["goal_times"])]
+    return {
+        "goals_per_search_min": round(60 * sum(len(r["goal_times"]) for r in runs) / max(search_s, DT), 1),
+        "median_s_between_goals": round(statistics.median(gaps), 2) if gaps else None,
+        "turning_on_the_spot_share": round(sum(r["turning_ticks"] for r in runs) / max(1, search_s / DT), 3),
     }
 
 
