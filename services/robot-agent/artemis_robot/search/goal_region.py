@@ -6,10 +6,10 @@ never outweighs the walk): the unexplored cell nearest to walk to, which once th
 round lies at about the camera's reach (5 m; in the bench a median 5.0 m off, one cell deep). The
 driver used to finish a goal as soon as that one cell was seen, which happened the moment the robot
 turned to face it, before it took a step; the next goal was then picked among frontier cells all
-round the robot whose scores differ by centimetres. Over the search bench's 20 scenes a goal lasted
-0.5 s (median; 45 goals a minute), 94% were given up unreached within 3 s, one in nine pointed more
-than 120 degrees away from the one before, and the robot turned on the spot in 42% of its search
-ticks (with this rule: 3 s, 13 a minute, 24%).
+round the robot whose scores differ by centimetres. Over the search bench's 20 scenes goals came
+0.5 s apart (median; 52 a search minute) and the robot turned on the spot in 42% of its search
+ticks (with this rule: 3.0 s, 15 a minute, 24%); counted outside the bench, 94% of goals were given
+up unreached within 3 s and one in nine pointed more than 120 degrees away from the one before.
 
 A goal here stands for the unexplored ground around the chosen cell: it is done when nothing within
 ``radius_m`` of it is left unexplored (unseen and not rubble), so the robot walks into that ground
