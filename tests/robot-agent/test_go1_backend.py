@@ -273,12 +273,22 @@ def test_a_stop_stands_the_robot_instead_of_walking_on_the_spot(fake: FakeGo1) -
     backend = connect(fake)
     try:
         backend.command(VelocityCommand(0.3, 0.0, 0.0))
-        until(lambda: fake.commands[-1].mode == WALK_MODE and fake.commands[-1].vx > 0.29)
+        until(
+            lambda: (
+                bool(fake.commands) and fake.commands[-1].mode == WALK_MODE and fake.commands[-1].vx > 0.29
+            )
+        )
         backend.command(VelocityCommand(0.0, 0.0, 0.0))
-        until(lambda: fake.commands[-1].mode == STAND_MODE)
+        until(lambda: bool(fake.commands) and fake.commands[-1].mode == STAND_MODE)
         assert (fake.commands[-1].gait, fake.commands[-1].vx, fake.commands[-1].yaw) == (0, 0.0, 0.0)
         backend.command(VelocityCommand(0.0, 0.0, 0.2))  # turning on the spot is a walk
-        until(lambda: fake.commands[-1].mode == WALK_MODE and fake.commands[-1].gait == TROT_GAIT)
+        until(
+            lambda: (
+                bool(fake.commands)
+                and fake.commands[-1].mode == WALK_MODE
+                and fake.commands[-1].gait == TROT_GAIT
+            )
+        )
     finally:
         backend.close()
 
@@ -387,7 +397,8 @@ def test_a_silent_controller_is_sent_a_stand_and_not_walked_on_when_it_answers_a
         assert backend.battery_pct() == 77.0  # the last charge heard, for the agent's fault status
         heard_again = len(fake.commands)
         fake.answering = True
-        until(lambda: backend.state().t > time.monotonic() - 0.2 and len(fake.commands) > heard_again + 10)
+        until(lambda: len(fake.commands) > heard_again + 50)  # half a second of exchange, heard again
+        assert backend.state().mode == STAND_MODE
         resumed = fake.commands[heard_again:]
         assert all(
             (c.mode, c.vx, c.vy, c.yaw) == (STAND_MODE, 0.0, 0.0, 0.0) for c in resumed
