@@ -22,7 +22,7 @@ from artemis_triage.training.store import Store
 
 SHIPPED = "artemis_joint_mlp"
 LABELS = {
-    SHIPPED: "ARTEMIS joint MLP (shipped)",
+    SHIPPED: "ARTEMIS joint MLP, distilled (shipped)",
     "paper_mlp": "Paper MLP 4x50 + SMOTE",
     "random_forest": "Random forest + SMOTE",
     "gaussian_nb": "Gaussian NB + SMOTE",

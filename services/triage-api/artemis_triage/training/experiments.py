@@ -120,7 +120,7 @@ def joint_out_of_fold(store: Store, split: data.YearSplit, k: pd.DataFrame) -> N
     decisions = []
     for fold in tqdm(list(data.ktas_folds(y)), desc="KTAS folds (shipped recipe)", leave=False):
         k_train, k_val = data.inner_split(k.iloc[fold.train], seed=fold.repeat * 100 + fold.fold)
-        model = joint.fit(split.train, split.validation, k_train, k_val, desc="joint MLP (fold)")
+        model = joint.fit(split.train, split.validation, k_train, k_val, desc="joint MLP, distilled (fold)")
         p = model.proba(k.iloc[fold.test])
         proba[fold.repeat, fold.test] = p
         decided[fold.repeat, fold.test] = decision.decide(p, model.decision)
@@ -141,7 +141,7 @@ def joint_final(store: Store, split: data.YearSplit, k: pd.DataFrame) -> joint.J
     """The shipped model: NHAMCS 2016-2018 + 80% of KTAS; checkpoint, calibration, thresholds on
     NHAMCS 2019 + the other 20% of KTAS. NHAMCS 2020 is scored once, here, with these weights."""
     k_train, k_val = data.inner_split(k, seed=data.SEED)
-    model = joint.fit(split.train, split.validation, k_train, k_val, desc="joint MLP (shipped)")
+    model = joint.fit(split.train, split.validation, k_train, k_val, desc="joint MLP, distilled (shipped)")
     p = model.proba(split.test)
     store.put(NH, "artemis_joint_mlp", proba=p, decided=decision.decide(p, model.decision))
     store.facts["shipped"] = {

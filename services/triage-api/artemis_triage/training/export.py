@@ -20,7 +20,7 @@ from artemis_triage.training.paths import REPO_ROOT, models_dir, sha256_of
 
 OPSET = 18
 MODEL_NAME = "artemis-triage-joint-mlp"
-MODEL_VERSION = "1.0.0"
+MODEL_VERSION = "1.1.0"
 INPUT, OUTPUT = "features", "probabilities"
 
 
@@ -90,6 +90,18 @@ def metadata(model: joint.JointModel, onnx_path: Path, metrics: dict[str, Any]) 
             "mlp": mlp.ARTEMIS.__dict__,
             "ktas_batch_share": joint.KTAS_BATCH_SHARE,
             "ensemble_seeds": list(joint.ENSEMBLE_SEEDS),
+            "distillation": {
+                "soft_share": joint.DISTILL_SOFT_SHARE,
+                "teacher": "blend of the same five-MLP recipe trained on the hard labels and a "
+                "HistGradientBoostingClassifier (mean log-probabilities, MLP weight "
+                f"{joint.BLEND_MLP_WEIGHT}); fitted at training time only, not in model.onnx",
+                "teacher_gradient_boosting": {
+                    **joint.GB_PARAMS,
+                    "max_rounds": joint.GB_MAX_ROUNDS,
+                    "patience": joint.GB_PATIENCE,
+                    "rounds": model.validation.get("teacher_gb_rounds"),
+                },
+            },
             "data_sha256": {**nhamcs.data_files(), **ktas.data_files()},
             "splits": {
                 "train": "NHAMCS 2016-2018 + 80% of KTAS (stratified, seed 0)",
@@ -161,7 +173,10 @@ evaluation is in `reports/triage/README.md`.
 ## What it is
 Five copies of the seed paper's multi-layer perceptron (4 hidden layers x 50 ReLU, softmax over
 levels 1-5), trained from seeds 0-4 and averaged as logits, followed by a temperature and a
-per-level bias (calibration) — one ONNX graph, `model.onnx`, opset 18: input `features`
+per-level bias (calibration). Since 1.1.0 the five nets are distilled: half of their training loss
+is the cross-entropy to the probabilities of a teacher (the same five-MLP recipe averaged with
+gradient boosting) that exists at training time only; the graph and its cost are those of 1.0.0.
+One ONNX graph, `model.onnx`, opset 18: input `features`
 (n x {n_features} float32, built by `artemis_triage.features.encode` from `model.json`'s
 `preprocessing`), output `probabilities` (n x 5, calibrated). The acuity level is
 `features.decide(probabilities, model.json["decision"])`: the least urgent level k with

@@ -14,6 +14,16 @@ Recipe per fit: spec and scaling from the training rows only; five MLPs (``mlp.A
 we tried; each is checkpointed on the validation log-loss (NHAMCS 2019 and the KTAS validation
 part weighted equally); temperature and bias are fitted on the same validation rows; decision
 thresholds on the KTAS validation part, the data closest to a robot's inputs.
+
+Since 1.1.0 the five nets are distilled from a teacher that is fitted at training time only and
+never shipped: the mean of the log-probabilities of the 1.0.0 recipe's own five-MLP ensemble and a
+gradient boosting (scikit-learn's HistGradientBoostingClassifier) on the same encoded rows and
+weights, its round chosen on the same validation log-loss. That blend was more accurate than the
+MLPs alone (``reports/triage/experiments-gb-joint/``) but its ~1,700 trees made serving ~27x
+slower. The shipped nets learn half from the teacher's probabilities on the training rows and half
+from the hard labels (``DISTILL_SOFT_SHARE``); architecture, ONNX graph and serving cost are those
+of 1.0.0. The distillation won a validation-only comparison with a criterion written before the
+runs: ``reports/triage/experiments-distill/``.
 """
 
 from dataclasses import dataclass, replace
@@ -21,6 +31,8 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from sklearn.ensemble import HistGradientBoostingClassifier
+from threadpoolctl import threadpool_limits
 
 from artemis_triage.training import calibration, data, decision, mlp
 from artemis_triage.training.arrays import Array
@@ -31,6 +43,18 @@ MAX_OVER_TRIAGE = 0.25  # the issue's goal for the operating point
 
 
 ENSEMBLE_SEEDS = (0, 1, 2, 3, 4)
+# The teacher (training time only): BLEND_MLP_WEIGHT x log-softmax(MLP ensemble) + the rest x
+# log-softmax(gradient boosting), setting "gb_b" of the GB comparison.
+BLEND_MLP_WEIGHT = 0.5
+GB_PARAMS: dict[str, Any] = {
+    "learning_rate": 0.05,
+    "max_leaf_nodes": 15,
+    "min_samples_leaf": 50,
+    "l2_regularization": 1.0,
+}
+GB_MAX_ROUNDS = 1000
+GB_PATIENCE = 100  # stop once no round in this many beat the one before them (see fit_boosting)
+DISTILL_SOFT_SHARE = 0.5  # the teacher's share of the student's loss; the hard labels have the rest
 
 
 @dataclass
@@ -45,6 +69,28 @@ class JointModel:
     def proba(self, frame: pd.DataFrame) -> Array:
         logits = mlp.logits(self.network, data.encode(frame, self.spec))
         return calibration.apply(logits, self.temperature, self.bias)
+
+
+def log_softmax(z: Array) -> Array:
+    shifted = z - z.max(axis=1, keepdims=True)
+    out: Array = shifted - np.log(np.exp(shifted).sum(axis=1, keepdims=True))
+    return out
+
+
+def blend(mlp_logits: Array, boosting_scores: Array, mlp_weight: float) -> Array:
+    out: Array = mlp_weight * log_softmax(mlp_logits) + (1.0 - mlp_weight) * log_softmax(boosting_scores)
+    return out
+
+
+def gb_scores(model: HistGradientBoostingClassifier, x: Array) -> Array:
+    """The boosting's raw per-level scores (their softmax is its probabilities), levels 1..5."""
+    with threadpool_limits(1):
+        out: Array = np.asarray(model.decision_function(x), dtype=np.float64)
+    return out
+
+
+def _weighted_nll(scores: Array, y: Array, w: Array) -> float:
+    return float(-(log_softmax(scores)[np.arange(len(y)), y - 1] * w).sum() / w.sum())
 
 
 def _domain_weights(n_first: int, n_second: int, second_share: float) -> Array:
@@ -62,9 +108,19 @@ def class_weights(y: Array, sample_weight: Array) -> Array:
 
 
 def _members(
-    x: Array, y: Array, x_val: Array, y_val: Array, sample_w: Array, val_w: Array, desc: str
+    x: Array,
+    y: Array,
+    x_val: Array,
+    y_val: Array,
+    sample_w: Array,
+    val_w: Array,
+    desc: str,
+    soft_target: Array | None = None,
 ) -> tuple[mlp.Ensemble, list[int]]:
-    """One network per seed, each checkpointed on the validation log-loss; averaged as logits."""
+    """One network per seed, each checkpointed on the validation log-loss; averaged as logits.
+
+    With ``soft_target`` (the teacher's probabilities of the training rows) each network is
+    distilled: ``DISTILL_SOFT_SHARE`` of its loss is the soft cross-entropy to the teacher."""
     nets, steps = [], []
     for seed in ENSEMBLE_SEEDS:
         config = replace(mlp.ARTEMIS, seed=seed)
@@ -77,6 +133,8 @@ def _members(
             sample_weight=sample_w,
             class_weight=class_weights(y, sample_w),
             val_weight=val_w,
+            soft_target=soft_target,
+            soft_share=DISTILL_SOFT_SHARE if soft_target is not None else 0.0,
             desc=f"{desc} #{seed}",
         )
         nets.append(fitted.net)
@@ -84,6 +142,49 @@ def _members(
     ensemble = mlp.Ensemble(nets)
     ensemble.eval()
     return ensemble, steps
+
+
+def _boosting(rounds: int, early_stopping: bool) -> HistGradientBoostingClassifier:
+    return HistGradientBoostingClassifier(
+        **GB_PARAMS,
+        max_iter=rounds,
+        early_stopping=early_stopping,
+        scoring="loss",
+        n_iter_no_change=GB_PATIENCE,
+        tol=0.0,
+        validation_fraction=None,  # the validation rows are given: NHAMCS 2019 + the KTAS part
+        random_state=0,
+    )
+
+
+def fit_boosting(
+    x: Array, y: Array, x_val: Array, y_val: Array, sample_w: Array, val_w: Array
+) -> tuple[HistGradientBoostingClassifier, int]:
+    """Gradient boosting on the joint rows, cut at the round with the best validation log-loss.
+
+    The training rows carry the MLP's weights: the domain share (KTAS 20%) times the square-root
+    class weights. scikit-learn scores the weighted validation log-loss after every round
+    (``validation_score_`` is its negative) and stops once none of the last ``GB_PATIENCE`` rounds
+    beat the one before them, or at ``GB_MAX_ROUNDS``; the model is then cut to the best round.
+    One thread: on a busy shared 2-core machine OpenMP's spin-waits cost more than a second thread
+    gains.
+    """
+    weights = sample_w * class_weights(y, sample_w)[y - 1]
+    weights = weights / weights.mean()  # min_hessian_to_split is absolute: weights of mean 1
+    model = _boosting(GB_MAX_ROUNDS, early_stopping=True)
+    with threadpool_limits(1):
+        model.fit(x, y, sample_weight=weights, X_val=x_val, y_val=y_val, sample_weight_val=val_w)
+    best = int(np.argmax(model.validation_score_[1:])) + 1  # [0] is the score before any round
+    # Later rounds' trees go (the cut model equals a fresh fit of ``best`` rounds, tested);
+    # scikit-learn keeps one entry per round in ``_predictors``.
+    model._predictors = model._predictors[:best]
+    return model, best
+
+
+def teacher_proba(network: mlp.Ensemble, boosting: HistGradientBoostingClassifier, x: Array) -> Array:
+    """The teacher's level probabilities: softmax of the uncalibrated blend (temperature 1)."""
+    out: Array = np.exp(log_softmax(blend(mlp.logits(network, x), gb_scores(boosting, x), BLEND_MLP_WEIGHT)))
+    return out
 
 
 def fit(
@@ -100,13 +201,18 @@ def fit(
     y, y_val = data.labels(train), data.labels(val)
     sample_w = _domain_weights(len(nh_train), len(k_train), KTAS_BATCH_SHARE)
     val_w = _domain_weights(len(nh_val), len(k_val), 0.5)
-    network, steps = _members(x, y, x_val, y_val, sample_w, val_w, desc)
+    teacher, teacher_steps = _members(x, y, x_val, y_val, sample_w, val_w, f"{desc} teacher")
+    boosting, rounds = fit_boosting(x, y, x_val, y_val, sample_w, val_w)
+    soft = teacher_proba(teacher, boosting, x)
+    network, steps = _members(x, y, x_val, y_val, sample_w, val_w, desc, soft_target=soft)
     logits_val = mlp.logits(network, x_val)
     temperature, bias = calibration.fit(logits_val, y_val, val_w)
     k_proba = calibration.apply(logits_val[len(nh_val) :], temperature, bias)
     chosen = decision.choose(k_proba, data.labels(k_val), MAX_UNDER_TRIAGE, MAX_OVER_TRIAGE)
     summary = {
         "best_steps": steps,
+        "teacher_best_steps": teacher_steps,
+        "teacher_gb_rounds": rounds,
         "ktas_validation_rows": len(k_val),
         "ktas_validation_rates": decision.rates(data.labels(k_val), decision.decide(k_proba, chosen)),
     }

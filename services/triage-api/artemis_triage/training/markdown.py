@@ -195,7 +195,8 @@ def _headline(report: dict[str, Any]) -> str:
         [
             f"* **Shipped model**: `{meta['name']}` {meta['version']} — five of the paper's 4x50 ReLU "
             "MLPs (seeds 0-4, logits averaged) on one joint NHAMCS + KTAS feature schema computable from a "
-            "`TriageRequest`; square-root class weights (no SMOTE), temperature-and-bias calibration and a "
+            "`TriageRequest`, distilled from an MLP + gradient-boosting teacher that is not shipped; "
+            "square-root class weights (no SMOTE), temperature-and-bias calibration and a "
             "decision layer, all fitted or chosen on validation rows.",
             f"* NHAMCS 2020 (the shipped weights; the year was never used before): {_quality(nh['argmax'])}. "
             f"At the operating point (alpha {shipped['alpha']}, critical guard {shipped['critical']}): "
@@ -283,14 +284,33 @@ def _why(report: dict[str, Any]) -> str:
         "complaint, which only KTAS has; the breadth of ages and complaints, which only NHAMCS has), and its "
         f"probabilities are calibrated (ECE {num(ours['ece'])} on KTAS, {num(nh[SHIPPED]['argmax']['ece'])} "
         "on NHAMCS 2020), which the decision layer and the responders' display rely on.",
-        f"It is not the best model everywhere. On KTAS, {LABELS[best]}, trained on KTAS alone, is more "
-        f"accurate ({pct(rival['accuracy'])} exact vs {pct(ours['accuracy'])}; macro-F1 "
-        f"{num(rival['macro_f1'])} vs {num(ours['macro_f1'])}) but badly calibrated "
-        f"(ECE {num(rival['ece'])}) and covers no children and no coded complaints.",
+        "Its nets are distilled from an MLP + gradient-boosting blend because the distilled nets beat "
+        "the MLP recipe alone on the validation rows (NHAMCS 2019 and the KTAS inner validation parts) "
+        "under a criterion written before the comparison (`experiments-distill/`), at the serving cost "
+        "of the plain MLP ensemble; no test row was used to choose it.",
     ]
+    if rival["accuracy"] > ours["accuracy"]:
+        lines.append(
+            f"It is not the best model everywhere. On KTAS, {LABELS[best]}, trained on KTAS alone, is more "
+            f"accurate ({pct(rival['accuracy'])} exact vs {pct(ours['accuracy'])}; macro-F1 "
+            f"{num(rival['macro_f1'])} vs {num(ours['macro_f1'])}) but "
+            f"{'badly ' if rival['ece'] >= 0.05 else ''}calibrated (ECE {num(rival['ece'])}) and covers no "
+            "children and no coded complaints."
+        )
+    else:
+        lines.append(
+            f"On KTAS it is more accurate than every baseline (best: {LABELS[best]}, "
+            f"{pct(rival['accuracy'])} exact vs {pct(ours['accuracy'])})."
+        )
     for dataset, name in ((NH, "NHAMCS 2020"), (KT, "KTAS")):
         rival_m, (over, _) = _cheapest_safe(report["results"][dataset])
         mine = _over_at(report["results"][dataset][SHIPPED]["curve"], NURSE_KTAS["under_triage"])
+        if rival_m == SHIPPED:
+            lines.append(
+                f"At the nurses' under-triage rate, on {name} the shipped model's curve is the cheapest "
+                f"({pct(over)} over-triage)."
+            )
+            continue
         lines.append(
             f"At the nurses' under-triage rate, on {name} the cheapest curve is "
             f"{LABELS.get(rival_m, rival_m)} ({pct(over)} over-triage); the shipped model's is "
@@ -332,7 +352,12 @@ STATIC_METHOD = """\
   for both data sets on the joint schema. Training rows: NHAMCS 2016-2018 + KTAS training part, KTAS
   drawn as 20% of every batch; square-root inverse-frequency class weights; five 4x50 MLPs (Adamax lr
   0.002, weight decay 1e-6, batches of 256, at most 3000 steps, stop after 600 without improvement,
-  best validation log-loss kept), logits averaged; temperature + per-level bias fitted on the
+  best validation log-loss kept), logits averaged. They are distilled: half of each net's loss is
+  the cross-entropy to a teacher's probabilities on the training rows, the teacher being the mean
+  log-probabilities of the same five-MLP recipe on the hard labels and a gradient boosting on the
+  same rows and weights (HistGradientBoostingClassifier, learning rate 0.05, 15 leaves, 50 rows a
+  leaf, L2 1.0, the round of the best validation log-loss kept, patience 100, at most 1000); the
+  teacher is not shipped. Temperature + per-level bias fitted on the
   validation rows (NHAMCS 2019 and the KTAS validation part weighted equally); decision thresholds on
   the KTAS validation part. KTAS figures: this recipe refitted in every outer fold (its validation part
   a stratified 20% of the training fold); NHAMCS 2020 figures: the shipped weights themselves.
@@ -364,7 +389,11 @@ CAVEATS = """\
   printed NHAMCS 2020 and KTAS out-of-fold figures. Most differences were within run-to-run noise; the
   ensemble was kept because it beat a single network on both macro-F1 and kappa in a comparison on
   KTAS out-of-fold predictions — a choice made on the rows reported here, so those figures are mildly
-  optimistic. Nothing was tuned after the protocol was fixed. The decision thresholds come from 254
+  optimistic. Nothing was tuned after the protocol was fixed, except what validation-only
+  comparisons decided (`experiments-model-v2/`: nothing changed; `experiments-gb-joint/`: the blend
+  won but was not shipped for its serving cost; `experiments-distill/`: the distillation, under a
+  criterion written before the runs, scored on NHAMCS 2019 and the KTAS inner validation parts
+  only). The decision thresholds come from 254
   KTAS validation rows, so their test rates vary by a few points.
 * The complaint mapper's agreement figures are consistency checks by the rule author (see above).
 """

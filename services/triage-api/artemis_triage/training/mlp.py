@@ -112,9 +112,17 @@ def train(
     sample_weight: Array | None = None,
     class_weight: Array | None = None,
     val_weight: Array | None = None,
+    soft_target: Array | None = None,
+    soft_share: float = 0.0,
     desc: str = "mlp",
 ) -> Fitted:
-    """Train for ``config.steps`` mini-batches; return the weights of the best validation score."""
+    """Train for ``config.steps`` mini-batches; return the weights of the best validation score.
+
+    With ``soft_target`` (a teacher's level probabilities for every training row), the loss is
+    ``soft_share`` x the soft cross-entropy to the teacher (a plain batch mean) + the rest x the
+    (class-weighted) hard-label cross-entropy: knowledge distillation. Checkpoints are still chosen
+    on the validation score against the hard labels.
+    """
     torch.manual_seed(config.seed)
     net = build(x.shape[1], config)
     # foreach=False: for a net this small the per-tensor loop beats the fused one on one CPU thread.
@@ -124,6 +132,7 @@ def train(
     cw = None if class_weight is None else torch.tensor(class_weight, dtype=torch.float32)
     loss_fn = nn.CrossEntropyLoss(weight=cw)
     xt, yt = torch.from_numpy(x.astype(np.float32)), torch.from_numpy(y.astype(np.int64) - 1)
+    pt = None if soft_target is None else torch.from_numpy(soft_target.astype(np.float32))
     xv, yv = torch.from_numpy(x_val.astype(np.float32)), torch.from_numpy(y_val.astype(np.int64) - 1)
     wv = torch.ones(len(yv)) if val_weight is None else torch.tensor(val_weight, dtype=torch.float32)
     best = Fitted(net, 0, -np.inf)
@@ -131,7 +140,13 @@ def train(
     batches = torch.from_numpy(_batches(len(xt), config, sample_weight))  # torch indices: 3x faster
     for step, idx in enumerate(tqdm(batches, desc=desc, leave=False, mininterval=1.0), 1):
         optimiser.zero_grad()
-        loss_fn(net(xt[idx]), yt[idx]).backward()
+        z = net(xt[idx])
+        if pt is None:
+            loss = loss_fn(z, yt[idx])
+        else:
+            soft = -(pt[idx] * torch.log_softmax(z, dim=1)).sum(dim=1).mean()
+            loss = soft if soft_share == 1.0 else soft_share * soft + (1 - soft_share) * loss_fn(z, yt[idx])
+        loss.backward()
         optimiser.step()
         if step % config.eval_every == 0:
             with torch.no_grad():
