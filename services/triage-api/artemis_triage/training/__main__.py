@@ -17,7 +17,7 @@ from artemis_triage.training.store import Store, run_dir
 
 
 def train() -> None:
-    start, cpu = time.perf_counter(), time.process_time()
+    start, cpu = time.perf_counter(), experiments.cpu_seconds()
     store = Store()
     nh_all, k = nhamcs.load(), ktas.load()
     split = data.by_year(nh_all)
@@ -35,7 +35,7 @@ def train() -> None:
     experiments.timed(store, "joint_final", lambda: shipped.append(experiments.joint_final(store, split, k)))
     export.export(shipped[0], report.headline(store))
     store.facts["seconds"]["total"] = round(time.perf_counter() - start, 1)
-    store.facts["cpu_seconds"]["total"] = round(time.process_time() - cpu, 1)
+    store.facts["cpu_seconds"]["total"] = round(experiments.cpu_seconds() - cpu, 1)
     print(f"run stored in {store.save()}; total {store.facts['seconds']['total']} s")
 
 

@@ -10,8 +10,12 @@
   KTAS, and the shipped weights on NHAMCS 2020.
 """
 
+import multiprocessing
+import os
 import time
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -28,11 +32,17 @@ NH_LEAKY, KT_LEAKY = "nhamcs_leaky", "ktas_leaky"
 
 
 def timed(store: Store, name: str, work: Callable[[], None]) -> None:
-    """Wall and CPU seconds of one step (CPU counts both cores; the machine may be shared)."""
-    start, cpu = time.perf_counter(), time.process_time()
+    """Wall and CPU seconds of one step (CPU: both cores, worker processes too; the machine may be shared)."""
+    start, cpu = time.perf_counter(), cpu_seconds()
     work()
     store.facts.setdefault("seconds", {})[name] = round(time.perf_counter() - start, 1)
-    store.facts.setdefault("cpu_seconds", {})[name] = round(time.process_time() - cpu, 1)
+    store.facts.setdefault("cpu_seconds", {})[name] = round(cpu_seconds() - cpu, 1)
+
+
+def cpu_seconds() -> float:
+    """CPU time of this process and of its finished worker processes (both cores count)."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
 
 
 def paper_mlp(x: Array, y: Array, x_val: Array, y_val: Array, desc: str) -> mlp.Fitted:
@@ -113,26 +123,48 @@ def leaky(store: Store, nh_all: pd.DataFrame, k: pd.DataFrame) -> None:
         _leaky_one(store, dataset, frame)
 
 
+JOINT_WORKERS = 2  # KTAS outer folds of the shipped recipe run in this many processes
+
+
+def _joint_fold(
+    split: data.YearSplit, k: pd.DataFrame, fold: data.Fold
+) -> tuple[data.Fold, Array, Array, dict[str, Any]]:
+    """The shipped recipe refitted on one outer fold; its test rows' probabilities and decisions."""
+    k_train, k_val = data.inner_split(k.iloc[fold.train], seed=fold.repeat * 100 + fold.fold)
+    model = joint.fit(
+        split.train,
+        split.validation,
+        k_train,
+        k_val,
+        desc=f"joint MLP, distilled (fold {fold.repeat}.{fold.fold})",
+    )
+    p = model.proba(k.iloc[fold.test])
+    info = {
+        **model.decision.to_json(),
+        **model.validation,
+        "repeat": fold.repeat,
+        "fold": fold.fold,
+        "temperature": model.temperature,
+    }
+    return fold, p, decision.decide(p, model.decision), info
+
+
 def joint_out_of_fold(store: Store, split: data.YearSplit, k: pd.DataFrame) -> None:
+    """Every outer fold is independent (own spec, seeds, teacher): they run in ``JOINT_WORKERS``
+    spawned processes, each single-threaded, and the results are identical to a serial run."""
     y = data.labels(k)
     proba = np.zeros((data.KTAS_REPEATS, len(k), 5))
     decided = np.zeros((data.KTAS_REPEATS, len(k)), dtype=int)
     decisions = []
-    for fold in tqdm(list(data.ktas_folds(y)), desc="KTAS folds (shipped recipe)", leave=False):
-        k_train, k_val = data.inner_split(k.iloc[fold.train], seed=fold.repeat * 100 + fold.fold)
-        model = joint.fit(split.train, split.validation, k_train, k_val, desc="joint MLP, distilled (fold)")
-        p = model.proba(k.iloc[fold.test])
-        proba[fold.repeat, fold.test] = p
-        decided[fold.repeat, fold.test] = decision.decide(p, model.decision)
-        decisions.append(
-            {
-                **model.decision.to_json(),
-                **model.validation,
-                "repeat": fold.repeat,
-                "fold": fold.fold,
-                "temperature": model.temperature,
-            }
-        )
+    folds = list(data.ktas_folds(y))
+    with ProcessPoolExecutor(JOINT_WORKERS, mp_context=multiprocessing.get_context("spawn")) as pool:
+        jobs = [pool.submit(_joint_fold, split, k, fold) for fold in folds]
+        for job in tqdm(as_completed(jobs), total=len(jobs), desc="KTAS folds (shipped recipe)", leave=False):
+            fold, p, d, info = job.result()
+            proba[fold.repeat, fold.test] = p
+            decided[fold.repeat, fold.test] = d
+            decisions.append(info)
+    decisions.sort(key=lambda r: (r["repeat"], r["fold"]))
     store.put(KT, "artemis_joint_mlp", proba=proba, decided=decided)
     store.facts["ktas_fold_decisions"] = decisions
 
