@@ -3,8 +3,11 @@ cli.open_go1 connected), outbox, hub link."""
 
 import logging
 import threading
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from artemis_robot.backend.base import RobotBackend
 from artemis_robot.backend.sim import ZenohSimBackend
 from artemis_robot.config import RobotSettings
 from artemis_robot.localisation.dead_reckoning import Pose
@@ -76,39 +79,101 @@ def _search_on_go1(
 ) -> None:
     """As ``_search``, on a real robot: no world to ask who is beside it, and no vitals sensor on a
     Go1 (its reports carry no vitals reading); a scene gives only the site's extent."""
+    site = _Site(
+        width, height, settings.go1_camera_fov_rad, f"on the Go1 at {settings.go1_ip}:{settings.go1_port}"
+    )
+    _run_mission(
+        settings,
+        reporting,
+        body,
+        lambda detector: build_assessment(settings.incident_id, detector=detector),
+        site,
+        stop,
+        exit_when_done,
+    )
+
+
+def _search(
+    settings: RobotSettings,
+    reporting: Reporting,
+    width: float,
+    height: float,
+    stop: threading.Event,
+    exit_when_done: bool,
+) -> None:
+    sim_session = open_session(ZenohSettings(connect=[settings.sim_endpoint]))
+    backend = ZenohSimBackend(sim_session, settings.robot_id, camera_timeout_s=settings.camera_timeout_s)
+    try:
+        _run_mission(
+            settings,
+            reporting,
+            backend,
+            # Issue #7: interview, vitals (the sim sensor reads the scene's records), responsiveness.
+            lambda detector: _assessment(settings, backend, detector),
+            _Site(width, height, horizontal_fov_rad(), "in the simulated world"),
+            stop,
+            exit_when_done,
+        )
+    finally:
+        backend.close()
+        close_session(sim_session)
+
+
+@dataclass(frozen=True)
+class _Site:
+    width_m: float
+    height_m: float
+    camera_fov_rad: float  # what the coverage shared with peers assumes the camera sees
+    where: str  # for the log
+
+
+def _run_mission(
+    settings: RobotSettings,
+    reporting: Reporting,
+    body: RobotBackend,
+    assessment: Callable[[PersonDetector], Assessment],
+    site: _Site,
+    stop: threading.Event,
+    exit_when_done: bool,
+) -> None:
+    """The search on ``body`` (the caller opens and closes it), with coverage shared with peers."""
     detector = PersonDetector()
-    coverage = CoverageMap(width, height)
+    coverage = CoverageMap(site.width_m, site.height_m)
     config = AgentConfig()
     share = CoverageShare(
         reporting.session,
         settings.incident_id,
         settings.robot_id,
         coverage,
-        settings.go1_camera_fov_rad,
+        site.camera_fov_rad,
         config.see_range_m,
     )
     peers = PeerFinds(reporting.session, settings.incident_id, settings.robot_id)
+    planner = make_planner(
+        settings.planner, site.width_m, site.height_m, settings.stop_fraction, hash(settings.robot_id) % 1000
+    )
+    ids = (settings.incident_id, settings.robot_id)
+    start = Pose(settings.start_x_m, settings.start_y_m, settings.start_yaw_rad)
     mission = SearchMission(
         body,
-        make_planner(settings.planner, width, height, settings.stop_fraction, hash(settings.robot_id) % 1000),
+        planner,
         detector,
-        build_assessment(settings.incident_id, detector=detector),
+        assessment(detector),
         coverage,
-        (settings.incident_id, settings.robot_id),
+        ids,
         reporting.publish,
         reporting.next_seq,
-        start=Pose(settings.start_x_m, settings.start_y_m, settings.start_yaw_rad),
+        start=start,
         config=config,
         share=share,
         peers=peers,
     )
     log.info(
-        "robot %s searching a %.0f x %.0f m site on the Go1 at %s:%d (%s)",
+        "robot %s searching a %.0f x %.0f m site %s (%s)",
         settings.robot_id,
-        width,
-        height,
-        settings.go1_ip,
-        settings.go1_port,
+        site.width_m,
+        site.height_m,
+        site.where,
         settings.planner,
     )
     try:
@@ -124,60 +189,3 @@ def _search_on_go1(
         peers.close()
         share.close()
         detector.close()
-
-
-def _search(
-    settings: RobotSettings,
-    reporting: Reporting,
-    width: float,
-    height: float,
-    stop: threading.Event,
-    exit_when_done: bool,
-) -> None:
-    sim_session = open_session(ZenohSettings(connect=[settings.sim_endpoint]))
-    backend = ZenohSimBackend(sim_session, settings.robot_id, camera_timeout_s=settings.camera_timeout_s)
-    detector = PersonDetector()
-    coverage = CoverageMap(width, height)
-    config = AgentConfig()
-    share = CoverageShare(
-        reporting.session,
-        settings.incident_id,
-        settings.robot_id,
-        coverage,
-        horizontal_fov_rad(),
-        config.see_range_m,
-    )
-    peers = PeerFinds(reporting.session, settings.incident_id, settings.robot_id)
-    mission = SearchMission(
-        backend,
-        make_planner(settings.planner, width, height, settings.stop_fraction, hash(settings.robot_id) % 1000),
-        detector,
-        # Issue #7: interview, vitals (the sim sensor reads the scene's records), responsiveness.
-        _assessment(settings, backend, detector),
-        coverage,
-        (settings.incident_id, settings.robot_id),
-        reporting.publish,
-        reporting.next_seq,
-        start=Pose(settings.start_x_m, settings.start_y_m, settings.start_yaw_rad),
-        config=config,
-        share=share,
-        peers=peers,
-    )
-    log.info(
-        "robot %s searching a %.0f x %.0f m site (%s)", settings.robot_id, width, height, settings.planner
-    )
-    try:
-        mission.run(stop)
-        log.info(
-            "robot %s done: %d people reached, %.0f%% covered",
-            settings.robot_id,
-            len(mission.found),
-            100 * coverage.fraction_seen(),
-        )
-        reporting.wait_for_acks(stop, exit_when_done)
-    finally:
-        peers.close()
-        share.close()
-        backend.close()
-        detector.close()
-        close_session(sim_session)
