@@ -3,6 +3,7 @@ shipped architecture (five 4x50 MLPs), against the shipped recipe and the blend 
 (NHAMCS 2019 + KTAS inner validation parts).
 
     python explore_distill.py REPEAT        # REPEAT 0 = decision, 1 = confirmation
+                                            # 2, 3: the fresh student_soft comparison (README)
 
 Per fold of the given KTAS repeat, on the encoded rows and weights of joint.fit (NHAMCS 2016-2018 +
 the KTAS training part, KTAS 20% of the weight, square-root class weights):
@@ -39,6 +40,7 @@ import numpy as np
 import pandas as pd
 import torch
 from sklearn.ensemble import HistGradientBoostingClassifier
+from sklearn.model_selection import RepeatedStratifiedKFold
 from threadpoolctl import threadpool_limits
 from torch import nn
 from tqdm import tqdm
@@ -179,6 +181,23 @@ def fold_arrays(split, k, fold) -> dict[str, np.ndarray]:
     return out
 
 
+def ktas_folds(y: np.ndarray, repeat: int) -> list[data.Fold]:
+    """The folds of one KTAS repeat. Repeats 0-1 are data.ktas_folds' (make train's outer folds);
+    later repeats continue the same RepeatedStratifiedKFold (same random_state, more repeats):
+    scikit-learn draws the repeats one after another from one RandomState, so the first
+    KTAS_REPEATS are unchanged (asserted)."""
+    n = max(repeat + 1, data.KTAS_REPEATS)
+    splitter = RepeatedStratifiedKFold(n_splits=data.KTAS_FOLDS, n_repeats=n, random_state=data.SEED)
+    folds = [
+        data.Fold(i // data.KTAS_FOLDS, i % data.KTAS_FOLDS, train, test)
+        for i, (train, test) in enumerate(splitter.split(np.zeros(len(y)), y))
+    ]
+    for old, new in zip(data.ktas_folds(y), folds, strict=False):
+        assert (old.repeat, old.fold) == (new.repeat, new.fold)
+        assert np.array_equal(old.train, new.train) and np.array_equal(old.test, new.test)
+    return [f for f in folds if f.repeat == repeat]
+
+
 def variants(a: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     return {
         "base_mlp": a["mlp"],
@@ -191,7 +210,7 @@ def main() -> None:
     repeat = int(sys.argv[1])
     nh, k = nhamcs.load(), ktas.load()
     split = data.by_year(nh)
-    folds = [f for f in data.ktas_folds(data.labels(k)) if f.repeat == repeat]
+    folds = ktas_folds(data.labels(k), repeat)
     per = {}
     info = {"gb_best_rounds": [], "gb_grown_rounds": [], "steps": {}, "sec": {}}
     for fold in folds:
