@@ -35,11 +35,12 @@ def test_soft_targets_pull_the_student_to_the_teacher(rows: pd.DataFrame) -> Non
     config = replace(mlp.ARTEMIS, steps=300, eval_every=50, patience=None)
     val_y = rng.integers(1, 6, size=300)  # checkpoint rule blind to both
     kl = {}
-    for share in (0.0, 0.5):
+    for share in (0.0, 0.5, joint.DISTILL_SOFT_SHARE):
         fitted = mlp.train(x, y, x[:300], val_y, config, soft_target=teacher, soft_share=share)
         lp = joint.log_softmax(mlp.logits(fitted.net, x))
         kl[share] = float((teacher * (np.log(teacher) - lp)).sum(axis=1).mean())
-    assert kl[0.5] < kl[0.0]
+    assert joint.DISTILL_SOFT_SHARE == 1.0  # the shipped recipe (1.2.0): the teacher's targets only
+    assert kl[1.0] < kl[0.5] < kl[0.0]
 
 
 def test_boosting_stops_at_its_best_validation_round(rows: pd.DataFrame) -> None:

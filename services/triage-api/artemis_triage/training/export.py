@@ -20,7 +20,7 @@ from artemis_triage.training.paths import REPO_ROOT, models_dir, sha256_of
 
 OPSET = 18
 MODEL_NAME = "artemis-triage-joint-mlp"
-MODEL_VERSION = "1.1.0"
+MODEL_VERSION = "1.2.0"
 INPUT, OUTPUT = "features", "probabilities"
 
 
@@ -173,9 +173,10 @@ evaluation is in `reports/triage/README.md`.
 ## What it is
 Five copies of the seed paper's multi-layer perceptron (4 hidden layers x 50 ReLU, softmax over
 levels 1-5), trained from seeds 0-4 and averaged as logits, followed by a temperature and a
-per-level bias (calibration). Since 1.1.0 the five nets are distilled: half of their training loss
-is the cross-entropy to the probabilities of a teacher (the same five-MLP recipe averaged with
-gradient boosting) that exists at training time only; the graph and its cost are those of 1.0.0.
+per-level bias (calibration). Since 1.1.0 the five nets are distilled, and since 1.2.0 their whole
+training loss is the cross-entropy to the probabilities of a teacher (the same five-MLP recipe
+averaged with gradient boosting) that exists at training time only (1.1.0: half of it, the rest
+the hard labels); the graph and its cost are those of 1.0.0.
 One ONNX graph, `model.onnx`, opset 18: input `features`
 (n x {n_features} float32, built by `artemis_triage.features.encode` from `model.json`'s
 `preprocessing`), output `probabilities` (n x 5, calibrated). The acuity level is

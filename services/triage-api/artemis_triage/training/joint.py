@@ -20,10 +20,11 @@ never shipped: the mean of the log-probabilities of the 1.0.0 recipe's own five-
 gradient boosting (scikit-learn's HistGradientBoostingClassifier) on the same encoded rows and
 weights, its round chosen on the same validation log-loss. That blend was more accurate than the
 MLPs alone (``reports/triage/experiments-gb-joint/``) but its ~1,700 trees made serving ~27x
-slower. The shipped nets learn half from the teacher's probabilities on the training rows and half
-from the hard labels (``DISTILL_SOFT_SHARE``); architecture, ONNX graph and serving cost are those
-of 1.0.0. The distillation won a validation-only comparison with a criterion written before the
-runs: ``reports/triage/experiments-distill/``.
+slower. Since 1.2.0 the shipped nets learn from the teacher's probabilities on the training rows
+only (``DISTILL_SOFT_SHARE`` 1.0; 1.1.0 took half from the hard labels); architecture, ONNX graph
+and serving cost are those of 1.0.0. Both steps won validation-only comparisons with criteria
+written before their runs (1.2.0: on fresh KTAS repeats, narrowly):
+``reports/triage/experiments-distill/``.
 """
 
 from dataclasses import dataclass, replace
@@ -54,7 +55,7 @@ GB_PARAMS: dict[str, Any] = {
 }
 GB_MAX_ROUNDS = 1000
 GB_PATIENCE = 100  # stop once no round in this many beat the one before them (see fit_boosting)
-DISTILL_SOFT_SHARE = 0.5  # the teacher's share of the student's loss; the hard labels have the rest
+DISTILL_SOFT_SHARE = 1.0  # the teacher's share of the student's loss; the hard labels have the rest
 
 
 @dataclass

@@ -352,8 +352,9 @@ STATIC_METHOD = """\
   for both data sets on the joint schema. Training rows: NHAMCS 2016-2018 + KTAS training part, KTAS
   drawn as 20% of every batch; square-root inverse-frequency class weights; five 4x50 MLPs (Adamax lr
   0.002, weight decay 1e-6, batches of 256, at most 3000 steps, stop after 600 without improvement,
-  best validation log-loss kept), logits averaged. They are distilled: half of each net's loss is
-  the cross-entropy to a teacher's probabilities on the training rows, the teacher being the mean
+  best validation log-loss kept), logits averaged. They are distilled: each net's loss is the
+  cross-entropy to a teacher's probabilities on the training rows (since 1.2.0 the whole loss; 1.1.0
+  took half from the hard labels), the teacher being the mean
   log-probabilities of the same five-MLP recipe on the hard labels and a gradient boosting on the
   same rows and weights (HistGradientBoostingClassifier, learning rate 0.05, 15 leaves, 50 rows a
   leaf, L2 1.0, the round of the best validation log-loss kept, patience 100, at most 1000); the
