@@ -13,7 +13,7 @@ import pandas as pd
 
 from artemis_shared import complaints
 from artemis_triage import features
-from artemis_triage.training import data, decision, ktas, metrics, nhamcs
+from artemis_triage.training import data, decision, feasibility, ktas, metrics, nhamcs
 from artemis_triage.training.arrays import Array
 from artemis_triage.training.complaint_reference import REFERENCE
 from artemis_triage.training.experiments import KT, KT_LEAKY, NH, NH_LEAKY
@@ -102,6 +102,18 @@ def per_site(store: Store, models: list[str]) -> dict[str, Any]:
             for s in (1, 2)
         }
     return out
+
+
+def feasibility_bounds(store: Store) -> dict[str, Any]:
+    """The oracle bound of every KTAS model's out-of-fold probabilities (``feasibility.bound``:
+    thresholds chosen on the rows they are scored on) and the nurses' single point."""
+    y = store.get(KT, "_truth", "y")
+    models = sorted(store.models(KT), key=lambda m: m != SHIPPED)
+    return {
+        "caps": feasibility.caps_json(),
+        "models": {m: feasibility.bound(store.get(KT, m, "proba"), y) for m in models},
+        "nurses": feasibility.single_point(y, store.get(KT, "_truth", "nurse")),
+    }
 
 
 def leakage(store: Store) -> dict[str, Any]:

@@ -4,6 +4,7 @@ from typing import Any
 
 from artemis_triage.training.evaluation import LABELS, NURSE_KTAS, SHIPPED
 from artemis_triage.training.experiments import KT, KT_LEAKY, NH, NH_LEAKY
+from artemis_triage.training.feasibility import ALPHAS, CRITICALS
 
 TITLE = {
     NH: "NHAMCS 2020 (test year; trained on 2016-2019)",
@@ -91,7 +92,12 @@ def per_level(report: dict[str, Any], dataset: str) -> str:
 
 def goals(report: dict[str, Any]) -> str:
     rows = [
-        [g["goal"], g["target"], f"{g['measured']:.3f}", "yes" if g["met"] else "**no**"]
+        [
+            g["goal"],
+            g["target"],
+            "-" if g["measured"] is None else f"{g['measured']:.3f}",
+            "yes" if g["met"] else "**no**",
+        ]
         for g in report["goals"]
     ]
     return _table(["goal", "target", "measured", "met"], rows)
@@ -270,6 +276,121 @@ def _cheapest_safe(results: dict[str, Any]) -> tuple[str, tuple[float, float]]:
     points = {m: _over_at(r["curve"], NURSE_KTAS["under_triage"]) for m, r in results.items()}
     best = min((m for m, p in points.items() if p), key=lambda m: points[m] or (1.0, 0.0))
     return best, points[best] or (1.0, 0.0)
+
+
+FAMILY = {"shipped": "shipped rule (alpha x critical)", "urgent_first": "urgent-first (t, a1, a3)"}
+
+
+def _bound_cells(bound: dict[str, Any], family: str) -> list[str]:
+    top, cheap, goal = (bound[family][k] for k in ("max_recall", "min_over", "goal"))
+    return [
+        pct(top["recall_levels_1_2"]) if top else "none",
+        f"{pct(top['under_triage'])} / {pct(top['over_triage'])} / {pct(top['accuracy'])}" if top else "-",
+        pct(cheap["over_triage"]) if cheap else "none",
+        pct(cheap["accuracy"]) if cheap else "-",
+        pct(goal["accuracy"]) if goal else "**no**",
+    ]
+
+
+def feasibility_table(report: dict[str, Any]) -> str:
+    f = report["feasibility"]
+    rows = []
+    for model, bound in f["models"].items():
+        for family in ("shipped", "urgent_first"):
+            name = LABELS.get(model, model)
+            rows.append(
+                [name, FAMILY[family], *_bound_cells(bound, family), pct(bound["over_floor_at_min_recall"])]
+            )
+    n = f["nurses"]
+    within = n["meets"]["under"] and n["meets"]["over"]
+    rows.append(
+        [
+            "KTAS triage nurses (their one point)",
+            "-",
+            pct(n["recall_levels_1_2"]) if within else "none",
+            f"{pct(n['under_triage'])} / {pct(n['over_triage'])} / {pct(n['accuracy'])}",
+            pct(n["over_triage"]) if n["meets"]["under"] and n["meets"]["recall"] else "none",
+            "-",
+            pct(n["accuracy"]) if all(n["meets"].values()) else "**no**",
+            "-",
+        ]
+    )
+    caps = f["caps"]
+    header = [
+        "model",
+        "rule family",
+        f"max L1-2 recall (under <= {pct(caps['max_under'])}, over <= {pct(caps['max_over'])})",
+        "there: under / over / exact",
+        f"min over-triage (under <= {pct(caps['max_under'])}, L1-2 recall >= {pct(caps['min_recall'])})",
+        "there: exact",
+        "all three met: best exact",
+        f"over-triage floor at {pct(caps['min_recall'])} recall (either family)",
+    ]
+    return _table(header, rows)
+
+
+def _feasibility_verdict(report: dict[str, Any]) -> str:
+    f, caps = report["feasibility"], report["feasibility"]["caps"]
+    mine = f["models"][SHIPPED]
+    top, cheap = mine["urgent_first"]["max_recall"], mine["urgent_first"]["min_over"]
+    op = report["results"][KT][SHIPPED]["decision"]
+    reached = [LABELS.get(m, m) for m, b in f["models"].items() if b["urgent_first"]["goal"]]
+    lines = [
+        f"For the shipped model the bound is at most {pct(top['recall_levels_1_2']) if top else 'nothing'} "
+        "levels-1-2 recall within both caps (the shipped operating point, thresholds chosen on validation "
+        f"rows: {pct(op['recall_levels_1_2'])} at {pct(op['over_triage'])} over-triage); keeping "
+        f"{pct(caps['min_recall'])} of levels 1-2 at level <= 2 with under-triage capped costs at least "
+        f"{pct(cheap['over_triage']) if cheap else 'more than any rule reaches'} over-triage, and at least "
+        f"{pct(mine['over_floor_at_min_recall'])} from the non-urgent patients flagged alone, whatever the "
+        "under-triage."
+    ]
+    if not mine["urgent_first"]["goal"]:
+        lines.append(
+            "**So no decision layer of either family on these probabilities can meet the operating-point "
+            "goal, even with its thresholds picked on the very rows it is scored on: reaching it needs a "
+            "better model (probabilities that separate levels 1-2 from the rest better), not other "
+            "thresholds.**"
+        )
+    else:
+        lines.append(
+            "The bound reaches the goal, so these probabilities do not rule it out; thresholds chosen on "
+            "other rows can still fall short of the bound."
+        )
+    lines.append(
+        "Models whose bound meets all three caps: " + (", ".join(reached) if reached else "none") + "."
+    )
+    return " ".join(lines)
+
+
+FEASIBILITY_METHOD = f"""\
+`training/feasibility.py` chooses every threshold on the very KTAS out-of-fold rows it is then scored
+on (both repeats pooled), so each figure is an **optimistic bound** on what one rule of that family
+(one set of thresholds for every patient) can do with the model's probabilities, **not an operating
+point**: any such rule chosen on other rows scores no better on these rows. Shipped rule:
+`features.decide` on a finer grid (alpha {ALPHAS[0]} to {ALPHAS[-1]} in steps of {ALPHAS[1] - ALPHAS[0]:.3f},
+critical guard off or {CRITICALS[-1]} to {CRITICALS[1]}). Urgent-first: level <= 2 when P(level <= 2) >= t
+(every distinct value tried), then level 1 when P(level 1) > a1, and any other row the quantile
+level at a3 but never more urgent than 3 (a1, a3 on the alpha grid); it contains the shipped rule. In
+both, the patients put at level <= 2 are those above a threshold on P(level <= 2) — for calibrated
+probabilities the best ranking for that choice, in expectation — so the last column (the non-urgent
+patients above the threshold that first keeps the target share of levels 1-2 at level <= 2, as a
+share of all rows) bounds the over-triage of either family at that recall. Not covered: rules
+outside the two families (another ranking, a full cost matrix), and thresholds that differ from fold
+to fold, as the shipped out-of-fold figures' do (chosen on each fold's validation rows)."""
+
+
+def feasibility(report: dict[str, Any]) -> str:
+    return "\n".join(
+        [
+            "## Can any decision layer meet the operating-point goal? (oracle bound, KTAS out-of-fold)",
+            "",
+            FEASIBILITY_METHOD,
+            "",
+            feasibility_table(report),
+            "",
+            _feasibility_verdict(report),
+        ]
+    )
 
 
 def _why(report: dict[str, Any]) -> str:
@@ -466,6 +587,8 @@ def render(report: dict[str, Any]) -> str:
         f"below the KTAS nurses' {pct(NURSE_KTAS['under_triage'])}.",
         "",
         at_nurse_under(report),
+        "",
+        feasibility(report),
         "",
         "## Calibration",
         "",

@@ -83,7 +83,20 @@ def _beats(dataset: str, key: str, results: dict[str, Any]) -> list[dict[str, An
     return rows
 
 
-def goals(results: dict[str, dict[str, Any]], seconds: float) -> list[dict[str, Any]]:
+def _reachable(bounds: dict[str, Any]) -> dict[str, Any]:
+    """Goal row: could any rule of the richer family reach the recall target within both caps?"""
+    point = bounds["models"][SHIPPED]["urgent_first"]["max_recall"]
+    recall = None if point is None else point["recall_levels_1_2"]
+    return {
+        "goal": "ktas operating point reachable by any decision layer: oracle bound of recall_levels_1_2 "
+        "within both caps (urgent-first rule, thresholds chosen on the scored rows)",
+        "target": ">= 0.95",
+        "measured": recall,
+        "met": recall is not None and recall >= 0.95,
+    }
+
+
+def goals(results: dict[str, dict[str, Any]], seconds: float, bounds: dict[str, Any]) -> list[dict[str, Any]]:
     rows: list[dict[str, Any]] = []
     for dataset in (NH, KT):
         for key in ("macro_f1", "quadratic_kappa"):
@@ -98,6 +111,7 @@ def goals(results: dict[str, dict[str, Any]], seconds: float) -> list[dict[str, 
         ("accuracy", ">= 0.70 (moonshot)", op["accuracy"] >= 0.70),
     ):
         rows.append({"goal": f"ktas operating point {key}", "target": target, "measured": op[key], "met": ok})
+    rows.append(_reachable(bounds))
     rows.append(
         {"goal": "make train wall time (s)", "target": "< 1200", "measured": seconds, "met": seconds < 1200}
     )
@@ -106,6 +120,7 @@ def goals(results: dict[str, dict[str, Any]], seconds: float) -> list[dict[str, 
 
 def build(store: Store) -> dict[str, Any]:
     results = {NH: evaluation.dataset_results(store, NH), KT: evaluation.dataset_results(store, KT)}
+    bounds = evaluation.feasibility_bounds(store)
     return {
         "code": git_commit(),
         "run": store.facts,
@@ -118,7 +133,8 @@ def build(store: Store) -> dict[str, Any]:
         "onnx_check": evaluation.onnx_check(store),
         "survey_weighted_nhamcs_2020": evaluation.survey_weighted(store),
         "complaint_mapper": evaluation.complaint_mapper(),
-        "goals": goals(results, float(store.facts["seconds"]["total"])),
+        "feasibility": bounds,
+        "goals": goals(results, float(store.facts["seconds"]["total"]), bounds),
         "model_metadata": json.loads((models_dir() / "model.json").read_text()),
     }
 
