@@ -7,8 +7,8 @@ backend's ``Recv`` accepts it exactly as it would a Go1's; every field is then r
 SDK's own ``HighState``, which proves the layout below field by field.
 """
 
-import itertools
 import math
+import os
 import signal
 import socket
 import struct
@@ -20,18 +20,15 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-import numpy as np
 import pytest
 
-from artemis_robot.backend.base import CameraFrame, VelocityCommand
-from artemis_robot.localisation.dead_reckoning import Pose
-from artemis_robot.mission.agent import AgentConfig, SearchMission
-from artemis_robot.mission.location_report import LocationOnlyHandler
-from artemis_robot.search.coverage import CoverageMap
-from artemis_robot.search.planners import FarthestPointPlanner
+from artemis_robot.backend.base import VelocityCommand
+from artemis_robot.mission.agent import AgentConfig
 from artemis_shared.messages import RobotMessage, RobotMode, RobotStatus, TrackSample
 
 sdk = pytest.importorskip("unitree_legged_sdk.robot_interface")
+from helpers.go1_search import Go1WithBlankCamera, blank_search  # noqa: E402  (needs the SDK, above)
+
 from artemis_robot.backend.go1 import (  # noqa: E402
     HIGH_CMD_BYTES,
     HIGH_STATE_BYTES,
@@ -409,38 +406,6 @@ def test_a_silent_controller_is_sent_a_stand_and_not_walked_on_when_it_answers_a
         backend.close()
 
 
-class Go1WithBlankCamera(Go1Backend):
-    """The Go1 backend with a blank 20 fps camera in place of OpenCV's: the controller is under test."""
-
-    def camera(self) -> CameraFrame:
-        time.sleep(0.05)
-        return CameraFrame(time.monotonic(), np.zeros((48, 64, 3), dtype=np.uint8), 1.0)
-
-
-class NoOne:
-    def next_search_region(self) -> str:
-        return "full"
-
-    def detect(self, rgb: object, horizontal_fov_rad: float, region: str) -> None:
-        return None
-
-
-def search_on(backend: Go1Backend, published: list[RobotMessage]) -> SearchMission:
-    seq = itertools.count()
-    return SearchMission(
-        backend,
-        FarthestPointPlanner(),
-        NoOne(),  # type: ignore[arg-type]
-        LocationOnlyHandler("demo", "go1-test"),
-        CoverageMap(10.0, 10.0),
-        ("demo", "go1-test"),
-        published.append,
-        lambda: next(seq),
-        start=Pose(5.0, 5.0, 0.0),
-        config=AgentConfig(calibrate_s=0.3, camera_retry_s=0.2),
-    )
-
-
 def statuses(published: list[RobotMessage]) -> list[RobotStatus]:
     return [m for m in list(published) if isinstance(m, RobotStatus)]
 
@@ -454,7 +419,8 @@ def test_a_mission_on_a_go1_whose_controller_falls_silent_stands_reports_it_and_
         "go1-test", robot_ip="127.0.0.1", robot_port=fake.port, local_port=0, state_timeout_s=0.3
     )
     published: list[RobotMessage] = []
-    mission, stop, failures = search_on(backend, published), threading.Event(), []
+    mission = blank_search(backend, published.append, AgentConfig(calibrate_s=0.3, camera_retry_s=0.2))
+    stop, failures = threading.Event(), []
 
     def run() -> None:
         try:
@@ -497,12 +463,17 @@ def test_a_mission_on_a_go1_whose_controller_falls_silent_stands_reports_it_and_
 
 
 AGENT = Path(__file__).with_name("go1_agent.py")
+# The tests folder, for ``helpers`` in the agent process, before whatever the environment has.
+AGENT_PYTHONPATH = os.pathsep.join(
+    filter(None, [str(Path(__file__).resolve().parents[1]), os.environ.get("PYTHONPATH")])
+)
 
 
 @pytest.mark.timeout(60)
 def test_sigterm_while_the_controller_is_silent_stops_the_agent_cleanly(fake: FakeGo1) -> None:
     agent = subprocess.Popen(
         [sys.executable, str(AGENT), str(fake.port)],
+        env={**os.environ, "PYTHONPATH": AGENT_PYTHONPATH},
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,
