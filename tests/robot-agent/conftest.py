@@ -11,7 +11,14 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
-from artemis_robot.backend.base import AudioClip, CameraFrame, ImuReading, RangeReading, VelocityCommand
+from artemis_robot.backend.base import (
+    AudioClip,
+    CameraFrame,
+    ControllerSilentError,
+    ImuReading,
+    RangeReading,
+    VelocityCommand,
+)
 from artemis_robot.interview.runner import Pacing
 from artemis_robot.speech.recognition import Recognition
 from artemis_robot.speech.stt import SpeechRecognizer, SttSettings, VoiceGate, WhisperRecognizer
@@ -86,6 +93,9 @@ class TalkingBackend:
 
     def imu(self) -> ImuReading:
         return ImuReading(t=0.0, gyro_rad_s=(0.0, 0.0, 0.0), accel_m_s2=(0.0, 0.0, 9.81))
+
+    def controller_silence(self) -> ControllerSilentError | None:
+        return None
 
     def command(self, cmd: VelocityCommand) -> None:
         pass

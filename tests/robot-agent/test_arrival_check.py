@@ -13,7 +13,14 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
-from artemis_robot.backend.base import AudioClip, CameraFrame, ImuReading, RangeReading, VelocityCommand
+from artemis_robot.backend.base import (
+    AudioClip,
+    CameraFrame,
+    ControllerSilentError,
+    ImuReading,
+    RangeReading,
+    VelocityCommand,
+)
 from artemis_robot.control.approach import STOP, Phase
 from artemis_robot.interview.runner import Pacing
 from artemis_robot.localisation.dead_reckoning import Pose
@@ -74,6 +81,9 @@ class Body:
 
     def imu(self) -> ImuReading:
         return ImuReading(self.t, (0.0, 0.0, 0.0), (0.0, 0.0, 9.81), (self._cmd.vx_m_s, self._cmd.vy_m_s))
+
+    def controller_silence(self) -> ControllerSilentError | None:
+        return None
 
     def command(self, cmd: VelocityCommand) -> None:
         self._cmd = cmd

@@ -1,5 +1,5 @@
 """A robot whose camera stops, or whose controller falls silent, stands still, says so, waits, and
-goes on where it was; a camera lost during an interview is reported then.
+goes on where it was; a camera lost or a controller silent during an interview is reported then.
 
 No simulator: a scripted body whose camera gives frames, then none for a while (its clock runs on,
 as a Go1's monotonic clock does), then frames again, whose controller can fall silent likewise, and a
@@ -8,6 +8,7 @@ detector that sees a person on demand.
 
 import itertools
 import threading
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -57,6 +58,7 @@ class BlinkingBody:
     t: float = 0.0
     echo_m: float | None = None
     events: list[tuple[str, object]] = field(default_factory=list)
+    controller_quiet: bool = False  # ``controller_silence`` says so (the interview's reads)
     _cmd: VelocityCommand = STOP
     _silent: bool = False
 
@@ -83,6 +85,9 @@ class BlinkingBody:
     def imu(self) -> ImuReading:
         self._controller()
         return ImuReading(self.t, (0.0, 0.0, 0.0), (0.0, 0.0, 9.81), (self._cmd.vx_m_s, self._cmd.vy_m_s))
+
+    def controller_silence(self) -> ControllerSilentError | None:
+        return ControllerSilentError("no state for 1.0 s") if self.controller_quiet else None
 
     def command(self, cmd: VelocityCommand) -> None:
         self._cmd = cmd
@@ -307,3 +312,38 @@ def test_a_camera_lost_mid_interview_is_reported_then_and_the_interview_goes_on(
     assert len(during) == 1 and during[0].last_error == "camera lost: test camera gave no frame"
     after = handler.published_by_then[-1]  # the second look got a frame
     assert after.mode is RobotMode.INTERVIEWING and after.last_error is None
+
+
+@dataclass
+class QuietController:
+    """An arrival handler whose interview speaks while the controller is silent, then listens after
+    it is heard again, noting what the mission had published by each step."""
+
+    body: BlinkingBody
+    published: dict[str, list[RobotStatus]] = field(default_factory=dict)
+
+    def handle(
+        self, backend: RobotBackend, encounter: Encounter, publish: Publish, next_seq: NextSeq
+    ) -> None:
+        self.body.controller_quiet = True
+        backend.speak("Can you hear me?")
+        self.published["silent"] = statuses(self.body.events)
+        self.body.controller_quiet = False
+        time.sleep(2 * CONFIG.camera_retry_s)  # the watch asks the controller at most that often
+        backend.listen(1.0)
+        self.published["heard"] = statuses(self.body.events)
+
+
+def test_a_controller_silent_mid_interview_is_reported_then_and_so_is_its_return() -> None:
+    handler = QuietController(BlinkingBody())
+    body, detector, agent = approaching(handler)
+    handler.body = body
+    detector.range_m, body.echo_m = 1.5, 0.8  # the person close ahead: arrive now
+    agent.tick()
+    silent = handler.published["silent"][-1]
+    assert (
+        silent.mode is RobotMode.FAULT and silent.last_error == "robot controller silent: no state for 1.0 s"
+    )
+    assert body._cmd == STOP
+    heard = handler.published["heard"][-1]
+    assert heard.mode is RobotMode.INTERVIEWING and heard.last_error is None

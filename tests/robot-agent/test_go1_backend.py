@@ -494,3 +494,18 @@ def test_sigterm_while_the_controller_is_silent_stops_the_agent_cleanly(fake: Fa
     reader.join(timeout=5)
     assert "stopped cleanly\n" in lines, "".join(lines)
     assert fake.commands[-1].crc_ok and (fake.commands[-1].vx, fake.commands[-1].yaw) == (0.0, 0.0)
+
+
+def test_the_controller_is_asked_without_waiting_and_says_how_long_it_has_been_silent(fake: FakeGo1) -> None:
+    backend = connect(fake)
+    try:
+        until(lambda: backend.controller_silence() is None)  # heard
+        fake.answering = False
+        until(lambda: backend.controller_silence() is not None)
+        silence = backend.controller_silence()
+        assert isinstance(silence, Go1StateTimeoutError)
+        assert str(silence).startswith(f"no state from the Go1 at 127.0.0.1:{fake.port} for ")
+        fake.answering = True
+        until(lambda: backend.controller_silence() is None)  # heard again
+    finally:
+        backend.close()

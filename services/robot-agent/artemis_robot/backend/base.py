@@ -91,6 +91,12 @@ class RobotBackend(Protocol):
         """The latest IMU sample; raises ``ControllerSilentError`` like ``range``."""
         ...
 
+    def controller_silence(self) -> ControllerSilentError | None:
+        """Without waiting: why the controller is silent now, or None while it is heard. Beside a
+        victim the agent reads neither range nor IMU for a whole interview; this is how it can
+        tell the operator then, not a minute later."""
+        ...
+
     def command(self, cmd: VelocityCommand) -> None: ...
 
     def speak(self, text: str) -> float:

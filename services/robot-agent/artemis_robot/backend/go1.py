@@ -204,6 +204,10 @@ class Go1Backend:
             assert self._latest is not None
             return self._latest
 
+    def controller_silence(self) -> Go1StateTimeoutError | None:
+        with self._lock:
+            return None if self._heard() else Go1StateTimeoutError(self._silence())
+
     def _silence(self) -> str:
         """How long the controller has been silent, for the operator's status."""
         if self._latest is None:

@@ -18,6 +18,7 @@ from artemis_robot.backend.base import (
     AudioClip,
     CameraFrame,
     CameraLostError,
+    ControllerSilentError,
     ImuReading,
     RangeReading,
     VelocityCommand,
@@ -43,6 +44,9 @@ class LockstepSimBackend:
     def imu(self) -> ImuReading:
         sample = self.world.imu(self.robot_id)
         return ImuReading(sample.t, sample.gyro_rad_s, sample.accel_m_s2, sample.body_velocity_m_s)
+
+    def controller_silence(self) -> ControllerSilentError | None:
+        return None  # the world is the controller: it answers every read it is asked
 
     def command(self, cmd: VelocityCommand) -> None:
         self.world.set_command(self.robot_id, cmd.vx_m_s, cmd.vy_m_s, cmd.yaw_rate_rad_s)
@@ -150,6 +154,9 @@ class ZenohSimBackend:
                 raise SensorTimeoutError(f"no IMU reading for {self.robot_id} in {self._timeout} s")
             assert self._imu is not None
             return self._imu
+
+    def controller_silence(self) -> ControllerSilentError | None:
+        return None  # a world that stops sends no frames either: that shows as the camera lost
 
     def command(self, cmd: VelocityCommand) -> None:
         self._cmd.put(dumps({"vx": cmd.vx_m_s, "vy": cmd.vy_m_s, "yaw_rate": cmd.yaw_rate_rad_s}))

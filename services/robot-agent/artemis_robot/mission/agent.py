@@ -12,8 +12,8 @@ while like an abandoned approach's target.
 When the camera gives no frame, or the body's controller no state (range, IMU: a Go1's UDP
 hiccup or reboot), the robot stands still, reports ``fault`` with the reason, keeps reporting, and
 goes on where it was when readings return (mission time skips the outage, mission/clock.py); a stop
-asked meanwhile ends the mission as usual. A camera lost during an interview is reported when it
-happens; the interview goes on without it.
+asked meanwhile ends the mission as usual. A camera lost or a controller silent during an
+interview is reported when it happens (mission/watch.py); the interview goes on.
 """
 
 import contextlib
@@ -53,7 +53,7 @@ from artemis_robot.mission.confirm import (
     worth_reporting,
 )
 from artemis_robot.mission.encounter import ArrivalHandler, Encounter, NextSeq, Publish
-from artemis_robot.mission.watch import CameraWatch
+from artemis_robot.mission.watch import BodyWatch
 from artemis_robot.navigation.follow import FollowConfig, PathFollower, mark_echo
 from artemis_robot.perception.detector import PersonDetector, Sighting, region_for_bearing, snapshot_jpeg
 from artemis_robot.search.coverage import CoverageMap
@@ -353,7 +353,7 @@ class SearchMission:
         )
         self._report(force=True)
         self._cmd = STOP  # it stands beside the victim from here on
-        watched = CameraWatch(self.backend, self._sensor_lost, self._camera_back)
+        watched = BodyWatch(self.backend, self._sensor_lost, self._sensor_back, self.config.camera_retry_s)
         self.handler.handle(watched, encounter, publish, self._next_seq)
         self._settle_arrival(seen, held, Found(encounter_id, (x, y), self.t))
         self.calibrate()  # still beside the victim: re-learn the wandering gyro bias
@@ -390,11 +390,11 @@ class SearchMission:
         self.backend.command(STOP)
         return seen
 
-    def _camera_back(self) -> None:
-        """A frame during the interview ends a camera fault it began (the controller's is ended
-        only by the readings of a tick)."""
-        if isinstance(self._fault, CameraLostError):
-            log.info("robot %s: camera frames again during the interview", self._robot_id)
+    def _sensor_back(self, kind: type[SensorLostError]) -> None:
+        """A good read during the interview (a frame, the controller heard) ends a fault of that
+        kind; the next tick's readings end any other."""
+        if isinstance(self._fault, kind):
+            log.info("robot %s: %s no more, during the interview", self._robot_id, self._fault.what)
             self._fault = None
             self._report(force=True)
 
