@@ -20,7 +20,14 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from artemis_robot.backend.base import AudioClip, CameraFrame, ImuReading, RangeReading, VelocityCommand
+from artemis_robot.backend.base import (
+    AudioClip,
+    CameraFrame,
+    ControllerSilentError,
+    ImuReading,
+    RangeReading,
+    VelocityCommand,
+)
 from artemis_robot.interview.runner import Pacing
 from artemis_robot.mission.assessment import Assessment
 from artemis_robot.mission.encounter import Encounter
@@ -217,6 +224,9 @@ class _BenchBackend:
 
     def imu(self) -> ImuReading:
         return ImuReading(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 9.81))
+
+    def controller_silence(self) -> ControllerSilentError | None:
+        return None
 
     def command(self, cmd: VelocityCommand) -> None:
         pass
