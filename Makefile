@@ -40,6 +40,9 @@ clean:
 # --- triage model (issue #3): every experiment, the shipped model, the report ----------------
 .PHONY: train evaluate augment
 
+# Reproducible across machines with AVX-512 whatever the CPU vendor: training/reproducible.py makes
+# torch's MKL choose its GEMM kernels by ISA (reports/triage/REPRODUCIBILITY.md); model.json records
+# what a build ran with (training.build_environment).
 train: setup
 	$(PY) -m artemis_triage.training train
 

@@ -61,3 +61,23 @@ def test_committed_model_is_consistent(rows: pd.DataFrame) -> None:
     levels = features.decide(proba, meta["decision"])
     assert set(np.unique(levels)) <= {1, 2, 3, 4, 5} and len(np.unique(levels)) >= 3
     assert set(meta["training"]["data_sha256"]) >= {"ktas/data_utf8.csv", "nhamcs_ed/ed2020_sas.zip"}
+
+
+def test_model_json_records_the_build_environment(
+    tmp_path: Path, rows: pd.DataFrame, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """What a build ran with goes into model.json (training.build_environment), and serving still reads it."""
+    from artemis_triage.model.metadata import ModelMetadata
+    from artemis_triage.training import ktas, nhamcs
+
+    monkeypatch.setattr(nhamcs, "data_files", lambda: {})  # the data hashes are not under test here
+    monkeypatch.setattr(ktas, "data_files", lambda: {})
+    model = small_model(rows)
+    path = tmp_path / "model.onnx"
+    export.write_onnx(model, path)
+    meta = export.metadata(model, path, {})
+    env = meta["training"]["build_environment"]
+    assert {"python", "packages", "cpu", "torch_cpu_capability", "mkl_cpu_type", "gemm_fingerprint"} <= set(
+        env
+    )
+    ModelMetadata.model_validate(json.loads(json.dumps(meta, default=export._json_default)))

@@ -12,13 +12,25 @@ import time
 
 from tqdm import tqdm
 
-from artemis_triage.training import augment, data, experiments, export, joint, ktas, nhamcs, reference, report
+from artemis_triage.training import (
+    augment,
+    data,
+    experiments,
+    export,
+    joint,
+    ktas,
+    nhamcs,
+    reference,
+    report,
+    reproducible,
+)
 from artemis_triage.training.store import Store, run_dir
 
 
 def train() -> None:
     start, cpu = time.perf_counter(), experiments.cpu_seconds()
     store = Store()
+    store.facts["build_environment"] = reproducible.build_environment()
     nh_all, k = nhamcs.load(), ktas.load()
     split = data.by_year(nh_all)
     steps = [

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from artemis_triage.training import joint, ktas, mlp, nhamcs
+from artemis_triage.training import joint, ktas, mlp, nhamcs, reproducible
 from artemis_triage.training.paths import REPO_ROOT, models_dir, sha256_of
 
 OPSET = 18
@@ -87,6 +87,9 @@ def metadata(model: joint.JointModel, onnx_path: Path, metrics: dict[str, Any]) 
         },
         "training": {
             **git_commit(),
+            # What it was built with: a rebuild agrees bit for bit only where this matches
+            # (reports/triage/REPRODUCIBILITY.md). model.json's reader ignores it (metadata.py).
+            "build_environment": reproducible.build_environment(),
             "mlp": mlp.ARTEMIS.__dict__,
             "ktas_batch_share": joint.KTAS_BATCH_SHARE,
             "ensemble_seeds": list(joint.ENSEMBLE_SEEDS),

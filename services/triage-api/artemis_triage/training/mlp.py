@@ -18,9 +18,13 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
+from artemis_triage.training import reproducible
 from artemis_triage.training.arrays import Array
 
 N_LEVELS = 5
+# Before any tensor maths: MKL's GEMM kernels chosen by ISA, not CPU vendor, so that AMD and Intel
+# CPUs with AVX-512 train the same weights (model 1.2.0 was built on the Intel path; see there).
+reproducible.use_isa_dispatch()
 # A 50-unit network gains nothing from a second intra-op thread, and on a busy 2-core machine the
 # thread pool's spin-waits made each step ~10x slower; one thread also leaves a core for others.
 torch.set_num_threads(1)
