@@ -2,6 +2,7 @@
 
     python quick_unit.py teacher REPEAT FOLD SEED   # one hard-label teacher net of a KTAS outer fold
     python quick_unit.py final                      # the shipped fit alone (no KTAS outer folds)
+    python quick_unit.py smote                      # NHAMCS SMOTE rows: Gaussian NB, paper MLP
 
 ``teacher``: builds exactly the rows of ``experiments._joint_fold`` for that fold and trains the
 net ``joint._members`` trains for that seed (no GB, no soft targets); prints its best step (to
@@ -26,13 +27,20 @@ import time
 from dataclasses import replace
 
 import numpy as np
-import torch
 
-from artemis_triage.training import data, joint, ktas, mlp, nhamcs, reproducible
+# isort: off
+# In make train's order (__main__: augment, data, experiments, ...): scikit-learn's OpenMP runtime
+# loads before torch's, so torch.set_num_threads(1) (mlp) does not cap SMOTE's neighbour search at
+# one thread. Imported the other way round, SMOTE gives other rows (REPRODUCIBILITY.md).
+from artemis_triage.training import augment, data, experiments, joint, ktas, mlp, nhamcs, reproducible  # noqa: F401
 from artemis_triage.training.paths import models_dir, reports_dir
 
+import torch  # after the training modules, see above
 
-def digest(net: torch.nn.Module) -> str:
+# isort: on
+
+
+def digest(net: "torch.nn.Module") -> str:
     h = hashlib.sha256()
     for name, value in net.state_dict().items():
         h.update(name.encode())
@@ -140,8 +148,44 @@ def final() -> None:
     )
 
 
+def smote() -> None:
+    """``experiments.nhamcs_honest``'s SMOTE rows: Gaussian NB's ECE on NHAMCS 2020 (exact float in
+    reports/triage/report.json) and the paper MLP's best step (``run.best_step`` there)."""
+    import pandas as pd
+
+    from artemis_triage.training import baselines, metrics
+
+    split = data.by_year(nhamcs.load())
+    train_val = pd.concat([split.train, split.validation], ignore_index=True)
+    _, (x_tv, x_test) = data.fit_encode(train_val, split.test)
+    xs, ys = data.smote(x_tv, data.labels(train_val))
+    nb = baselines.fit_predict_proba("gaussian_nb", xs, ys, x_test)
+    report = json.loads((reports_dir() / "report.json").read_text())
+    _, (x_tr, x_val, _x_te) = data.fit_encode(split.train, split.validation, split.test)
+    fitted = experiments.paper_mlp(
+        x_tr, data.labels(split.train), x_val, data.labels(split.validation), "paper MLP"
+    )
+    env = reproducible.build_environment()
+    print(
+        json.dumps(
+            {
+                "unit": "smote",
+                **_env(),
+                "cpus_available": env["cpus_available"],
+                "blas": [(b["kernels"], b["threads"]) for b in env["blas"]],
+                "nb_ece": metrics.expected_calibration_error(nb, data.labels(split.test)),
+                "nb_ece_1_2_0": report["results"]["nhamcs_2020"]["gaussian_nb"]["argmax"]["ece"],
+                "paper_mlp_best_step": fitted.best_step,
+                "paper_mlp_best_step_1_2_0": report["run"]["best_step"]["nhamcs/paper_mlp"],
+            }
+        )
+    )
+
+
 if __name__ == "__main__":
     if sys.argv[1] == "teacher":
         teacher(*(int(a) for a in sys.argv[2:5]))
+    elif sys.argv[1] == "smote":
+        smote()
     else:
         final()

@@ -47,3 +47,12 @@ def test_mkl_runs_its_avx512_kernels_whatever_the_vendor() -> None:
         assert own["gemm_fingerprint"] == chosen["gemm_fingerprint"]
     else:
         assert own["mkl_cpu_type"] != chosen["mkl_cpu_type"]
+
+
+def test_training_reexecutes_with_the_skylakex_blas_kernels_on_avx512_cpus() -> None:
+    avx512 = ["fma", "avx2", "avx512f", "avx512bw", "avx512dq", "avx512vl"]
+    env = reproducible.blas_environment({"OPENBLAS_CORETYPE": "Haswell", "PATH": "/bin"}, avx512)
+    assert env == {"OPENBLAS_CORETYPE": "SkylakeX", "PATH": "/bin"}
+    assert reproducible.blas_environment({"OPENBLAS_CORETYPE": "SkylakeX"}, avx512) is None  # once
+    assert reproducible.blas_environment({}, ["fma", "avx2"]) is None  # no AVX-512: left alone
+    assert reproducible.blas_environment({reproducible.OPT_OUT: "1"}, avx512) is None

@@ -7,6 +7,7 @@ SMOTE-augmented training sets to the cache.
 """
 
 import argparse
+import os
 import sys
 import time
 
@@ -30,7 +31,12 @@ from artemis_triage.training.store import Store, run_dir
 def train() -> None:
     start, cpu = time.perf_counter(), experiments.cpu_seconds()
     store = Store()
-    store.facts["build_environment"] = reproducible.build_environment()
+    store.facts["build_environment"] = env = reproducible.build_environment()
+    if env["cpus_available"] != 2:  # scikit-learn's OpenMP threads follow the CPU affinity
+        print(
+            f"make train: {env['cpus_available']} CPU(s) available; "
+            "model 1.2.0's SMOTE baselines were computed with 2"
+        )
     nh_all, k = nhamcs.load(), ktas.load()
     split = data.by_year(nh_all)
     steps = [
@@ -55,6 +61,12 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m artemis_triage.training")
     parser.add_argument("command", choices=["train", "evaluate", "augment"])
     args = parser.parse_args(argv)
+    # OpenBLAS picks its kernels when it loads, so the environment that makes training reproduce
+    # across machines (reproducible.blas_environment) needs a fresh process: re-execute once.
+    env = reproducible.blas_environment(dict(os.environ), reproducible.cpu_flags())
+    if args.command == "train" and env is not None:
+        print(f"make train: re-executing with OPENBLAS_CORETYPE={env['OPENBLAS_CORETYPE']}", flush=True)
+        os.execve(sys.executable, [sys.executable, "-m", "artemis_triage.training", "train"], env)
     if args.command == "train":
         train()
     elif args.command == "evaluate":

@@ -18,6 +18,16 @@ import ``mlp`` too). Set ``ARTEMIS_MKL_VENDOR_DISPATCH=1`` to leave MKL's own ch
 on AMD and Intel CPUs differ). Machines without AVX-512 get MKL's ``avx2`` kernels and do not
 reproduce an AVX-512 build.
 
+The scikit-learn side has the same kind of cause: SMOTE's neighbour search and the baselines run
+on OpenBLAS (numpy's and scipy's), whose kernels are chosen when the library loads, by CPU or by
+``OPENBLAS_CORETYPE``. This workplace sets ``OPENBLAS_CORETYPE=Haswell`` on some CPUs (an older
+OpenBLAS misbehaves on them), and 1.2.0's SMOTE rows were those of the ``SkylakeX`` kernels.
+``blas_environment`` is what ``python -m artemis_triage.training`` re-executes itself with on a CPU
+with AVX-512: ``OPENBLAS_CORETYPE=SkylakeX`` (those kernels need AVX-512F/BW/DQ/VL only). Those
+results also depend on how many CPUs the process may use (scikit-learn caps its OpenMP threads at
+the CPU affinity): 1.2.0 had 2, as every machine of this kind; under ``taskset -c 1`` the
+SMOTE-based baselines (not the shipped model) come out different.
+
 ``build_environment`` is what a build records (``model.json`` ``training.build_environment`` and
 the run store): package versions, CPU, torch's ATen capability, MKL's code path, and a GEMM
 fingerprint, a digest of a few fixed products of the shapes the MLPs train with, which differs
@@ -108,6 +118,32 @@ def use_isa_dispatch() -> dict[str, Any]:
     return _state
 
 
+def _avx512_core(flags: list[str]) -> bool:
+    return {"avx512f", "avx512bw", "avx512dq", "avx512vl"} <= set(flags)
+
+
+def blas_environment(environ: dict[str, str], cpu_flags: list[str]) -> dict[str, str] | None:
+    """The environment to re-execute training with, or None when ``environ`` is already it.
+
+    On an AVX-512 CPU: OpenBLAS's SkylakeX kernels, whatever the machine set (see the module
+    docstring); ``ARTEMIS_MKL_VENDOR_DISPATCH=1`` (the old behaviour) leaves the environment alone."""
+    if environ.get(OPT_OUT) == "1" or not _avx512_core(cpu_flags):
+        return None
+    if environ.get("OPENBLAS_CORETYPE") == "SkylakeX":
+        return None
+    return {**environ, "OPENBLAS_CORETYPE": "SkylakeX"}
+
+
+def cpu_flags() -> list[str]:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("flags"):
+                return line.partition(":")[2].split()
+    except OSError:
+        pass
+    return []
+
+
 def gemm_fingerprint() -> str:
     """Digest of fixed float32 products (one thread) of the MLP's training shapes, K = 256 rows
     among them: it tells MKL's kernel sets apart (see the module docstring)."""
@@ -146,6 +182,34 @@ def _cpu() -> dict[str, Any]:
     }
 
 
+def _blas() -> list[dict[str, Any]]:
+    """numpy's, scipy's and scikit-learn's thread pools: library, kernels, threads."""
+    import numpy  # noqa: F401  (loaded, so threadpoolctl sees their pools)
+    import scipy.linalg  # noqa: F401
+    import sklearn.neighbors  # noqa: F401
+    from threadpoolctl import threadpool_info
+
+    return [
+        {
+            "api": pool.get("internal_api"),
+            "library": Path(str(pool.get("filepath"))).name,
+            "version": pool.get("version"),
+            "kernels": pool.get("architecture"),
+            "threads": pool.get("num_threads"),
+        }
+        for pool in threadpool_info()
+    ]
+
+
+def _sklearn_threads() -> int:
+    """The threads scikit-learn's OpenMP loops (SMOTE's neighbour search) run with in this process:
+    capped by the CPU affinity, and by torch.set_num_threads when torch's OpenMP runtime loaded
+    first (import order: make train imports scikit-learn first)."""
+    from sklearn.utils._openmp_helpers import _openmp_effective_n_threads
+
+    return int(_openmp_effective_n_threads())
+
+
 def build_environment() -> dict[str, Any]:
     """What this process trains with: enough to tell whether two builds can agree bit for bit."""
     versions: dict[str, str | None] = {}
@@ -160,6 +224,9 @@ def build_environment() -> dict[str, Any]:
         "cpu": _cpu(),
         "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(),
         "torch_threads": torch.get_num_threads(),
+        "cpus_available": len(os.sched_getaffinity(0)),
+        "blas": _blas(),
+        "sklearn_openmp_threads": _sklearn_threads(),
         **use_isa_dispatch(),
         "gemm_fingerprint": gemm_fingerprint(),
         "env": {
