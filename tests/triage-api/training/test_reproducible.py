@@ -38,7 +38,8 @@ def test_training_records_what_it_ran_with() -> None:
 @pytest.mark.skipif(not HAS_AVX512, reason="the AVX-512 kernels need an AVX-512 CPU")
 def test_mkl_runs_its_avx512_kernels_whatever_the_vendor() -> None:
     chosen = _fresh_process({})
-    assert chosen["mkl_cpu_type"] == "7 (avx512)"
+    # 7 = MKL's avx512 path (what 1.2.0 was built on); newer Intel CPUs may get a later one (> 7)
+    assert int(str(chosen["mkl_cpu_type"]).split()[0]) >= 7
     assert str(chosen["mkl_dispatch"]).startswith("by ISA")
     # What make train ran before (MKL's choice by vendor): the same kernels only on an Intel CPU.
     own = _fresh_process({reproducible.OPT_OUT: "1"})
