@@ -103,6 +103,38 @@ def goals(report: dict[str, Any]) -> str:
     return _table(["goal", "target", "measured", "met"], rows)
 
 
+def _signed(value: float) -> str:
+    return f"{value:+.3f}"
+
+
+def _gap_sentence(dataset: str, gap: dict[str, Any]) -> str:
+    shares = "; ".join(
+        f"L{int(lvl['level'])} {_signed(lvl['f1_difference'])}"
+        f" ({_signed(lvl['share_of_macro_f1_difference'])})"
+        for lvl in gap["levels"]
+    )
+    worst = min(gap["levels"], key=lambda lvl: lvl["share_of_macro_f1_difference"])
+    rest = gap["macro_f1_difference"] - worst["share_of_macro_f1_difference"]
+    return (
+        f"* {dataset}, shipped minus {LABELS[gap['rival']]}: macro-F1 {_signed(gap['macro_f1_difference'])}."
+        f" Per level, F1 difference (share of the macro-F1 difference): {shares}. The largest share is"
+        f" level {int(worst['level'])}'s: the shipped model's argmax finds {pct(worst['recall'])} of"
+        f" level-{int(worst['level'])} rows, the baseline {pct(worst['rival_recall'])}; the other four"
+        f" levels together: {_signed(rest)}."
+    )
+
+
+def macro_f1_gap(report: dict[str, Any]) -> str:
+    """Under the goals: which levels the macro-F1 differences to the best baseline come from."""
+    lines = [
+        "Where the macro-F1 differences to the best baseline lie (argmax; macro-F1 is the mean of the"
+        " five per-level F1s, so each level's F1 difference over 5 is its share):",
+        "",
+    ]
+    lines += [_gap_sentence(dataset, gap) for dataset, gap in report["macro_f1_gap"].items()]
+    return "\n".join(lines)
+
+
 def leakage(report: dict[str, Any]) -> str:
     rows = []
     for key, r in report["leakage"].items():
@@ -540,6 +572,8 @@ def render(report: dict[str, Any]) -> str:
         "## Goals",
         "",
         goals(report),
+        "",
+        macro_f1_gap(report),
         "",
         "## Why this model ships",
         "",

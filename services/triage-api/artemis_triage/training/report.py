@@ -118,6 +118,27 @@ def goals(results: dict[str, dict[str, Any]], seconds: float, bounds: dict[str, 
     return rows
 
 
+def macro_f1_gap(results: dict[str, Any], dataset: str) -> dict[str, Any]:
+    """Where the shipped model's argmax macro-F1 differs from the best baseline's, level by level.
+
+    Macro-F1 is the plain mean of the five per-level F1s, so each level's F1 difference over 5 is
+    its exact share of the macro-F1 difference: the shares add up to it.
+    """
+    rival, _ = _best(results, dataset, "macro_f1")
+    ours, theirs = (results[model]["argmax"] for model in (SHIPPED, rival))
+    levels = [
+        {
+            "level": mine["level"],
+            "f1_difference": mine["f1"] - other["f1"],
+            "share_of_macro_f1_difference": (mine["f1"] - other["f1"]) / len(ours["per_level"]),
+            "recall": mine["recall"],
+            "rival_recall": other["recall"],
+        }
+        for mine, other in zip(ours["per_level"], theirs["per_level"], strict=True)
+    ]
+    return {"rival": rival, "macro_f1_difference": ours["macro_f1"] - theirs["macro_f1"], "levels": levels}
+
+
 def build(store: Store) -> dict[str, Any]:
     results = {NH: evaluation.dataset_results(store, NH), KT: evaluation.dataset_results(store, KT)}
     bounds = evaluation.feasibility_bounds(store)
@@ -135,6 +156,7 @@ def build(store: Store) -> dict[str, Any]:
         "complaint_mapper": evaluation.complaint_mapper(),
         "feasibility": bounds,
         "goals": goals(results, float(store.facts["seconds"]["total"]), bounds),
+        "macro_f1_gap": {dataset: macro_f1_gap(results[dataset], dataset) for dataset in (NH, KT)},
         "model_metadata": json.loads((models_dir() / "model.json").read_text()),
     }
 
