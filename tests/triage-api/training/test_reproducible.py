@@ -35,6 +35,13 @@ def test_training_records_what_it_ran_with() -> None:
     json.dumps(env)  # fits model.json as it is
 
 
+def test_thread_pools_are_listed_in_a_fixed_order() -> None:
+    """threadpoolctl lists pools in load order; model.json must not change with it."""
+    pools = reproducible.build_environment()["blas"]
+    keys = [(str(pool["api"]), str(pool["library"])) for pool in pools]
+    assert pools and keys == sorted(keys)
+
+
 @pytest.mark.skipif(not HAS_AVX512, reason="the AVX-512 kernels need an AVX-512 CPU")
 def test_mkl_runs_its_avx512_kernels_whatever_the_vendor() -> None:
     chosen = _fresh_process({})

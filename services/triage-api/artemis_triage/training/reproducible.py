@@ -183,13 +183,14 @@ def _cpu() -> dict[str, Any]:
 
 
 def _blas() -> list[dict[str, Any]]:
-    """numpy's, scipy's and scikit-learn's thread pools: library, kernels, threads."""
+    """numpy's, scipy's and scikit-learn's thread pools: library, kernels, threads; sorted, because
+    threadpoolctl lists them in load order, which varies between runs and would churn model.json."""
     import numpy  # noqa: F401  (loaded, so threadpoolctl sees their pools)
     import scipy.linalg  # noqa: F401
     import sklearn.neighbors  # noqa: F401
     from threadpoolctl import threadpool_info
 
-    return [
+    pools = [
         {
             "api": pool.get("internal_api"),
             "library": Path(str(pool.get("filepath"))).name,
@@ -199,6 +200,7 @@ def _blas() -> list[dict[str, Any]]:
         }
         for pool in threadpool_info()
     ]
+    return sorted(pools, key=lambda pool: (str(pool["api"]), str(pool["library"])))
 
 
 def _sklearn_threads() -> int:
