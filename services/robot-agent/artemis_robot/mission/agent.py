@@ -42,6 +42,7 @@ from artemis_robot.control.approach import (
     next_search,
     step,
 )
+from artemis_robot.control.pace import FrameRate, PaceConfig, paced
 from artemis_robot.localisation.dead_reckoning import DeadReckoner, Pose, gyro_bias
 from artemis_robot.localisation.victim import location_uncertainty_m, victim_position
 from artemis_robot.mission.clock import MissionClock
@@ -55,7 +56,13 @@ from artemis_robot.mission.confirm import (
 from artemis_robot.mission.encounter import ArrivalHandler, Encounter, NextSeq, Publish
 from artemis_robot.mission.watch import BodyWatch
 from artemis_robot.navigation.follow import FollowConfig, PathFollower, mark_echo
-from artemis_robot.perception.detector import PersonDetector, Sighting, region_for_bearing, snapshot_jpeg
+from artemis_robot.perception.detector import (
+    REGIONS,
+    PersonDetector,
+    Sighting,
+    region_for_bearing,
+    snapshot_jpeg,
+)
 from artemis_robot.search.coverage import CoverageMap
 from artemis_robot.search.driver import DriverConfig, SearchDriver
 from artemis_robot.search.peer_finds import PeerFinds
@@ -95,6 +102,7 @@ class AgentConfig:
     # leave a third of the error 1 s did (white noise averages as 1/sqrt(n)).
     calibrate_s: float = 3.0
     driver: DriverConfig = field(default_factory=DriverConfig)
+    pace: PaceConfig = field(default_factory=PaceConfig)  # search no faster than the camera is watched
     revisit_radius_m: float = 1.5  # a line of sight this near a reported person is that person
     ignore_given_up_s: float = 120.0  # sightings toward an abandoned approach's target, ignored this long
     confirm: ConfirmConfig = field(default_factory=ConfirmConfig)  # is a person in front on arrival
@@ -162,6 +170,9 @@ class SearchMission:
         self._fault: SensorLostError | None = None  # what the body lost, while it is lost
         self._battery_pct = 100.0  # the last charge the body told (the simulated one has none)
         self._stop = threading.Event()  # run() gives the real one
+        self.frame_rate = FrameRate(self.config.pace.smoothing)
+        self.paced_ticks = 0  # search ticks whose command the frame rate slowed
+        self.search_ticks = 0
 
     # --- the loop -------------------------------------------------------------------------
 
@@ -194,6 +205,7 @@ class SearchMission:
             return
         frame, ranged, imu = senses.frame, senses.ranged, senses.imu
         self.t = frame.t
+        self.frame_rate.frame(frame.t)
         pose = self.reckoner.update(frame.t, imu.gyro_rad_s[2], self._cmd, imu.body_velocity_m_s)
         self._observe_ground(pose, frame, ranged.range_m)
         sighting = self._look(frame, pose)
@@ -212,7 +224,7 @@ class SearchMission:
             cmd = STOP
         elif cmd is None:
             self._best = None
-            cmd = self._search_command(pose, ranged.range_m)
+            cmd = self._search_command(pose, ranged.range_m, frame.horizontal_fov_rad)
         self._cmd = cmd
         self.backend.command(cmd)
         self._track.append(PoseSample(t=utc_now(), pose=self._pose2d(pose), source="fused"))
@@ -315,12 +327,24 @@ class SearchMission:
         self.state = next_search(self.state)
         self._driver.drop_goal()
 
-    def _search_command(self, pose: Pose, range_m: float | None) -> VelocityCommand:
+    def _search_command(self, pose: Pose, range_m: float | None, fov_rad: float) -> VelocityCommand:
         cmd = self._driver.command(self.t, pose, range_m, self.coverage)
         if cmd is None:
             self.done = True
             return STOP
-        return cmd
+        gap = self.frame_rate.gap_s
+        slowed = paced(cmd, None if gap is None else gap * len(REGIONS), fov_rad, self.config.pace)
+        self.search_ticks += 1
+        if slowed != cmd:
+            if self.paced_ticks == 0:
+                log.warning(
+                    "robot %s processes %.1f frames/s: searching slower so the camera still sees "
+                    "the ground it passes",
+                    self._robot_id,
+                    1.0 / (gap or 1.0),
+                )
+            self.paced_ticks += 1
+        return slowed
 
     def _arrive(self, pose: Pose, range_m: float | None) -> None:
         reach = range_m if range_m is not None else self.config.approach.arrive_range_m
@@ -357,6 +381,7 @@ class SearchMission:
         self.handler.handle(watched, encounter, publish, self._next_seq)
         self._settle_arrival(seen, held, Found(encounter_id, (x, y), self.t))
         self.calibrate()  # still beside the victim: re-learn the wandering gyro bias
+        self.frame_rate.pause()
         self.state = next_search(self.state)
         self._driver.drop_goal()
         self._best = None

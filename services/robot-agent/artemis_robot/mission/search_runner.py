@@ -178,11 +178,16 @@ def _run_mission(
     )
     try:
         mission.run(stop)
+        gap = mission.frame_rate.gap_s
         log.info(
-            "robot %s done: %d people reached, %.0f%% covered",
+            "robot %s done: %d people reached, %.0f%% covered; last %.1f frames/s processed, "
+            "search slowed for it on %d of %d ticks",
             settings.robot_id,
             len(mission.found),
             100 * coverage.fraction_seen(),
+            0.0 if gap is None else 1.0 / gap,
+            mission.paced_ticks,
+            mission.search_ticks,
         )
         reporting.wait_for_acks(stop, exit_when_done)
     finally:
