@@ -76,7 +76,9 @@ def _start_site(processes: Processes, tmp_path: Path, scene: Path) -> tuple[int,
 
 
 def test_a_small_incident_end_to_end_is_scored(processes: Processes, tmp_path: Path) -> None:
-    scene = bind_records(generate_scene(seed=5, victims=2, width_m=12, height_m=12, rubble=1), "nhamcs2020")
+    # Four people, not two: on a slow CI host (2026-12-20) both robots passed the only two without
+    # a detection. The test is about the chain from camera to API; search rates are benchmarks'.
+    scene = bind_records(generate_scene(seed=5, victims=4, width_m=12, height_m=12, rubble=1), "nhamcs2020")
     scene.save(tmp_path / "scene.json")
     started = datetime.now(UTC)
     hub, _triage = _start_site(processes, tmp_path, tmp_path / "scene.json")
