@@ -25,7 +25,7 @@ class PaceConfig:
     # A quarter of the view per scan: a person crossing it stays inside each horizon tile for about
     # two of that tile's looks.
     turn_per_scan_fov: float = 0.25
-    travel_per_scan_m: float = 0.5  # a tenth of the detection range (AgentConfig.see_range_m)
+    travel_per_scan_m: float = 0.5  # a sixth of the camera footprint's depth (AgentConfig.see_range_m)
     smoothing: float = 0.2  # weight of the newest frame gap in the running mean
 
 

@@ -94,7 +94,10 @@ _MODES = {
 class AgentConfig:
     approach: ApproachConfig = field(default_factory=ApproachConfig)
     follow: FollowConfig = field(default_factory=FollowConfig)
-    see_range_m: float = 5.0  # camera footprint: detection is reliable out to here (bench_detection)
+    # Camera footprint: ground this near counts as seen after one look. BlazePose's recall is
+    # 0.67-0.83 at 3 m and 0.33-0.67 at 5 m (bench_detection); at 5 m the search marked 95% seen and
+    # reached 7 of 18 people in bench_pacing's scenes, at 3 m 13 of 18 (in 149 simulated s, not 81).
+    see_range_m: float = 3.0
     report_period_s: float = 1.0  # status and track batches (simulated/body time)
     # Stand still this long to learn the gyro bias: at the start, and again after every interview
     # (the body has stood still for a minute anyway). The bias wanders, and a heading dead-reckoned
