@@ -6,8 +6,8 @@ whole frame, then the three horizon tiles in turn), so the agent sees its whole 
 frames/s the camera gives. On a loaded CPU the agent keeps up with fewer, and at 3 frames/s a robot
 turning at 1 rad/s swings its view by a whole field of view within one scan: a person crosses the
 view while the detector looks at other tiles, the ground is marked seen and nobody is reported.
-That happened in CI on 2026-12-20 (a slower run: one robot covered 93% of the site and reached
-nobody, where it reached its victim in 30 s on an idle host).
+A slow CI run on 2026-12-20 looked like that (both robots marked 93% of the site seen in 51 s and
+reached nobody; idle, each reaches its victim in about 30 s), though its frame rate was not logged.
 
 So a search command is scaled down, forward speed and turn together (the same path, driven
 slower), until one scan turns the view by at most ``turn_per_scan_fov`` of its width and moves the
