@@ -42,3 +42,40 @@ def test_the_sentence_names_the_level_with_the_largest_loss_and_the_rest() -> No
     assert "L5 -0.190 (-0.038)" in text
     assert "level 5's: the shipped model's argmax finds 20.0% of level-5 rows, the baseline 40.0%" in text
     assert "the other four levels together: +0.010" in text
+
+
+def _scored(macro_f1: float, kappa: float, level_5_recall: float) -> dict[str, Any]:
+    per_level = [{"recall": 0.5}] * 4 + [{"recall": level_5_recall}]
+    return {
+        "accuracy": 0.6,
+        "macro_f1": macro_f1,
+        "quadratic_kappa": kappa,
+        "per_level": per_level,
+        "under_triage": 0.2,
+        "over_triage": 0.2,
+    }
+
+
+def test_the_prior_shift_table_sets_each_model_beside_the_best_smote_baseline() -> None:
+    results = {
+        SHIPPED: {"argmax": _scored(0.63, 0.72, 0.2)},
+        "gradient_boosting": {"argmax": _scored(0.66, 0.70, 0.4)},
+    }
+    shift = {
+        "equal_priors": _scored(0.62, 0.69, 0.6),
+        "best_macro_f1": {"t": 0.3, **_scored(0.65, 0.71, 0.45)},
+        "best_quadratic_kappa": {"t": 0.2, **_scored(0.64, 0.73, 0.4)},
+    }
+    fake = {
+        "macro_f1_gap": {d: {"rival": "gradient_boosting"} for d in ("nhamcs_2020", KT)},
+        "results": {d: results for d in ("nhamcs_2020", KT)},
+        "prior_shift": {d: {SHIPPED: shift} for d in ("nhamcs_2020", KT)},
+    }
+
+    text = markdown.prior_shift(fake)
+
+    smote_row = "| Gradient boosting + SMOTE | argmax (SMOTE: equal priors) | 60.0% | 0.660 | 0.700 | 40.0%"
+    assert text.count(smote_row) == 2
+    assert text.count("| equal priors (t = 1) | 60.0% | 0.620 | 0.690 | 60.0%") == 2
+    assert text.count("| best t for macro-F1, oracle (t = 0.30) | 60.0% | 0.650 | 0.710 | 45.0%") == 2
+    assert "(t = 0.30) 0.650, and at the best t for kappa (t = 0.20) kappa 0.730" in text

@@ -5,6 +5,8 @@ Every figure in the report comes from here, computed from the stored predictions
 """
 
 import json
+from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -13,7 +15,7 @@ import pandas as pd
 
 from artemis_shared import complaints
 from artemis_triage import features
-from artemis_triage.training import data, decision, feasibility, ktas, metrics, nhamcs
+from artemis_triage.training import balanced, data, decision, feasibility, ktas, metrics, nhamcs
 from artemis_triage.training.arrays import Array
 from artemis_triage.training.complaint_reference import REFERENCE
 from artemis_triage.training.experiments import KT, KT_LEAKY, NH, NH_LEAKY
@@ -79,6 +81,62 @@ def dataset_results(store: Store, dataset: str) -> dict[str, Any]:
     """Every model of one data set, the shipped one first."""
     models = sorted(store.models(dataset), key=lambda m: m != SHIPPED)
     return {model: model_result(store, dataset, model) for model in models}
+
+
+# Fitted without resampling or class balancing, so their argmax follows the real level frequencies
+# (the SMOTE baselines' argmax assumes equal ones; the balanced logistic regression's too).
+UNBALANCED = (
+    SHIPPED,
+    "ref_gradient_boosting",
+    "ref_gradient_boosting_no_ambulance",
+    "ref_tfidf_logistic_regression",
+    "ref_tfidf_gradient_boosting",
+)
+Predict = Callable[[float], Array]
+
+
+def _nhamcs_tempered(store: Store, models: list[str]) -> dict[str, Predict]:
+    """The prior of the pre-test years, the rows every NHAMCS model learnt from."""
+    level_prior = balanced.prior(data.labels(nhamcs.load((*nhamcs.TRAIN_YEARS, *nhamcs.VALIDATION_YEARS))))
+    probas = {m: store.get(NH, m, "proba") for m in models}
+    return {m: partial(balanced.tempered, p, level_prior) for m, p in probas.items()}
+
+
+def _ktas_tempered(y: Array, proba: Array) -> Predict:
+    """Per outer fold, the prior of that fold's training rows (its validation part included)."""
+
+    def predict(t: float) -> Array:
+        pred = np.zeros(proba.shape[:2], dtype=int)
+        for fold in data.ktas_folds(y):
+            prior = balanced.prior(y[fold.train])
+            pred[fold.repeat, fold.test] = balanced.tempered(proba[fold.repeat, fold.test], prior, t)
+        return pred
+
+    return predict
+
+
+def _prior_shift(y: Array, predict: Predict) -> dict[str, Any]:
+    """Equal priors (nothing chosen), and the oracle t for macro-F1 and for kappa (scored rows)."""
+    scored = {float(t): _score(y, predict(float(t)), None) for t in balanced.TEMPERINGS}
+    out: dict[str, Any] = {"equal_priors": scored[1.0]}
+    for key in ("macro_f1", "quadratic_kappa"):
+        t, _ = balanced.best_tempering(lambda t, key=key: float(scored[t][key]))
+        out[f"best_{key}"] = {"t": t, **scored[t]}
+    return out
+
+
+def prior_shift(store: Store) -> dict[str, Any]:
+    """The unresampled models under the SMOTE baselines' rule and in between (``balanced.py``)."""
+    nh_models = [m for m in UNBALANCED if store.has(NH, m, "proba")]
+    nh_y, kt_y = store.get(NH, "_truth", "y"), store.get(KT, "_truth", "y")
+    return {
+        NH: {m: _prior_shift(nh_y, f) for m, f in _nhamcs_tempered(store, nh_models).items()},
+        KT: {
+            m: _prior_shift(kt_y, _ktas_tempered(kt_y, store.get(KT, m, "proba")))
+            for m in UNBALANCED
+            if store.has(KT, m, "proba")
+        },
+    }
 
 
 def nurses(store: Store) -> dict[str, Any]:

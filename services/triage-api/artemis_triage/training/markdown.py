@@ -135,6 +135,59 @@ def macro_f1_gap(report: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _rule_row(model: str, rule: str, r: dict[str, Any]) -> list[str]:
+    return [
+        LABELS.get(model, model),
+        rule,
+        pct(r["accuracy"]),
+        f"{r['macro_f1']:.3f}",
+        f"{r['quadratic_kappa']:.3f}",
+        pct(r["per_level"][4]["recall"]),
+        pct(r["under_triage"]),
+        pct(r["over_triage"]),
+    ]
+
+
+def _prior_shift_sentence(report: dict[str, Any], dataset: str) -> str:
+    rival = report["macro_f1_gap"][dataset]["rival"]
+    theirs = report["results"][dataset][rival]["argmax"]
+    ours = report["prior_shift"][dataset][SHIPPED]
+    best_f1, best_kappa = ours["best_macro_f1"], ours["best_quadratic_kappa"]
+    return (
+        f"{TITLE[dataset]}: under equal priors the shipped probabilities reach macro-F1"
+        f" {ours['equal_priors']['macro_f1']:.3f}; at the best t for macro-F1 on these very rows"
+        f" (t = {best_f1['t']:.2f}) {best_f1['macro_f1']:.3f}, and at the best t for kappa"
+        f" (t = {best_kappa['t']:.2f}) kappa {best_kappa['quadratic_kappa']:.3f}."
+        f" {LABELS[rival]}, the best baseline on macro-F1: {theirs['macro_f1']:.3f} (kappa"
+        f" {theirs['quadratic_kappa']:.3f})."
+    )
+
+
+def prior_shift(report: dict[str, Any]) -> str:
+    """The unresampled models' argmax beside their prior-shifted decisions and the best SMOTE baseline."""
+    header = ["model", "rule", "exact", "macro-F1", "quad. kappa", "recall L5", "under", "over"]
+    parts = []
+    for dataset in (NH, KT):
+        rival = report["macro_f1_gap"][dataset]["rival"]
+        rows = [_rule_row(rival, "argmax (SMOTE: equal priors)", report["results"][dataset][rival]["argmax"])]
+        for model, r in report["prior_shift"][dataset].items():
+            best = r["best_macro_f1"]
+            rows += [
+                _rule_row(model, "argmax", report["results"][dataset][model]["argmax"]),
+                _rule_row(model, "equal priors (t = 1)", r["equal_priors"]),
+                _rule_row(model, f"best t for macro-F1, oracle (t = {best['t']:.2f})", best),
+            ]
+        parts += [
+            f"{TITLE[dataset]}:",
+            "",
+            _table(header, rows),
+            "",
+            _prior_shift_sentence(report, dataset),
+            "",
+        ]
+    return "\n".join(parts)
+
+
 def leakage(report: dict[str, Any]) -> str:
     rows = []
     for key, r in report["leakage"].items():
@@ -553,6 +606,19 @@ CAVEATS = """\
 """
 
 
+PRIOR_SHIFT_INTRO = """\
+### Is the macro-F1 gap in the probabilities or in the rule? (prior shift, test rows)
+
+SMOTE grows every level to the largest level's count, so a SMOTE baseline's argmax decides as if the
+five levels were equally likely. The shipped model's calibrated argmax decides under the real level
+frequencies: the most accurate rule, but it seldom names level 5. `training/balanced.py` takes the
+argmax of P(level | x) / P(level)^t, P(level) being the level frequencies of the rows the model learnt
+from (NHAMCS 2016-2019; the KTAS training fold): t = 0 is the argmax, t = 1 equal priors (nothing
+chosen). The "best t" rows pick t (0 to 1 in steps of 0.05) on the very rows they are scored on:
+an **optimistic bound** on what one prior shift can do with these probabilities, not a result. None
+of this is what triage-api serves (it serves the decision layer) or counts in the goals above."""
+
+
 def render(report: dict[str, Any]) -> str:
     parts = [
         "# Triage model evaluation (issue #3)",
@@ -575,6 +641,9 @@ def render(report: dict[str, Any]) -> str:
         "",
         macro_f1_gap(report),
         "",
+        PRIOR_SHIFT_INTRO,
+        "",
+        prior_shift(report),
         "## Why this model ships",
         "",
         _why(report),

@@ -157,6 +157,7 @@ def build(store: Store) -> dict[str, Any]:
         "feasibility": bounds,
         "goals": goals(results, float(store.facts["seconds"]["total"]), bounds),
         "macro_f1_gap": {dataset: macro_f1_gap(results[dataset], dataset) for dataset in (NH, KT)},
+        "prior_shift": evaluation.prior_shift(store),
         "model_metadata": json.loads((models_dir() / "model.json").read_text()),
     }
 
