@@ -32,6 +32,7 @@ def train() -> None:
     start, cpu = time.perf_counter(), experiments.cpu_seconds()
     store = Store()
     store.facts["build_environment"] = env = reproducible.build_environment()
+    store.facts["code"] = export.git_commit()  # the run's own commit, whichever model.json is kept
     if env["cpus_available"] != 2:  # scikit-learn's OpenMP threads follow the CPU affinity
         print(
             f"make train: {env['cpus_available']} CPU(s) available; "

@@ -33,6 +33,7 @@ LABELS = {
     "gradient_boosting": "Gradient boosting + SMOTE",
     "ref_gradient_boosting": "Ref: gradient boosting (+ambulance)",
     "ref_gradient_boosting_no_ambulance": "Ref: gradient boosting (no ambulance)",
+    "ref_gradient_boosting_robot_inputs": "Ref: gradient boosting (no ambulance, 49 complaint categories)",
     "ref_logistic_regression_balanced": "Ref: balanced logistic regression (+ambulance)",
     "ref_tfidf_logistic_regression": "Ref: TF-IDF logistic regression",
     "ref_tfidf_gradient_boosting": "Ref: TF-IDF gradient boosting",
@@ -89,6 +90,7 @@ UNBALANCED = (
     SHIPPED,
     "ref_gradient_boosting",
     "ref_gradient_boosting_no_ambulance",
+    "ref_gradient_boosting_robot_inputs",
     "ref_tfidf_logistic_regression",
     "ref_tfidf_gradient_boosting",
 )
@@ -115,12 +117,16 @@ def _ktas_tempered(y: Array, proba: Array) -> Predict:
     return predict
 
 
+def _metric_at(scored: dict[float, dict[str, Any]], key: str, t: float) -> float:
+    return float(scored[t][key])
+
+
 def _prior_shift(y: Array, predict: Predict) -> dict[str, Any]:
     """Equal priors (nothing chosen), and the oracle t for macro-F1 and for kappa (scored rows)."""
     scored = {float(t): _score(y, predict(float(t)), None) for t in balanced.TEMPERINGS}
     out: dict[str, Any] = {"equal_priors": scored[1.0]}
     for key in ("macro_f1", "quadratic_kappa"):
-        t, _ = balanced.best_tempering(lambda t, key=key: float(scored[t][key]))
+        t, _ = balanced.best_tempering(partial(_metric_at, scored, key))
         out[f"best_{key}"] = {"t": t, **scored[t]}
     return out
 

@@ -2,7 +2,9 @@
 
 NHAMCS: vitals, age, sex, pain, ambulance arrival, injury and the RFV1 3-digit group (one-hot for
 logistic regression, one categorical column for gradient boosting); gradient boosting and
-class-balanced logistic regression, train 2016-2019, test 2020, no resampling. KTAS: the same
+class-balanced logistic regression, train 2016-2019, test 2020, no resampling. Two more gradient
+boostings measure what the robot's inputs cost: without ambulance arrival, and without it on the
+49 complaint categories (``complaint_category``) instead of the RFV1 group. KTAS: the same
 inputs with a TF-IDF of the free-text complaint (at most 150 uni- and bigrams, to keep boosting
 fast) instead of a coded group, out-of-fold on the same folds as every other KTAS model. These use
 arrival by ambulance, which the robot cannot report: yardsticks, not candidates for shipping.
@@ -52,14 +54,12 @@ def _groups(frame: pd.DataFrame, vocabulary: Array) -> Array:
     return out
 
 
-def _group_codes(train: pd.DataFrame, *frames: pd.DataFrame) -> list[Array]:
-    """RFV1 group as one categorical column for gradient boosting: the 254 most frequent training
-    groups keep their own code, the rest share one (the model's limit is 255 categories)."""
-    top = train["rfv1_group"].value_counts().index[:254]
+def _group_codes(train: pd.DataFrame, *frames: pd.DataFrame, column: str = "rfv1_group") -> list[Array]:
+    """The complaint as one categorical column for gradient boosting: the 254 most frequent training
+    values keep their own code, the rest share one (the model's limit is 255 categories)."""
+    top = train[column].value_counts().index[:254]
     lookup = {group: i for i, group in enumerate(top)}
-    return [
-        np.asarray(f["rfv1_group"].map(lookup).fillna(254), dtype=float)[:, None] for f in (train, *frames)
-    ]
+    return [np.asarray(f[column].map(lookup).fillna(254), dtype=float)[:, None] for f in (train, *frames)]
 
 
 def _boosting(x: Array, y: Array, x_test: Array) -> Array:
@@ -84,12 +84,16 @@ def nhamcs(store: Store, split: data.YearSplit) -> None:
         "ref_logistic_regression_balanced",
         proba=lr.predict_proba(np.hstack([numeric_test, _groups(split.test, vocabulary)])),
     )
-    codes, codes_test = _group_codes(train, split.test)
-    # With and without ambulance arrival: the ablation behind leaving it out of the shipped model.
+    groups = _group_codes(train, split.test)
+    categories = _group_codes(train, split.test, column="complaint_category")
+    # The ablation behind the shipped model's inputs: with and without ambulance arrival, which a
+    # robot cannot report, and the RFV1 group against the 49 categories the robot's free-text
+    # complaint maps to.
     no_amb = [i for i in range(numeric.shape[1]) if i != NUMERIC.index("arrived_by_ambulance")]
-    for name, cols in (
-        ("ref_gradient_boosting", list(range(numeric.shape[1]))),
-        ("ref_gradient_boosting_no_ambulance", no_amb),
+    for name, cols, (codes, codes_test) in (
+        ("ref_gradient_boosting", list(range(numeric.shape[1])), groups),
+        ("ref_gradient_boosting_no_ambulance", no_amb, groups),
+        ("ref_gradient_boosting_robot_inputs", no_amb, categories),
     ):
         proba = _boosting(
             np.hstack([numeric[:, cols], codes]), y, np.hstack([numeric_test[:, cols], codes_test])
