@@ -39,3 +39,17 @@ def test_tempering_runs_from_the_argmax_to_equal_priors() -> None:
 def test_the_best_tempering_is_the_grid_point_with_the_highest_score_and_ties_go_to_the_smaller() -> None:
     assert balanced.best_tempering(lambda t: -((t - 0.3) ** 2)) == pytest.approx((0.3, 0.0))
     assert balanced.best_tempering(lambda t: 1.0)[0] == 0.0
+
+
+def test_the_validation_choice_shifts_toward_a_rare_level_only_as_far_as_macro_f1_gains() -> None:
+    # Ten level-4 rows and two level-5 rows; the level-5 rows carry P(5) = 0.3 against 0.6 for 4,
+    # two level-4 rows carry P(5) = 0.2. Any shift that names the level-5 rows helps macro-F1; one
+    # strong enough to name those two level-4 rows as well costs it.
+    proba = np.array([[0, 0, 0.1, 0.6, 0.3]] * 2 + [[0, 0, 0.2, 0.6, 0.2]] * 2 + [[0, 0, 0.3, 0.7, 0.0]] * 8)
+    y = np.array([5, 5] + [4] * 10)
+    level_prior = np.array([0.01, 0.1, 0.4, 0.44, 0.05])
+
+    t = balanced.choose_tempering(proba, y, level_prior)
+
+    assert balanced.tempered(proba, level_prior, t).tolist() == [5, 5] + [4] * 10
+    assert 0 < t < 1

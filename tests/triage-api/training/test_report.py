@@ -79,3 +79,33 @@ def test_the_prior_shift_table_sets_each_model_beside_the_best_smote_baseline() 
     assert text.count("| equal priors (t = 1) | 60.0% | 0.620 | 0.690 | 60.0%") == 2
     assert text.count("| best t for macro-F1, oracle (t = 0.30) | 60.0% | 0.650 | 0.710 | 45.0%") == 2
     assert "(t = 0.30) 0.650, and at the best t for kappa (t = 0.20) kappa 0.730" in text
+
+
+def test_the_validation_chosen_shift_is_its_own_bold_row_with_the_folds_range_of_t() -> None:
+    shift = {
+        "equal_priors": _scored(0.62, 0.69, 0.6),
+        "best_macro_f1": {"t": 0.3, **_scored(0.65, 0.71, 0.45)},
+        "best_quadratic_kappa": {"t": 0.2, **_scored(0.64, 0.73, 0.4)},
+    }
+    results = {
+        SHIPPED: {"argmax": _scored(0.63, 0.72, 0.2)},
+        "gradient_boosting": {"argmax": _scored(0.66, 0.7, 0.4)},
+    }
+    fake = {
+        "macro_f1_gap": {d: {"rival": "gradient_boosting"} for d in ("nhamcs_2020", KT)},
+        "results": {d: results for d in ("nhamcs_2020", KT)},
+        "prior_shift": {
+            "nhamcs_2020": {SHIPPED: shift},
+            KT: {SHIPPED: shift},
+            "validated": {
+                "nhamcs_2020": {"t": 0.45, **_scored(0.64, 0.7, 0.3)},
+                KT: {"t": 0.25, "t_min": 0.1, "t_max": 0.6, **_scored(0.645, 0.715, 0.35)},
+            },
+        },
+    }
+
+    text = markdown.prior_shift(fake)
+
+    assert "| **t chosen on validation rows (t = 0.45)** | 60.0% | 0.640 | 0.700 | 30.0%" in text
+    assert "| **t chosen on validation rows (t per fold 0.10-0.60, median 0.25)** | 60.0% | 0.645 |" in text
+    assert "With t chosen on validation rows: macro-F1 0.645, kappa 0.715." in text

@@ -11,13 +11,15 @@ probabilities or in the rule that turns them into one level. It is an analysis: 
 the decision layer (``decision.py``), not this rule.
 
 ``tempered`` moves part of the way: P(level | x) / P(level)^t, t = 0 the argmax, t = 1 equal
-priors. ``best_tempering`` picks t on the very rows it scores, so its figure is an optimistic
-bound on what any one prior shift can do with these probabilities, not a result.
+priors. ``best_tempering`` picks t on the rows it is given: on the very rows it scores that is an
+optimistic bound on what any one prior shift can do with these probabilities, not a result;
+``choose_tempering`` picks it on validation rows (``joint.fit``), which gives a result.
 """
 
 from collections.abc import Callable
 
 import numpy as np
+from sklearn.metrics import f1_score
 
 from artemis_triage.training.arrays import Array
 
@@ -48,3 +50,14 @@ def best_tempering(score: Callable[[float], float]) -> tuple[float, float]:
     scored = [(score(float(t)), -float(t)) for t in TEMPERINGS]
     value, neg_t = max(scored)
     return -neg_t, value
+
+
+def choose_tempering(proba: Array, y: Array, level_prior: Array) -> float:
+    """The t with the best macro-F1 on these (validation) rows."""
+
+    def macro_f1(t: float) -> float:
+        pred = tempered(proba, level_prior, t)
+        levels = list(range(1, LEVELS + 1))
+        return float(f1_score(y, pred, labels=levels, average="macro", zero_division=0))
+
+    return best_tempering(macro_f1)[0]

@@ -104,17 +104,36 @@ def _nhamcs_tempered(store: Store, models: list[str]) -> dict[str, Predict]:
     return {m: partial(balanced.tempered, p, level_prior) for m, p in probas.items()}
 
 
-def _ktas_tempered(y: Array, proba: Array) -> Predict:
-    """Per outer fold, the prior of that fold's training rows (its validation part included)."""
+def _ktas_tempered(y: Array, proba: Array, per_fold: dict[tuple[int, int], float] | None = None) -> Predict:
+    """Per outer fold, the prior of that fold's training rows (its validation part included); with
+    ``per_fold``, each fold's own t (chosen on its validation part) instead of the one given."""
 
     def predict(t: float) -> Array:
         pred = np.zeros(proba.shape[:2], dtype=int)
         for fold in data.ktas_folds(y):
             prior = balanced.prior(y[fold.train])
-            pred[fold.repeat, fold.test] = balanced.tempered(proba[fold.repeat, fold.test], prior, t)
+            t_fold = t if per_fold is None else per_fold[(fold.repeat, fold.fold)]
+            pred[fold.repeat, fold.test] = balanced.tempered(proba[fold.repeat, fold.test], prior, t_fold)
         return pred
 
     return predict
+
+
+def _validated(store: Store) -> dict[str, Any]:
+    """The shipped model with t chosen on validation rows (``joint.fit``): a result, not a bound."""
+    out: dict[str, Any] = {}
+    nh_t = store.facts.get("shipped", {}).get("point_rule", {}).get("nhamcs_t")
+    if nh_t is not None:
+        predict = _nhamcs_tempered(store, [SHIPPED])[SHIPPED]
+        out[NH] = {"t": nh_t, **metrics.summary(store.get(NH, "_truth", "y"), predict(nh_t))}
+    folds = store.facts.get("ktas_fold_decisions", [])
+    if folds and all("point_rule" in f for f in folds):
+        per_fold = {(f["repeat"], f["fold"]): f["point_rule"]["ktas_t"] for f in folds}
+        y = store.get(KT, "_truth", "y")
+        pred = _ktas_tempered(y, store.get(KT, SHIPPED, "proba"), per_fold)(0.0)
+        ts = sorted(per_fold.values())
+        out[KT] = {"t": float(np.median(ts)), "t_min": ts[0], "t_max": ts[-1], **_score(y, pred, None)}
+    return out
 
 
 def _metric_at(scored: dict[float, dict[str, Any]], key: str, t: float) -> float:
@@ -142,6 +161,7 @@ def prior_shift(store: Store) -> dict[str, Any]:
             for m in UNBALANCED
             if store.has(KT, m, "proba")
         },
+        "validated": _validated(store),
     }
 
 

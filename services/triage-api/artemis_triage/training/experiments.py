@@ -145,6 +145,7 @@ def _joint_fold(
         "repeat": fold.repeat,
         "fold": fold.fold,
         "temperature": model.temperature,
+        "point_rule": model.point_rule,
     }
     return fold, p, decision.decide(p, model.decision), info
 
@@ -181,5 +182,6 @@ def joint_final(store: Store, split: data.YearSplit, k: pd.DataFrame) -> joint.J
         **model.validation,
         "temperature": model.temperature,
         "bias": model.bias.tolist(),
+        "point_rule": model.point_rule,
     }
     return model

@@ -27,7 +27,7 @@ written before their runs (1.2.0: on fresh KTAS repeats, narrowly):
 ``reports/triage/experiments-distill/``.
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -35,7 +35,7 @@ import pandas as pd
 from sklearn.ensemble import HistGradientBoostingClassifier
 from threadpoolctl import threadpool_limits
 
-from artemis_triage.training import calibration, data, decision, mlp
+from artemis_triage.training import balanced, calibration, data, decision, mlp
 from artemis_triage.training.arrays import Array
 
 KTAS_BATCH_SHARE = 0.2
@@ -66,6 +66,9 @@ class JointModel:
     bias: Array
     decision: decision.Decision
     validation: dict[str, Any]
+    # The report's prior-shift analysis (balanced.py), chosen on the validation rows; not exported:
+    # triage-api serves the decision layer.
+    point_rule: dict[str, float] = field(default_factory=dict)
 
     def proba(self, frame: pd.DataFrame) -> Array:
         logits = mlp.logits(self.network, data.encode(frame, self.spec))
@@ -217,4 +220,15 @@ def fit(
         "ktas_validation_rows": len(k_val),
         "ktas_validation_rates": decision.rates(data.labels(k_val), decision.decide(k_proba, chosen)),
     }
-    return JointModel(spec, network, temperature, bias, chosen, summary)
+    nh_proba = calibration.apply(logits_val[: len(nh_val)], temperature, bias)
+    point_rule = {
+        "nhamcs_t": _tempering(nh_proba, nh_train, nh_val),
+        "ktas_t": _tempering(k_proba, k_train, k_val),
+    }
+    return JointModel(spec, network, temperature, bias, chosen, summary, point_rule)
+
+
+def _tempering(proba: Array, train: pd.DataFrame, val: pd.DataFrame) -> float:
+    """The macro-F1 prior shift on one data set's validation rows; the prior of all its fitting rows."""
+    level_prior = balanced.prior(data.labels(pd.concat([train, val], ignore_index=True)))
+    return balanced.choose_tempering(proba, data.labels(val), level_prior)

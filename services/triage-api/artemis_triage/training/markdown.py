@@ -153,14 +153,27 @@ def _prior_shift_sentence(report: dict[str, Any], dataset: str) -> str:
     theirs = report["results"][dataset][rival]["argmax"]
     ours = report["prior_shift"][dataset][SHIPPED]
     best_f1, best_kappa = ours["best_macro_f1"], ours["best_quadratic_kappa"]
+    validated = report["prior_shift"].get("validated", {}).get(dataset)
+    chosen = (
+        ""
+        if validated is None
+        else f" With t chosen on validation rows: macro-F1 {validated['macro_f1']:.3f}, kappa"
+        f" {validated['quadratic_kappa']:.3f}."
+    )
     return (
         f"{TITLE[dataset]}: under equal priors the shipped probabilities reach macro-F1"
         f" {ours['equal_priors']['macro_f1']:.3f}; at the best t for macro-F1 on these very rows"
         f" (t = {best_f1['t']:.2f}) {best_f1['macro_f1']:.3f}, and at the best t for kappa"
-        f" (t = {best_kappa['t']:.2f}) kappa {best_kappa['quadratic_kappa']:.3f}."
+        f" (t = {best_kappa['t']:.2f}) kappa {best_kappa['quadratic_kappa']:.3f}.{chosen}"
         f" {LABELS[rival]}, the best baseline on macro-F1: {theirs['macro_f1']:.3f} (kappa"
         f" {theirs['quadratic_kappa']:.3f})."
     )
+
+
+def _t_range(validated: dict[str, Any]) -> str:
+    if "t_min" not in validated:
+        return f"t = {validated['t']:.2f}"
+    return f"t per fold {validated['t_min']:.2f}-{validated['t_max']:.2f}, median {validated['t']:.2f}"
 
 
 def prior_shift(report: dict[str, Any]) -> str:
@@ -177,6 +190,11 @@ def prior_shift(report: dict[str, Any]) -> str:
                 _rule_row(model, "equal priors (t = 1)", r["equal_priors"]),
                 _rule_row(model, f"best t for macro-F1, oracle (t = {best['t']:.2f})", best),
             ]
+            validated = report["prior_shift"].get("validated", {}).get(dataset)
+            if model == SHIPPED and validated is not None:
+                rows.append(
+                    _rule_row(model, f"**t chosen on validation rows ({_t_range(validated)})**", validated)
+                )
         parts += [
             f"{TITLE[dataset]}:",
             "",
@@ -624,8 +642,10 @@ frequencies: the most accurate rule, but it seldom names level 5. `training/bala
 argmax of P(level | x) / P(level)^t, P(level) being the level frequencies of the rows the model learnt
 from (NHAMCS 2016-2019; the KTAS training fold): t = 0 is the argmax, t = 1 equal priors (nothing
 chosen). The "best t" rows pick t (0 to 1 in steps of 0.05) on the very rows they are scored on:
-an **optimistic bound** on what one prior shift can do with these probabilities, not a result. None
-of this is what triage-api serves (it serves the decision layer) or counts in the goals above."""
+an **optimistic bound** on what one prior shift can do with these probabilities, not a result. The
+bold row is a result: t chosen by `joint.fit` for macro-F1 on the validation rows (NHAMCS 2019 for
+the shipped weights; each KTAS outer fold's validation part), like the decision thresholds. None of
+this is what triage-api serves (it serves the decision layer) or counts in the goals above."""
 
 
 def _run_code(report: dict[str, Any]) -> dict[str, Any]:
