@@ -644,8 +644,9 @@ from (NHAMCS 2016-2019; the KTAS training fold): t = 0 is the argmax, t = 1 equa
 chosen). The "best t" rows pick t (0 to 1 in steps of 0.05) on the very rows they are scored on:
 an **optimistic bound** on what one prior shift can do with these probabilities, not a result. The
 bold row is a result: t chosen by `joint.fit` for macro-F1 on the validation rows (NHAMCS 2019 for
-the shipped weights; each KTAS outer fold's validation part), like the decision thresholds. None of
-this is what triage-api serves (it serves the decision layer) or counts in the goals above."""
+the shipped weights; each KTAS outer fold's validation part), like the decision thresholds; it was
+added after the oracle rows had been seen, though nothing in its rule comes from the test rows. None
+of this is what triage-api serves (it serves the decision layer) or counts in the goals above."""
 
 
 def _run_code(report: dict[str, Any]) -> dict[str, Any]:
