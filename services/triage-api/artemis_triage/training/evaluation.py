@@ -104,19 +104,20 @@ def _nhamcs_tempered(store: Store, models: list[str]) -> dict[str, Predict]:
     return {m: partial(balanced.tempered, p, level_prior) for m, p in probas.items()}
 
 
-def _ktas_tempered(y: Array, proba: Array, per_fold: dict[tuple[int, int], float] | None = None) -> Predict:
-    """Per outer fold, the prior of that fold's training rows (its validation part included); with
-    ``per_fold``, each fold's own t (chosen on its validation part) instead of the one given."""
+def _ktas_predict(y: Array, proba: Array, t_of_fold: Callable[[data.Fold], float]) -> Array:
+    """Per outer fold, the prior of that fold's training rows (its validation part included)."""
+    pred = np.zeros(proba.shape[:2], dtype=int)
+    for fold in data.ktas_folds(y):
+        prior = balanced.prior(y[fold.train])
+        pred[fold.repeat, fold.test] = balanced.tempered(
+            proba[fold.repeat, fold.test], prior, t_of_fold(fold)
+        )
+    return pred
 
-    def predict(t: float) -> Array:
-        pred = np.zeros(proba.shape[:2], dtype=int)
-        for fold in data.ktas_folds(y):
-            prior = balanced.prior(y[fold.train])
-            t_fold = t if per_fold is None else per_fold[(fold.repeat, fold.fold)]
-            pred[fold.repeat, fold.test] = balanced.tempered(proba[fold.repeat, fold.test], prior, t_fold)
-        return pred
 
-    return predict
+def _ktas_tempered(y: Array, proba: Array) -> Predict:
+    """One t for every fold."""
+    return lambda t: _ktas_predict(y, proba, lambda _fold: t)
 
 
 def _validated(store: Store) -> dict[str, Any]:
@@ -130,7 +131,7 @@ def _validated(store: Store) -> dict[str, Any]:
     if folds and all("point_rule" in f for f in folds):
         per_fold = {(f["repeat"], f["fold"]): f["point_rule"]["ktas_t"] for f in folds}
         y = store.get(KT, "_truth", "y")
-        pred = _ktas_tempered(y, store.get(KT, SHIPPED, "proba"), per_fold)(0.0)
+        pred = _ktas_predict(y, store.get(KT, SHIPPED, "proba"), lambda f: per_fold[(f.repeat, f.fold)])
         ts = sorted(per_fold.values())
         out[KT] = {"t": float(np.median(ts)), "t_min": ts[0], "t_max": ts[-1], **_score(y, pred, None)}
     return out
