@@ -120,13 +120,12 @@ def _ktas_tempered(y: Array, proba: Array) -> Predict:
     return lambda t: _ktas_predict(y, proba, lambda _fold: t)
 
 
-def _validated(store: Store) -> dict[str, Any]:
+def _validated(store: Store, nh_shipped: Predict) -> dict[str, Any]:
     """The shipped model with t chosen on validation rows (``joint.fit``): a result, not a bound."""
     out: dict[str, Any] = {}
     nh_t = store.facts.get("shipped", {}).get("point_rule", {}).get("nhamcs_t")
     if nh_t is not None:
-        predict = _nhamcs_tempered(store, [SHIPPED])[SHIPPED]
-        out[NH] = {"t": nh_t, **metrics.summary(store.get(NH, "_truth", "y"), predict(nh_t))}
+        out[NH] = {"t": nh_t, **metrics.summary(store.get(NH, "_truth", "y"), nh_shipped(nh_t))}
     folds = store.facts.get("ktas_fold_decisions", [])
     if folds and all("point_rule" in f for f in folds):
         per_fold = {(f["repeat"], f["fold"]): f["point_rule"]["ktas_t"] for f in folds}
@@ -155,14 +154,15 @@ def prior_shift(store: Store) -> dict[str, Any]:
     """The unresampled models under the SMOTE baselines' rule and in between (``balanced.py``)."""
     nh_models = [m for m in UNBALANCED if store.has(NH, m, "proba")]
     nh_y, kt_y = store.get(NH, "_truth", "y"), store.get(KT, "_truth", "y")
+    nh_predict = _nhamcs_tempered(store, nh_models)
     return {
-        NH: {m: _prior_shift(nh_y, f) for m, f in _nhamcs_tempered(store, nh_models).items()},
+        NH: {m: _prior_shift(nh_y, f) for m, f in nh_predict.items()},
         KT: {
             m: _prior_shift(kt_y, _ktas_tempered(kt_y, store.get(KT, m, "proba")))
             for m in UNBALANCED
             if store.has(KT, m, "proba")
         },
-        "validated": _validated(store),
+        "validated": _validated(store, nh_predict[SHIPPED]),
     }
 
 
