@@ -6,7 +6,7 @@ Every figure in the report comes from here, computed from the stored predictions
 
 import json
 from collections.abc import Callable
-from functools import partial
+from functools import cache, partial
 from typing import Any
 
 import numpy as np
@@ -15,7 +15,7 @@ import pandas as pd
 
 from artemis_shared import complaints
 from artemis_triage import features
-from artemis_triage.training import balanced, data, decision, feasibility, ktas, metrics, nhamcs
+from artemis_triage.training import balanced, data, decision, feasibility, ktas, metrics, nhamcs, served
 from artemis_triage.training.arrays import Array
 from artemis_triage.training.complaint_reference import REFERENCE
 from artemis_triage.training.experiments import KT, KT_LEAKY, NH, NH_LEAKY
@@ -219,7 +219,7 @@ def leakage(store: Store) -> dict[str, Any]:
 def onnx_check(store: Store) -> dict[str, Any]:
     """Re-score NHAMCS 2020 with the exported files only (model.onnx + model.json + features.py)."""
     meta = json.loads((models_dir() / "model.json").read_text())
-    test = data.by_year(nhamcs.load()).test
+    test = _nhamcs_test()
     x = features.encode_rows(test.to_dict("records"), meta["preprocessing"])
     session = ort.InferenceSession(
         str(models_dir() / meta["onnx"]["file"]), providers=["CPUExecutionProvider"]
@@ -232,6 +232,34 @@ def onnx_check(store: Store) -> dict[str, Any]:
         "max_abs_probability_difference": float(np.abs(proba - stored).max()),
         "decisions_identical": bool(np.array_equal(decided, store.get(NH, SHIPPED, "decided"))),
         "onnx_sha256": meta["onnx"]["sha256"],
+    }
+
+
+@cache
+def _nhamcs_test() -> pd.DataFrame:
+    return data.by_year(nhamcs.load(nhamcs.TEST_YEARS)).test
+
+
+def _served_one(frame: pd.DataFrame, y: Array, decided: Array) -> dict[str, Any]:
+    if not np.array_equal(data.labels(frame), y):
+        raise ValueError("the data rows are not the stored rows: rerun make train")
+    levels = decided if decided.ndim == 2 else decided[np.newaxis]
+    acuity = np.stack([served.acuity(frame, repeat) for repeat in levels]).reshape(decided.shape)
+    return {
+        "decision": _score(y, decided, None),
+        "served": _score(y, acuity, None),
+        "raised_by_floors": float(np.mean(acuity != decided)),
+        "floors": served.floors(frame),
+    }
+
+
+def served_acuity(store: Store) -> dict[str, Any]:
+    """The shipped decision layer's levels as triage-api answers them, after its ESI floors:
+    NHAMCS 2020 (the shipped weights) and KTAS out of fold (each fold's refit)."""
+    frames = {NH: _nhamcs_test(), KT: ktas.load()}
+    return {
+        dataset: _served_one(frame, store.get(dataset, "_truth", "y"), store.get(dataset, SHIPPED, "decided"))
+        for dataset, frame in frames.items()
     }
 
 

@@ -20,7 +20,7 @@ from artemis_triage.training.paths import REPO_ROOT, models_dir, sha256_of
 
 OPSET = 18
 MODEL_NAME = "artemis-triage-joint-mlp"
-MODEL_VERSION = "1.2.0"
+MODEL_VERSION = "1.3.0"
 INPUT, OUTPUT = "features", "probabilities"
 
 
@@ -77,7 +77,8 @@ def metadata(model: joint.JointModel, onnx_path: Path, metrics: dict[str, Any]) 
             **model.decision.to_json(),
             "rule": "artemis_triage.features.decide: least urgent level k with "
             "P(level < k) <= alpha; if P(level <= 2) >= critical, level <= 2",
-            "chosen_on": "KTAS validation part of the training data",
+            "chosen_on": "KTAS validation part of the training data, each point scored as triage-api "
+            "serves it: min(level, the ESI floors of artemis_triage.rules)",
             "validation": model.validation,
         },
         "inputs_not_used": {
@@ -164,6 +165,8 @@ def model_card(meta: dict[str, Any]) -> str:
         nh_decision=_rates(m["nhamcs_2020"]["decision"]),
         kt_argmax=_rates(m["ktas_oof"]["argmax"]),
         kt_decision=_rates(m["ktas_oof"]["decision"]),
+        nh_served=_rates(m["nhamcs_2020"]["served"]),
+        kt_served=_rates(m["ktas_oof"]["served"]),
     )
 
 
@@ -184,7 +187,10 @@ One ONNX graph, `model.onnx`, opset 18: input `features`
 (n x {n_features} float32, built by `artemis_triage.features.encode` from `model.json`'s
 `preprocessing`), output `probabilities` (n x 5, calibrated). The acuity level is
 `features.decide(probabilities, model.json["decision"])`: the least urgent level k with
-P(level < k) <= alpha = {alpha}, capped at level 2 when P(level <= 2) >= {critical}.
+P(level < k) <= alpha = {alpha}, capped at level 2 when P(level <= 2) >= {critical}. triage-api
+then applies its ESI safety floors (`artemis_triage.rules`), which can only make the level more
+urgent; since 1.3.0 alpha and the guard are chosen for that served acuity, so the model's own level
+alone under-triages more than the nurses, and the served one does not.
 
 ## Data
 * NHAMCS ED public-use files (CDC/NCHS), survey years 2016-2018 for training, 2019 for validation;
@@ -205,6 +211,8 @@ medians and flagged. `ambulatory` and arrival by ambulance are not used (see `mo
 * NHAMCS 2020, shipped decision: {nh_decision}.
 * KTAS out-of-fold, most likely level: {kt_argmax}.
 * KTAS out-of-fold, shipped decision: {kt_decision}.
+* NHAMCS 2020, served (decision, then the ESI floors): {nh_served}.
+* KTAS out-of-fold, served (the operating point): {kt_served}.
 * The KTAS triage nurses on the same rows: exact 85.3%, under-triage 10.3%, over-triage 4.3%.
 
 ## Intended use

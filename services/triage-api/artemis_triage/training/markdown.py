@@ -206,6 +206,66 @@ def prior_shift(report: dict[str, Any]) -> str:
     return "\n".join(parts)
 
 
+SERVED_INTRO = """\
+## What triage-api answers: the decision layer, then the ESI floors
+
+triage-api does not serve the decision layer alone: `rules.apply_columns` caps its level wherever an
+ESI safety floor fires (issue #4; hard floors, among them an adult heart rate over 100 or breathing
+rate over 20 -> at most level 2, SpO2 under 90 or AVPU P/U -> level 1). Every other table here scores
+the model; this one scores the acuity a responder sees, computed by triage-api's own rule code on the
+same rows and decision-layer levels (`training/served.py`; nothing is fitted or chosen here). NHAMCS
+records no AVPU, so only vital-sign floors fire there.
+"""
+
+
+def _served_row(dataset: str, answer: str, s: dict[str, Any]) -> list[str]:
+    cells = [s[k] for k in ("accuracy", "under_triage", "over_triage", "recall_levels_1_2", "recall_level_1")]
+    return [
+        TITLE[dataset].split(" (")[0],
+        answer,
+        *map(pct, cells),
+        num(s["macro_f1"]),
+        num(s["quadratic_kappa"]),
+    ]
+
+
+def _served_sentence(dataset: str, r: dict[str, Any]) -> str:
+    floors, before, after = r["floors"], r["decision"], r["served"]
+    top = ", ".join(f"`{name}` {count}" for name, count in list(floors["rule_counts"].items())[:3])
+    return (
+        f"{TITLE[dataset].split(' (')[0]}: the floors cap {pct(floors['capped_at_2_or_1'])} of the rows at"
+        f" level 2 or 1 whatever the model says ({pct(floors['capped_at_1'])} at level 1; most often {top})"
+        f" and change {pct(r['raised_by_floors'])} of the answers: over-triage"
+        f" {pct(before['over_triage'])} -> {pct(after['over_triage'])}, under-triage"
+        f" {pct(before['under_triage'])} -> {pct(after['under_triage'])}, levels-1-2 recall"
+        f" {pct(before['recall_levels_1_2'])} -> {pct(after['recall_levels_1_2'])}."
+    )
+
+
+def served(report: dict[str, Any]) -> str:
+    header = [
+        "data set",
+        "answer",
+        "exact",
+        "under",
+        "over",
+        "recall L1-2",
+        "recall L1",
+        "macro-F1",
+        "quad. kappa",
+    ]
+    rows, sentences = [], []
+    for dataset in (NH, KT):
+        r = report["served"][dataset]
+        rows += [
+            _served_row(dataset, "decision layer (the model)", r["decision"]),
+            _served_row(dataset, "**served: decision layer + ESI floors**", r["served"]),
+        ]
+        sentences.append(_served_sentence(dataset, r))
+    rows.append(_served_row(KT, "KTAS triage nurses (same rows)", report["nurses"]["all"]))
+    return "\n".join([SERVED_INTRO, _table(header, rows), "", *(f"* {s}" for s in sentences)])
+
+
 def leakage(report: dict[str, Any]) -> str:
     rows = []
     for key, r in report["leakage"].items():
@@ -300,6 +360,7 @@ def _operating(s: dict[str, Any]) -> str:
 def _headline(report: dict[str, Any]) -> str:
     nh, kt = report["results"][NH][SHIPPED], report["results"][KT][SHIPPED]
     shipped, onnx, meta = report["run"]["shipped"], report["onnx_check"], report["model_metadata"]
+    served = report["served"]
     return "\n".join(
         [
             f"* **Shipped model**: `{meta['name']}` {meta['version']} — five of the paper's 4x50 ReLU "
@@ -308,10 +369,13 @@ def _headline(report: dict[str, Any]) -> str:
             "square-root class weights (no SMOTE), temperature-and-bias calibration and a "
             "decision layer, all fitted or chosen on validation rows.",
             f"* NHAMCS 2020 (the shipped weights; the year was never used before): {_quality(nh['argmax'])}. "
-            f"At the operating point (alpha {shipped['alpha']}, critical guard {shipped['critical']}): "
-            f"{_operating(nh['decision'])}.",
-            f"* KTAS out-of-fold (same recipe): {_quality(kt['argmax'])}. Operating point: "
-            f"{_operating(kt['decision'])}. Nurses on the same rows: {_operating(report['nurses']['all'])}.",
+            f"Decision layer (alpha {shipped['alpha']}, critical guard {shipped['critical']}): "
+            f"{_operating(nh['decision'])}; as served, after triage-api's ESI floors: "
+            f"{_operating(served[NH]['served'])}.",
+            f"* KTAS out-of-fold (same recipe): {_quality(kt['argmax'])}. Decision layer: "
+            f"{_operating(kt['decision'])}; as served (the operating point): "
+            f"{_operating(served[KT]['served'])}. "
+            f"Nurses on the same rows: {_operating(report['nurses']['all'])}.",
             f"* `model.onnx` re-run with onnxruntime on NHAMCS 2020 through `features.py` and `model.json` "
             f"reproduces the stored probabilities to {onnx['max_abs_probability_difference']:.1e} "
             f"(decisions identical: {onnx['decisions_identical']}).",
@@ -681,6 +745,8 @@ def render(report: dict[str, Any]) -> str:
         PRIOR_SHIFT_INTRO,
         "",
         prior_shift(report),
+        served(report),
+        "",
         "## Why this model ships",
         "",
         _why(report),

@@ -39,10 +39,12 @@ def headline(store: Store) -> dict[str, Any]:
         "ece",
     )
     out: dict[str, Any] = {}
+    served = evaluation.served_acuity(store)
     for dataset in (NH, KT):
-        result = evaluation.model_result(store, dataset, SHIPPED)
+        result = {**evaluation.model_result(store, dataset, SHIPPED), "served": served[dataset]["served"]}
         out[dataset] = {
-            kind: {k: result[kind][k] for k in keys if k in result[kind]} for kind in ("argmax", "decision")
+            kind: {k: result[kind][k] for k in keys if k in result[kind]}
+            for kind in ("argmax", "decision", "served")
         }
     return out
 
@@ -96,21 +98,26 @@ def _reachable(bounds: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def goals(results: dict[str, dict[str, Any]], seconds: float, bounds: dict[str, Any]) -> list[dict[str, Any]]:
+def goals(
+    results: dict[str, dict[str, Any]], seconds: float, bounds: dict[str, Any], served_ktas: dict[str, Any]
+) -> list[dict[str, Any]]:
+    """The issue's goals; the operating point is the acuity triage-api serves (decision layer, then
+    the ESI floors), since 1.3.0 the one its thresholds are chosen for."""
     rows: list[dict[str, Any]] = []
     for dataset in (NH, KT):
         for key in ("macro_f1", "quadratic_kappa"):
             rows += _beats(dataset, key, results[dataset])
         ece = results[dataset][SHIPPED]["argmax"]["ece"]
         rows.append({"goal": f"{dataset} ECE", "target": "< 0.05", "measured": ece, "met": ece < 0.05})
-    op = results[KT][SHIPPED]["decision"]
+    op = served_ktas["served"]
     for key, target, ok in (
         ("under_triage", "<= 0.103 (nurses)", op["under_triage"] <= 0.1034),
         ("over_triage", "<= 0.25", op["over_triage"] <= 0.25),
         ("recall_levels_1_2", ">= 0.95", op["recall_levels_1_2"] >= 0.95),
         ("accuracy", ">= 0.70 (moonshot)", op["accuracy"] >= 0.70),
     ):
-        rows.append({"goal": f"ktas operating point {key}", "target": target, "measured": op[key], "met": ok})
+        goal = f"ktas operating point (served: decision layer + ESI floors) {key}"
+        rows.append({"goal": goal, "target": target, "measured": op[key], "met": ok})
     rows.append(_reachable(bounds))
     rows.append(
         {"goal": "make train wall time (s)", "target": "< 1200", "measured": seconds, "met": seconds < 1200}
@@ -142,6 +149,7 @@ def macro_f1_gap(results: dict[str, Any], dataset: str) -> dict[str, Any]:
 def build(store: Store) -> dict[str, Any]:
     results = {NH: evaluation.dataset_results(store, NH), KT: evaluation.dataset_results(store, KT)}
     bounds = evaluation.feasibility_bounds(store)
+    served = evaluation.served_acuity(store)
     return {
         "code": git_commit(),
         "run": store.facts,
@@ -152,10 +160,11 @@ def build(store: Store) -> dict[str, Any]:
         ),
         "leakage": evaluation.leakage(store),
         "onnx_check": evaluation.onnx_check(store),
+        "served": served,
         "survey_weighted_nhamcs_2020": evaluation.survey_weighted(store),
         "complaint_mapper": evaluation.complaint_mapper(),
         "feasibility": bounds,
-        "goals": goals(results, float(store.facts["seconds"]["total"]), bounds),
+        "goals": goals(results, float(store.facts["seconds"]["total"]), bounds, served[KT]),
         "macro_f1_gap": {dataset: macro_f1_gap(results[dataset], dataset) for dataset in (NH, KT)},
         "prior_shift": evaluation.prior_shift(store),
         "model_metadata": json.loads((models_dir() / "model.json").read_text()),
