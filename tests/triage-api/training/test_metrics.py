@@ -34,19 +34,3 @@ def test_choose_respects_the_under_triage_ceiling() -> None:
     rates = decision.rates(y, decision.decide(proba, chosen))
     assert rates["under_triage"] <= 0.05
     assert decision.rates(y, decision.decide(proba, decision.Decision()))["under_triage"] > 0.05
-
-
-def test_choose_scores_the_served_acuity_when_given_the_floors() -> None:
-    # Every row looks the same to the model (30% chance of level 2); only the floors tell the
-    # urgent rows (a vital sign past a limit) from the others.
-    y = np.array([2] * 30 + [3] * 70)
-    proba = np.tile([0.0, 0.3, 0.7, 0.0, 0.0], (100, 1))
-    caps = np.where(y == 2, 2, 5)
-    alone = decision.choose(proba, y, max_under=0.05, max_over=0.25)
-    with_floors = decision.choose(proba, y, max_under=0.05, max_over=0.25, caps=caps)
-    # Alone, the only way to keep the urgent rows is to flag everyone: over-triage 70%.
-    assert decision.rates(y, np.minimum(decision.decide(proba, alone), caps))["over_triage"] == 0.7
-    # Scored as served, the floors keep the urgent rows and the model may call the rest level 3.
-    served = decision.rates(y, np.minimum(decision.decide(proba, with_floors), caps))
-    assert served == {"accuracy": 1.0, "under_triage": 0.0, "over_triage": 0.0, "recall_levels_1_2": 1.0}
-    assert decision.rates(y, decision.decide(proba, with_floors))["under_triage"] == 0.3

@@ -51,17 +51,11 @@ def rates(y: Array, pred: Array) -> dict[str, float]:
     }
 
 
-def choose(proba: Array, y: Array, max_under: float, max_over: float, caps: Array | None = None) -> Decision:
+def choose(proba: Array, y: Array, max_under: float, max_over: float) -> Decision:
     """The validation point with under-triage <= max_under and over-triage <= max_over that has
     the best levels-1-2 recall (then accuracy). When no point meets both caps, the over-triage
-    cap is relaxed in 1-point steps; the under-triage cap never is.
-
-    ``caps`` (the ESI floors' least urgent level per row, ``served.caps``) scores each point as
-    triage-api answers it, ``min(decision, caps)``: the floors already catch part of the urgent
-    rows, so thresholds chosen without them over-triage the rest for nothing."""
-    ceiling = np.full(len(y), 5) if caps is None else np.asarray(caps)
-    candidates = (Decision(a, c) for a in ALPHAS for c in CRITICALS)
-    scored = [(d, rates(y, np.minimum(decide(proba, d), ceiling))) for d in candidates]
+    cap is relaxed in 1-point steps; the under-triage cap never is."""
+    scored = [(d, rates(y, decide(proba, d))) for d in (Decision(a, c) for a in ALPHAS for c in CRITICALS)]
     cap = max_over
     while cap <= 1.0:
         ok = [

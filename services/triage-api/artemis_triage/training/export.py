@@ -20,7 +20,7 @@ from artemis_triage.training.paths import REPO_ROOT, models_dir, sha256_of
 
 OPSET = 18
 MODEL_NAME = "artemis-triage-joint-mlp"
-MODEL_VERSION = "1.3.0"
+MODEL_VERSION = "1.2.0"
 INPUT, OUTPUT = "features", "probabilities"
 
 
@@ -77,8 +77,7 @@ def metadata(model: joint.JointModel, onnx_path: Path, metrics: dict[str, Any]) 
             **model.decision.to_json(),
             "rule": "artemis_triage.features.decide: least urgent level k with "
             "P(level < k) <= alpha; if P(level <= 2) >= critical, level <= 2",
-            "chosen_on": "KTAS validation part of the training data, each point scored as triage-api "
-            "serves it: min(level, the ESI floors of artemis_triage.rules)",
+            "chosen_on": "KTAS validation part of the training data",
             "validation": model.validation,
         },
         "inputs_not_used": {
@@ -189,8 +188,8 @@ One ONNX graph, `model.onnx`, opset 18: input `features`
 `features.decide(probabilities, model.json["decision"])`: the least urgent level k with
 P(level < k) <= alpha = {alpha}, capped at level 2 when P(level <= 2) >= {critical}. triage-api
 then applies its ESI safety floors (`artemis_triage.rules`), which can only make the level more
-urgent; since 1.3.0 alpha and the guard are chosen for that served acuity, so the model's own level
-alone under-triages more than the nurses, and the served one does not.
+urgent. alpha and the guard are chosen for the model's level alone, so that it is safe where a
+vital sign was not measured and no floor can fire; the served acuity over-triages more (below).
 
 ## Data
 * NHAMCS ED public-use files (CDC/NCHS), survey years 2016-2018 for training, 2019 for validation;

@@ -35,7 +35,7 @@ import pandas as pd
 from sklearn.ensemble import HistGradientBoostingClassifier
 from threadpoolctl import threadpool_limits
 
-from artemis_triage.training import balanced, calibration, data, decision, mlp, served
+from artemis_triage.training import balanced, calibration, data, decision, mlp
 from artemis_triage.training.arrays import Array
 
 KTAS_BATCH_SHARE = 0.2
@@ -212,16 +212,13 @@ def fit(
     logits_val = mlp.logits(network, x_val)
     temperature, bias = calibration.fit(logits_val, y_val, val_w)
     k_proba = calibration.apply(logits_val[len(nh_val) :], temperature, bias)
-    k_caps = served.caps(k_val)
-    chosen = decision.choose(k_proba, data.labels(k_val), MAX_UNDER_TRIAGE, MAX_OVER_TRIAGE, k_caps)
-    k_served = np.minimum(decision.decide(k_proba, chosen), k_caps)
+    chosen = decision.choose(k_proba, data.labels(k_val), MAX_UNDER_TRIAGE, MAX_OVER_TRIAGE)
     summary = {
         "best_steps": steps,
         "teacher_best_steps": teacher_steps,
         "teacher_gb_rounds": rounds,
         "ktas_validation_rows": len(k_val),
         "ktas_validation_rates": decision.rates(data.labels(k_val), decision.decide(k_proba, chosen)),
-        "ktas_validation_served_rates": decision.rates(data.labels(k_val), k_served),
     }
     nh_proba = calibration.apply(logits_val[: len(nh_val)], temperature, bias)
     point_rule = {

@@ -373,7 +373,7 @@ def _headline(report: dict[str, Any]) -> str:
             f"{_operating(nh['decision'])}; as served, after triage-api's ESI floors: "
             f"{_operating(served[NH]['served'])}.",
             f"* KTAS out-of-fold (same recipe): {_quality(kt['argmax'])}. Decision layer: "
-            f"{_operating(kt['decision'])}; as served (the operating point): "
+            f"{_operating(kt['decision'])}; as served: "
             f"{_operating(served[KT]['served'])}. "
             f"Nurses on the same rows: {_operating(report['nurses']['all'])}.",
             f"* `model.onnx` re-run with onnxruntime on NHAMCS 2020 through `features.py` and `model.json` "

@@ -98,26 +98,21 @@ def _reachable(bounds: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def goals(
-    results: dict[str, dict[str, Any]], seconds: float, bounds: dict[str, Any], served_ktas: dict[str, Any]
-) -> list[dict[str, Any]]:
-    """The issue's goals; the operating point is the acuity triage-api serves (decision layer, then
-    the ESI floors), since 1.3.0 the one its thresholds are chosen for."""
+def goals(results: dict[str, dict[str, Any]], seconds: float, bounds: dict[str, Any]) -> list[dict[str, Any]]:
     rows: list[dict[str, Any]] = []
     for dataset in (NH, KT):
         for key in ("macro_f1", "quadratic_kappa"):
             rows += _beats(dataset, key, results[dataset])
         ece = results[dataset][SHIPPED]["argmax"]["ece"]
         rows.append({"goal": f"{dataset} ECE", "target": "< 0.05", "measured": ece, "met": ece < 0.05})
-    op = served_ktas["served"]
+    op = results[KT][SHIPPED]["decision"]
     for key, target, ok in (
         ("under_triage", "<= 0.103 (nurses)", op["under_triage"] <= 0.1034),
         ("over_triage", "<= 0.25", op["over_triage"] <= 0.25),
         ("recall_levels_1_2", ">= 0.95", op["recall_levels_1_2"] >= 0.95),
         ("accuracy", ">= 0.70 (moonshot)", op["accuracy"] >= 0.70),
     ):
-        goal = f"ktas operating point (served: decision layer + ESI floors) {key}"
-        rows.append({"goal": goal, "target": target, "measured": op[key], "met": ok})
+        rows.append({"goal": f"ktas operating point {key}", "target": target, "measured": op[key], "met": ok})
     rows.append(_reachable(bounds))
     rows.append(
         {"goal": "make train wall time (s)", "target": "< 1200", "measured": seconds, "met": seconds < 1200}
@@ -164,7 +159,7 @@ def build(store: Store) -> dict[str, Any]:
         "survey_weighted_nhamcs_2020": evaluation.survey_weighted(store),
         "complaint_mapper": evaluation.complaint_mapper(),
         "feasibility": bounds,
-        "goals": goals(results, float(store.facts["seconds"]["total"]), bounds, served[KT]),
+        "goals": goals(results, float(store.facts["seconds"]["total"]), bounds),
         "macro_f1_gap": {dataset: macro_f1_gap(results[dataset], dataset) for dataset in (NH, KT)},
         "prior_shift": evaluation.prior_shift(store),
         "model_metadata": json.loads((models_dir() / "model.json").read_text()),

@@ -47,14 +47,6 @@ def acuity(frame: pd.DataFrame, levels: Array) -> Array:
     return np.asarray(ruled.acuity, dtype=int)
 
 
-def caps(frame: pd.DataFrame) -> Array:
-    """The least urgent level the ESI floors allow for each row (5 where none fires): the served
-    acuity is ``min(decision layer, caps)``, which ``decision.choose`` uses to pick its thresholds
-    for what triage-api answers."""
-    least_urgent, _ = esi.floors(esi.Reading.of_columns(batch(frame)))
-    return least_urgent
-
-
 def floors(frame: pd.DataFrame) -> dict[str, Any]:
     """How often the ESI floors bind on these rows: the share capped at level 2 or 1, and each rule's
     count (a row can fire several)."""
