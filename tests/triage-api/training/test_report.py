@@ -6,7 +6,7 @@ import pytest
 
 from artemis_triage.training import markdown, report
 from artemis_triage.training.evaluation import SHIPPED
-from artemis_triage.training.experiments import KT
+from artemis_triage.training.experiments import KT, NH
 
 
 def _argmax(f1s: list[float], recalls: list[float]) -> dict[str, Any]:
@@ -109,3 +109,37 @@ def test_the_validation_chosen_shift_is_its_own_bold_row_with_the_folds_range_of
     assert "| **t chosen on validation rows (t = 0.45)** | 60.0% | 0.640 | 0.700 | 30.0%" in text
     assert "| **t chosen on validation rows (t per fold 0.10-0.60, median 0.25)** | 60.0% | 0.645 |" in text
     assert "With t chosen on validation rows: macro-F1 0.645, kappa 0.715." in text
+
+
+def _rates(accuracy: float, under: float, over: float, recall: float) -> dict[str, float]:
+    keys = ("accuracy", "under_triage", "over_triage", "recall_levels_1_2")
+    return {
+        **dict(zip(keys, (accuracy, under, over, recall), strict=True)),
+        "recall_level_1": 0.5,
+        "macro_f1": 0.4,
+        "quadratic_kappa": 0.5,
+    }
+
+
+def test_the_served_section_sets_the_served_acuity_beside_the_decision_layer_and_the_nurses() -> None:
+    floors = {
+        "capped_at_2_or_1": 0.264,
+        "capped_at_1": 0.047,
+        "rule_counts": {"esi_d_danger_heart_rate": 200},
+    }
+    one = {
+        "decision": _rates(0.65, 0.094, 0.254, 0.825),
+        "served": _rates(0.552, 0.069, 0.379, 0.870),
+        "raised_by_floors": 0.169,
+        "floors": floors,
+    }
+    text = markdown.served(
+        {"served": {NH: one, KT: one}, "nurses": {"all": _rates(0.853, 0.103, 0.043, 0.862)}}
+    )
+    assert (
+        "| KTAS, out-of-fold | **served: decision layer + ESI floors** | 55.2% | 6.9% | 37.9% | 87.0% |"
+        in text
+    )
+    assert "| KTAS, out-of-fold | KTAS triage nurses (same rows) | 85.3% | 10.3% | 4.3% | 86.2% |" in text
+    assert "over-triage 25.4% -> 37.9%, under-triage 9.4% -> 6.9%, levels-1-2 recall 82.5% -> 87.0%" in text
+    assert "`esi_d_danger_heart_rate` 200" in text

@@ -211,7 +211,7 @@ medians and flagged. `ambulatory` and arrival by ambulance are not used (see `mo
 * KTAS out-of-fold, most likely level: {kt_argmax}.
 * KTAS out-of-fold, shipped decision: {kt_decision}.
 * NHAMCS 2020, served (decision, then the ESI floors): {nh_served}.
-* KTAS out-of-fold, served (the operating point): {kt_served}.
+* KTAS out-of-fold, served (decision, then the ESI floors): {kt_served}.
 * The KTAS triage nurses on the same rows: exact 85.3%, under-triage 10.3%, over-triage 4.3%.
 
 ## Intended use

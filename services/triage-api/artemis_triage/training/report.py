@@ -144,7 +144,6 @@ def macro_f1_gap(results: dict[str, Any], dataset: str) -> dict[str, Any]:
 def build(store: Store) -> dict[str, Any]:
     results = {NH: evaluation.dataset_results(store, NH), KT: evaluation.dataset_results(store, KT)}
     bounds = evaluation.feasibility_bounds(store)
-    served = evaluation.served_acuity(store)
     return {
         "code": git_commit(),
         "run": store.facts,
@@ -155,7 +154,7 @@ def build(store: Store) -> dict[str, Any]:
         ),
         "leakage": evaluation.leakage(store),
         "onnx_check": evaluation.onnx_check(store),
-        "served": served,
+        "served": evaluation.served_acuity(store),
         "survey_weighted_nhamcs_2020": evaluation.survey_weighted(store),
         "complaint_mapper": evaluation.complaint_mapper(),
         "feasibility": bounds,
