@@ -218,10 +218,15 @@ records no AVPU, so only vital-sign floors fire there.
 """
 
 
+def _data_set(dataset: str) -> str:
+    """The title without its parenthesis: "NHAMCS 2020", "KTAS, out-of-fold"."""
+    return TITLE[dataset].split(" (")[0]
+
+
 def _served_row(dataset: str, answer: str, s: dict[str, Any]) -> list[str]:
     cells = [s[k] for k in ("accuracy", "under_triage", "over_triage", "recall_levels_1_2", "recall_level_1")]
     return [
-        TITLE[dataset].split(" (")[0],
+        _data_set(dataset),
         answer,
         *map(pct, cells),
         num(s["macro_f1"]),
@@ -233,7 +238,7 @@ def _served_sentence(dataset: str, r: dict[str, Any]) -> str:
     floors, before, after = r["floors"], r["decision"], r["served"]
     top = ", ".join(f"`{name}` {count}" for name, count in list(floors["rule_counts"].items())[:3])
     return (
-        f"{TITLE[dataset].split(' (')[0]}: the floors cap {pct(floors['capped_at_2_or_1'])} of the rows at"
+        f"{_data_set(dataset)}: the floors cap {pct(floors['capped_at_2_or_1'])} of the rows at"
         f" level 2 or 1 whatever the model says ({pct(floors['capped_at_1'])} at level 1; most often {top})"
         f" and change {pct(r['raised_by_floors'])} of the answers: over-triage"
         f" {pct(before['over_triage'])} -> {pct(after['over_triage'])}, under-triage"
