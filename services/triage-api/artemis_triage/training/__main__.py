@@ -11,14 +11,11 @@ import os
 import sys
 import time
 
-from tqdm import tqdm
-
 from artemis_triage.training import (
     augment,
     data,
     experiments,
     export,
-    joint,
     ktas,
     nhamcs,
     reference,
@@ -46,13 +43,9 @@ def train() -> None:
         ("leaky", lambda: experiments.leaky(store, nh_all, k)),
         ("reference_nhamcs", lambda: reference.nhamcs(store, split)),
         ("reference_ktas", lambda: reference.ktas(store, k)),
-        ("joint_out_of_fold", lambda: experiments.joint_out_of_fold(store, split, k)),
     ]
-    for name, work in tqdm(steps, desc="make train"):
-        experiments.timed(store, name, work)
-    shipped: list[joint.JointModel] = []
-    experiments.timed(store, "joint_final", lambda: shipped.append(experiments.joint_final(store, split, k)))
-    export.export(shipped[0], report.headline(store))
+    shipped = experiments.run_beside_joint(store, split, k, steps)
+    export.export(shipped, report.headline(store))
     store.facts["seconds"]["total"] = round(time.perf_counter() - start, 1)
     store.facts["cpu_seconds"]["total"] = round(experiments.cpu_seconds() - cpu, 1)
     print(f"run stored in {store.save()}; total {store.facts['seconds']['total']} s")

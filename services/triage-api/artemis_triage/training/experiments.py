@@ -6,15 +6,16 @@
   training fold only.
 * ``leaky``: the paper's protocol once per data set (z-score and SMOTE on everything, then a
   random split), so the inflation it causes is measured rather than argued.
-* ``joint_out_of_fold`` / ``joint_final``: the shipped model's recipe (``joint.py``); out-of-fold on
-  KTAS, and the shipped weights on NHAMCS 2020.
+* ``start_joint`` / ``finish_joint``: the shipped model's recipe (``joint.py``); out-of-fold on
+  KTAS, and the shipped weights on NHAMCS 2020, in worker processes beside the other experiments.
 """
 
 import multiprocessing
 import os
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -123,12 +124,12 @@ def leaky(store: Store, nh_all: pd.DataFrame, k: pd.DataFrame) -> None:
         _leaky_one(store, dataset, frame)
 
 
-JOINT_WORKERS = 2  # KTAS outer folds of the shipped recipe run in this many processes
+JOINT_WORKERS = 2  # the shipped recipe's jobs (KTAS outer folds, the shipped fit) run in this many processes
+FoldResult = tuple[data.Fold, Array, Array, dict[str, Any]]
+FinalResult = tuple[joint.JointModel, Array, dict[str, float]]
 
 
-def _joint_fold(
-    split: data.YearSplit, k: pd.DataFrame, fold: data.Fold
-) -> tuple[data.Fold, Array, Array, dict[str, Any]]:
+def _joint_fold(split: data.YearSplit, k: pd.DataFrame, fold: data.Fold) -> FoldResult:
     """The shipped recipe refitted on one outer fold; its test rows' probabilities and decisions."""
     k_train, k_val = data.inner_split(k.iloc[fold.train], seed=fold.repeat * 100 + fold.fold)
     model = joint.fit(
@@ -150,32 +151,47 @@ def _joint_fold(
     return fold, p, decision.decide(p, model.decision), info
 
 
-def joint_out_of_fold(store: Store, split: data.YearSplit, k: pd.DataFrame) -> None:
-    """Every outer fold is independent (own spec, seeds, teacher): they run in ``JOINT_WORKERS``
-    spawned processes, each single-threaded, and the results are identical to a serial run."""
-    y = data.labels(k)
+def _joint_final(split: data.YearSplit, k: pd.DataFrame) -> FinalResult:
+    """The shipped model: NHAMCS 2016-2018 + 80% of KTAS; checkpoint, calibration, thresholds on
+    NHAMCS 2019 + the other 20% of KTAS. NHAMCS 2020 is scored once, here, with these weights."""
+    start, cpu = time.perf_counter(), time.process_time()
+    k_train, k_val = data.inner_split(k, seed=data.SEED)
+    model = joint.fit(split.train, split.validation, k_train, k_val, desc="joint MLP, distilled (shipped)")
+    seconds = {"wall": time.perf_counter() - start, "cpu": time.process_time() - cpu}
+    return model, model.proba(split.test), seconds
+
+
+@dataclass
+class JointJobs:
+    """The shipped recipe's jobs, running in worker processes while the main process does the rest."""
+
+    final: "Future[FinalResult]"
+    folds: "list[Future[FoldResult]]"
+
+
+def start_joint(pool: Executor, split: data.YearSplit, k: pd.DataFrame) -> JointJobs:
+    """The shipped fit first (the longest single job), then every KTAS outer fold. Each job is
+    independent (own spec, seeds, teacher) and single-threaded: a serial run gives the same bits."""
+    final = pool.submit(_joint_final, split, k)
+    return JointJobs(final, [pool.submit(_joint_fold, split, k, f) for f in data.ktas_folds(data.labels(k))])
+
+
+def finish_joint(store: Store, jobs: JointJobs, k: pd.DataFrame) -> joint.JointModel:
+    """Wait for the jobs and store what they computed; the shipped model for the export."""
     proba = np.zeros((data.KTAS_REPEATS, len(k), 5))
     decided = np.zeros((data.KTAS_REPEATS, len(k)), dtype=int)
     decisions = []
-    folds = list(data.ktas_folds(y))
-    with ProcessPoolExecutor(JOINT_WORKERS, mp_context=multiprocessing.get_context("spawn")) as pool:
-        jobs = [pool.submit(_joint_fold, split, k, fold) for fold in folds]
-        for job in tqdm(as_completed(jobs), total=len(jobs), desc="KTAS folds (shipped recipe)", leave=False):
-            fold, p, d, info = job.result()
-            proba[fold.repeat, fold.test] = p
-            decided[fold.repeat, fold.test] = d
-            decisions.append(info)
+    for job in tqdm(
+        as_completed(jobs.folds), total=len(jobs.folds), desc="KTAS folds (shipped recipe)", leave=False
+    ):
+        fold, p, d, info = job.result()
+        proba[fold.repeat, fold.test] = p
+        decided[fold.repeat, fold.test] = d
+        decisions.append(info)
     decisions.sort(key=lambda r: (r["repeat"], r["fold"]))
     store.put(KT, "artemis_joint_mlp", proba=proba, decided=decided)
     store.facts["ktas_fold_decisions"] = decisions
-
-
-def joint_final(store: Store, split: data.YearSplit, k: pd.DataFrame) -> joint.JointModel:
-    """The shipped model: NHAMCS 2016-2018 + 80% of KTAS; checkpoint, calibration, thresholds on
-    NHAMCS 2019 + the other 20% of KTAS. NHAMCS 2020 is scored once, here, with these weights."""
-    k_train, k_val = data.inner_split(k, seed=data.SEED)
-    model = joint.fit(split.train, split.validation, k_train, k_val, desc="joint MLP, distilled (shipped)")
-    p = model.proba(split.test)
+    model, p, seconds = jobs.final.result()
     store.put(NH, "artemis_joint_mlp", proba=p, decided=decision.decide(p, model.decision))
     store.facts["shipped"] = {
         **model.decision.to_json(),
@@ -184,4 +200,32 @@ def joint_final(store: Store, split: data.YearSplit, k: pd.DataFrame) -> joint.J
         "bias": model.bias.tolist(),
         "point_rule": model.point_rule,
     }
+    store.facts.setdefault("seconds", {})["joint_final (in a worker)"] = round(seconds["wall"], 1)
+    store.facts.setdefault("cpu_seconds", {})["joint_final (in a worker)"] = round(seconds["cpu"], 1)
     return model
+
+
+def run_beside_joint(
+    store: Store, split: data.YearSplit, k: pd.DataFrame, steps: list[tuple[str, Callable[[], None]]]
+) -> joint.JointModel:
+    """Every step in this process while the shipped recipe's jobs run in ``JOINT_WORKERS`` spawned
+    processes: the cores are busy throughout, not only while the folds run (issue #3's 20 minutes)."""
+    start, cpu = time.perf_counter(), _children_cpu_seconds()
+    with ProcessPoolExecutor(JOINT_WORKERS, mp_context=multiprocessing.get_context("spawn")) as pool:
+        try:
+            jobs = start_joint(pool, split, k)
+            for name, work in tqdm(steps, desc="make train"):
+                timed(store, name, work)
+            model = finish_joint(store, jobs, k)
+        except BaseException:  # a failed step or Ctrl-C: don't leave ten minutes of folds to run out
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+    name = "shipped recipe: KTAS folds + shipped fit (workers)"
+    store.facts["seconds"][name] = round(time.perf_counter() - start, 1)
+    store.facts["cpu_seconds"][name] = round(_children_cpu_seconds() - cpu, 1)
+    return model
+
+
+def _children_cpu_seconds() -> float:
+    t = os.times()  # finished (waited-for) children only: the pool's workers once it has shut down
+    return t.children_user + t.children_system

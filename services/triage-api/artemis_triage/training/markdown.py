@@ -405,8 +405,11 @@ def _timings(report: dict[str, Any]) -> str:
         for name, seconds in report["run"]["seconds"].items()
     ]
     note = (
-        "Wall time on a 2-core machine shared with other work; CPU time is this process's user + "
-        "system time over both cores (random forest and boosting use two threads)."
+        "Wall time on a 2-core machine shared with other work; CPU time is user + system time over "
+        "both cores (random forest and boosting use two threads). Since 2026-12-20 the shipped "
+        "recipe's jobs (the KTAS folds and the shipped fit) run in two worker processes beside the "
+        "other steps, so those steps' wall times include sharing the cores with them; the workers' "
+        "row is their own CPU time, and the steps' rows are the main process's."
     )
     return note + "\n\n" + _table(["step of make train", "wall time", "CPU time"], rows)
 

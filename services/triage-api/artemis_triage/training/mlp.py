@@ -83,6 +83,34 @@ class Calibrated(nn.Module):
         return torch.softmax(self.net(x) / self.temperature + self.bias, dim=1)
 
 
+class Adamax:
+    """torch.optim.Adamax (no maximize, no complex, not capturable) in a bare loop: the same tensor
+    operations in the same order, so the same weights bit for bit (tested), without the optimiser
+    framework's per-step bookkeeping, which was a third of a 4x50 net's step on one CPU thread."""
+
+    def __init__(self, params: list[nn.Parameter], lr: float, weight_decay: float):
+        self.params, self.lr, self.weight_decay = params, lr, weight_decay
+        self.beta1, self.beta2, self.eps = 0.9, 0.999, 1e-8  # torch's defaults, as the paper used
+        self.steps = 0.0  # a float, as torch keeps it: the bias correction is the same double
+        self.exp_avg = [torch.zeros_like(p, memory_format=torch.preserve_format) for p in params]
+        self.exp_inf = [torch.zeros_like(p, memory_format=torch.preserve_format) for p in params]
+
+    def zero_grad(self) -> None:
+        for param in self.params:
+            param.grad = None
+
+    @torch.no_grad()
+    def step(self) -> None:
+        self.steps += 1.0
+        step_size = self.lr / (1 - self.beta1**self.steps)
+        for param, exp_avg, exp_inf in zip(self.params, self.exp_avg, self.exp_inf, strict=True):
+            assert param.grad is not None
+            grad = param.grad.add(param, alpha=self.weight_decay) if self.weight_decay else param.grad
+            exp_avg.lerp_(grad, 1 - self.beta1)
+            torch.maximum(exp_inf.mul_(self.beta2), grad.abs().add_(self.eps), out=exp_inf)
+            param.addcdiv_(exp_avg, exp_inf, value=-step_size)
+
+
 @dataclass
 class Fitted:
     net: nn.Sequential
@@ -129,10 +157,7 @@ def train(
     """
     torch.manual_seed(config.seed)
     net = build(x.shape[1], config)
-    # foreach=False: for a net this small the per-tensor loop beats the fused one on one CPU thread.
-    optimiser = torch.optim.Adamax(
-        net.parameters(), lr=config.lr, weight_decay=config.weight_decay, foreach=False
-    )
+    optimiser = Adamax(list(net.parameters()), lr=config.lr, weight_decay=config.weight_decay)
     cw = None if class_weight is None else torch.tensor(class_weight, dtype=torch.float32)
     loss_fn = nn.CrossEntropyLoss(weight=cw)
     xt, yt = torch.from_numpy(x.astype(np.float32)), torch.from_numpy(y.astype(np.int64) - 1)
