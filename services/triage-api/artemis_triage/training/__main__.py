@@ -44,7 +44,7 @@ def train() -> None:
         ("reference_nhamcs", lambda: reference.nhamcs(store, split)),
         ("reference_ktas", lambda: reference.ktas(store, k)),
     ]
-    shipped = experiments.run_beside_joint(store, split, k, steps)
+    shipped = experiments.run_then_joint(store, split, k, steps)
     export.export(shipped, report.headline(store))
     store.facts["seconds"]["total"] = round(time.perf_counter() - start, 1)
     store.facts["cpu_seconds"]["total"] = round(experiments.cpu_seconds() - cpu, 1)

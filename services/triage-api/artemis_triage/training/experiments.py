@@ -7,7 +7,7 @@
 * ``leaky``: the paper's protocol once per data set (z-score and SMOTE on everything, then a
   random split), so the inflation it causes is measured rather than argued.
 * ``start_joint`` / ``finish_joint``: the shipped model's recipe (``joint.py``); out-of-fold on
-  KTAS, and the shipped weights on NHAMCS 2020, in worker processes beside the other experiments.
+  KTAS, and the shipped weights on NHAMCS 2020, in worker processes after the other experiments.
 """
 
 import multiprocessing
@@ -163,14 +163,14 @@ def _joint_final(split: data.YearSplit, k: pd.DataFrame) -> FinalResult:
 
 @dataclass
 class JointJobs:
-    """The shipped recipe's jobs, running in worker processes while the main process does the rest."""
+    """The shipped recipe's jobs, running in worker processes."""
 
     final: "Future[FinalResult]"
     folds: "list[Future[FoldResult]]"
 
 
 def start_joint(pool: Executor, split: data.YearSplit, k: pd.DataFrame) -> JointJobs:
-    """The shipped fit first (the longest single job), then every KTAS outer fold. Each job is
+    """The shipped fit first (as long as the longest fold), then every KTAS outer fold. Each job is
     independent (own spec, seeds, teacher) and single-threaded: a serial run gives the same bits."""
     final = pool.submit(_joint_final, split, k)
     return JointJobs(final, [pool.submit(_joint_fold, split, k, f) for f in data.ktas_folds(data.labels(k))])
@@ -205,22 +205,24 @@ def finish_joint(store: Store, jobs: JointJobs, k: pd.DataFrame) -> joint.JointM
     return model
 
 
-def run_beside_joint(
+def run_then_joint(
     store: Store, split: data.YearSplit, k: pd.DataFrame, steps: list[tuple[str, Callable[[], None]]]
 ) -> joint.JointModel:
-    """Every step in this process while the shipped recipe's jobs run in ``JOINT_WORKERS`` spawned
-    processes: the cores are busy throughout, not only while the folds run (issue #3's 20 minutes)."""
+    """Every step in this process, then the shipped recipe's jobs (the shipped fit and the KTAS
+    folds) in ``JOINT_WORKERS`` spawned processes; the shipped model for the export.
+
+    Not side by side: the steps' two-thread OpenMP and BLAS loops spin while they wait, and beside
+    one busy process a step took 3.7x its wall time and 2.4x its CPU (2026-12-20, REPRODUCIBILITY.md)."""
+    for name, work in tqdm(steps, desc="make train"):
+        timed(store, name, work)
     start, cpu = time.perf_counter(), _children_cpu_seconds()
     with ProcessPoolExecutor(JOINT_WORKERS, mp_context=multiprocessing.get_context("spawn")) as pool:
         try:
-            jobs = start_joint(pool, split, k)
-            for name, work in tqdm(steps, desc="make train"):
-                timed(store, name, work)
-            model = finish_joint(store, jobs, k)
-        except BaseException:  # a failed step or Ctrl-C: don't leave ten minutes of folds to run out
+            model = finish_joint(store, start_joint(pool, split, k), k)
+        except BaseException:  # a failed job or Ctrl-C: don't leave ten minutes of folds to run out
             pool.shutdown(wait=False, cancel_futures=True)
             raise
-    name = "shipped recipe: KTAS folds + shipped fit (workers)"
+    name = "shipped recipe: shipped fit + KTAS folds (workers)"
     store.facts["seconds"][name] = round(time.perf_counter() - start, 1)
     store.facts["cpu_seconds"][name] = round(_children_cpu_seconds() - cpu, 1)
     return model

@@ -407,9 +407,8 @@ def _timings(report: dict[str, Any]) -> str:
     note = (
         "Wall time on a 2-core machine shared with other work; CPU time is user + system time over "
         "both cores (random forest and boosting use two threads). Since 2026-12-20 the shipped "
-        "recipe's jobs (the KTAS folds and the shipped fit) run in two worker processes beside the "
-        "other steps, so those steps' wall times include sharing the cores with them; the workers' "
-        "row is their own CPU time, and the steps' rows are the main process's."
+        "fit runs in the two worker processes with the KTAS folds of the shipped recipe, after the "
+        "other steps; the workers' row is their CPU time, the other rows the main process's."
     )
     return note + "\n\n" + _table(["step of make train", "wall time", "CPU time"], rows)
 
