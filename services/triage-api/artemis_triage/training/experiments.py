@@ -200,8 +200,7 @@ def finish_joint(store: Store, jobs: JointJobs, k: pd.DataFrame) -> joint.JointM
         "bias": model.bias.tolist(),
         "point_rule": model.point_rule,
     }
-    store.facts.setdefault("seconds", {})["joint_final (in a worker)"] = round(seconds["wall"], 1)
-    store.facts.setdefault("cpu_seconds", {})["joint_final (in a worker)"] = round(seconds["cpu"], 1)
+    store.facts["shipped_fit_seconds"] = {name: round(value, 1) for name, value in seconds.items()}
     return model
 
 
@@ -225,6 +224,9 @@ def run_then_joint(
     name = "shipped recipe: shipped fit + KTAS folds (workers)"
     store.facts["seconds"][name] = round(time.perf_counter() - start, 1)
     store.facts["cpu_seconds"][name] = round(_children_cpu_seconds() - cpu, 1)
+    of_which = "of which the shipped fit (one worker)"
+    store.facts["seconds"][of_which] = store.facts["shipped_fit_seconds"]["wall"]
+    store.facts["cpu_seconds"][of_which] = store.facts["shipped_fit_seconds"]["cpu"]
     return model
 
 
