@@ -8,7 +8,7 @@
 net ``joint._members`` trains for that seed (no GB, no soft targets); prints its best step (to
 compare with ``ktas_fold_decisions[..]["teacher_best_steps"]`` in reports/triage/report.json, the
 1.2.0 build) and a digest of its weights (to compare two environments with each other).
-``final``: ``experiments.joint_final``'s ``joint.fit``, then every weight of the five student nets
+``final``: ``experiments._joint_final``'s ``joint.fit``, then every weight of the five student nets
 against the initializers of services/triage-api/models/model.onnx (the shipped file), plus the
 steps, GB rounds and calibration against model.json.
 
