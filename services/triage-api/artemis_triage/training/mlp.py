@@ -86,7 +86,7 @@ class Calibrated(nn.Module):
 class Adamax:
     """torch.optim.Adamax (no maximize, no complex, not capturable) in a bare loop: the same tensor
     operations in the same order, so the same weights bit for bit (tested), without the optimiser
-    framework's per-step bookkeeping, which was a third of a 4x50 net's step on one CPU thread."""
+    framework's per-step bookkeeping (the shipped fit: 132 s instead of 137 s on one CPU thread)."""
 
     def __init__(self, params: list[nn.Parameter], lr: float, weight_decay: float):
         self.params, self.lr, self.weight_decay = params, lr, weight_decay
