@@ -176,8 +176,9 @@ def start_joint(pool: Executor, split: data.YearSplit, k: pd.DataFrame) -> Joint
     return JointJobs(final, [pool.submit(_joint_fold, split, k, f) for f in data.ktas_folds(data.labels(k))])
 
 
-def finish_joint(store: Store, jobs: JointJobs, k: pd.DataFrame) -> joint.JointModel:
-    """Wait for the jobs and store what they computed; the shipped model for the export."""
+def finish_joint(store: Store, jobs: JointJobs, k: pd.DataFrame) -> FinalResult:
+    """Wait for the jobs and store what they computed; the shipped model (for the export), its
+    NHAMCS 2020 probabilities and the shipped fit's own seconds."""
     proba = np.zeros((data.KTAS_REPEATS, len(k), 5))
     decided = np.zeros((data.KTAS_REPEATS, len(k)), dtype=int)
     decisions = []
@@ -200,8 +201,7 @@ def finish_joint(store: Store, jobs: JointJobs, k: pd.DataFrame) -> joint.JointM
         "bias": model.bias.tolist(),
         "point_rule": model.point_rule,
     }
-    store.facts["shipped_fit_seconds"] = {name: round(value, 1) for name, value in seconds.items()}
-    return model
+    return model, p, seconds
 
 
 def run_then_joint(
@@ -217,7 +217,7 @@ def run_then_joint(
     start, cpu = time.perf_counter(), _children_cpu_seconds()
     with ProcessPoolExecutor(JOINT_WORKERS, mp_context=multiprocessing.get_context("spawn")) as pool:
         try:
-            model = finish_joint(store, start_joint(pool, split, k), k)
+            model, _, seconds = finish_joint(store, start_joint(pool, split, k), k)
         except BaseException:  # a failed job or Ctrl-C: don't leave ten minutes of folds to run out
             pool.shutdown(wait=False, cancel_futures=True)
             raise
@@ -225,8 +225,8 @@ def run_then_joint(
     store.facts["seconds"][name] = round(time.perf_counter() - start, 1)
     store.facts["cpu_seconds"][name] = round(_children_cpu_seconds() - cpu, 1)
     of_which = "of which the shipped fit (one worker)"
-    store.facts["seconds"][of_which] = store.facts["shipped_fit_seconds"]["wall"]
-    store.facts["cpu_seconds"][of_which] = store.facts["shipped_fit_seconds"]["cpu"]
+    store.facts["seconds"][of_which] = round(seconds["wall"], 1)
+    store.facts["cpu_seconds"][of_which] = round(seconds["cpu"], 1)
     return model
 
 
