@@ -19,6 +19,9 @@ x-robot: &robot
     dockerfile: sim/Dockerfile
   profiles: ["sim"]
   restart: unless-stopped
+  # On SIGTERM a robot ends an interview at the next question, reports and waits up to 3 s for the
+  # hub's ack (ARTEMIS_ROBOT_STOP_FLUSH_S): more than Docker's default 10 s before SIGKILL.
+  stop_grace_period: 30s
   depends_on:
     zenoh:
       condition: service_started

@@ -33,29 +33,50 @@ def _wait_http(url: str, timeout_s: float) -> bool:
 
 
 class Fleet:
-    """Child processes started in order and stopped in reverse."""
+    """Child processes started in order and stopped in reverse, a group at a time: the robots end
+    their interviews and hand the hub their last reports while the world and the hub still run.
 
-    def __init__(self, log_dir: Path) -> None:
+    Each child has a session of its own, so a Ctrl-C at the terminal reaches only this supervisor,
+    which then stops the children in that order (a terminal's SIGINT would hit them all at once).
+    """
+
+    def __init__(self, log_dir: Path, stop_timeout_s: float = 30.0) -> None:
         self._log_dir = log_dir
-        self._children: list[tuple[str, subprocess.Popen[bytes]]] = []
+        self._stop_timeout_s = stop_timeout_s
+        self._children: list[tuple[str, str, subprocess.Popen[bytes]]] = []  # group, name, process
 
-    def start(self, name: str, argv: list[str], env: dict[str, str]) -> None:
+    def start(self, name: str, argv: list[str], env: dict[str, str], group: str | None = None) -> None:
         log = (self._log_dir / f"{name}.log").open("ab")
-        child = subprocess.Popen(argv, env={**os.environ, **env}, stdout=log, stderr=subprocess.STDOUT)
-        self._children.append((name, child))
+        child = subprocess.Popen(
+            argv,
+            env={**os.environ, **env},
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
+        self._children.append((group or name, name, child))
+
+    def process(self, name: str) -> subprocess.Popen[bytes]:
+        return next(child for _group, n, child in self._children if n == name)
 
     def dead(self) -> list[str]:
-        return [name for name, child in self._children if child.poll() is not None]
+        return [name for _group, name, child in self._children if child.poll() is not None]
 
     def stop(self) -> None:
-        for _name, child in reversed(self._children):
+        for group in reversed(dict.fromkeys(group for group, _name, _child in self._children)):
+            self._stop_group([child for g, _name, child in self._children if g == group])
+
+    def _stop_group(self, children: list[subprocess.Popen[bytes]]) -> None:
+        for child in children:
             if child.poll() is None:
                 child.terminate()
-        for _name, child in reversed(self._children):
+        deadline = time.monotonic() + self._stop_timeout_s
+        for child in children:
             try:
-                child.wait(timeout=10)
+                child.wait(timeout=max(0.0, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:
                 child.kill()
+                child.wait()
 
 
 def _parse(argv: list[str] | None) -> argparse.Namespace:
@@ -163,6 +184,7 @@ def _start_robots(
                 "ARTEMIS_ROBOT_START_Y_M": str(y),
                 "ARTEMIS_ROBOT_START_YAW_RAD": str(yaw),
             },
+            group="robots",
         )
 
 

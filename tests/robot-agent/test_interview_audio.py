@@ -60,11 +60,23 @@ def victim(responsive: bool, walks: bool = False) -> SceneVictim:
     )
 
 
-def assess(backend: Any, whisper: Any, pacing: Pacing, script: tuple[Any, ...] = SCRIPT) -> Sink:
+def assess(
+    backend: Any,
+    whisper: Any,
+    pacing: Pacing,
+    script: tuple[Any, ...] = SCRIPT,
+    stop_after: int | None = None,  # the robot is told to stop after this many exchanges
+) -> Sink:
     sink = Sink()
     sink.encounter = encounter()
     vitals = SimVitalsSensor(lambda _e: RECORD, NoiseModel(vital_failure_p=0.0, sensor_failure_p=0.0))
-    handler = Assessment("inc", whisper, vitals, pose_probe=backend.pose_probe, script=script, pacing=pacing)
+
+    def stopping() -> bool:
+        return stop_after is not None and len(sink.of(Transcript)) >= stop_after
+
+    handler = Assessment(
+        "inc", whisper, vitals, pose_probe=backend.pose_probe, script=script, pacing=pacing, stopping=stopping
+    )
     handler.handle(backend, sink.encounter, sink.publish, sink.next_seq)
     return sink
 
@@ -145,6 +157,21 @@ def test_a_dead_speaker_still_reports_the_victim_with_vitals_and_an_unknown_ment
     (report,) = sink.of(VictimReport)
     assert report.location == SitePoint(x_m=4.0, y_m=1.0) and report.vitals == sink.of(VitalsReading)
     assert report.mental_status is None and report.ambulatory is None  # not "unresponsive": unknown
+
+
+def test_a_robot_stopped_mid_interview_reports_what_it_heard_and_no_responsiveness_verdict(
+    whisper: Any, talking_backend: Any, pacing: Pacing
+) -> None:
+    backend = talking_backend(VictimVoice(victim(responsive=True)).reply)
+    sink = assess(backend, whisper, pacing, stop_after=2)  # asked "can you hear me", then the complaint
+    (report,) = sink.of(VictimReport)
+    assert [t.question_id for t in sink.of(Transcript)] == [q.question_id for q in SCRIPT[:2]]
+    assert report.complaint is not None and report.complaint.category == "limb_injury"
+    assert report.age_years is None and report.pain_0_10 is None  # never asked
+    assert report.mental_status is None and report.follows_commands is None  # unknown, not judged
+    assert report.ambulatory is None
+    assert report.vitals == sink.of(VitalsReading) and len(report.vitals) == 1  # still read
+    assert backend.said[-1].startswith("Thank you")
 
 
 def test_build_assessment_wires_the_scene_sensor_and_the_configured_engine(

@@ -103,6 +103,22 @@ def test_nothing_more_is_asked_past_the_time_budget() -> None:
     assert interview.prompt(30.0) is None and interview.outcome.timed_out
 
 
+def test_an_interview_cut_short_keeps_its_answers_and_asks_nothing_more() -> None:
+    interview = Interview(SCRIPT)
+    interview.hear(said("yes I can hear you"))
+    interview.cut_short()
+    assert interview.prompt(0.0) is None and interview.outcome.cut_short
+    assert [e.heard.text for e in interview.outcome.exchanges] == ["yes I can hear you"]
+    assert not interview.outcome.timed_out
+
+
+def test_cutting_short_an_interview_already_over_changes_nothing() -> None:
+    interview = Interview((WALK,))
+    interview.hear(said("yes"))
+    interview.cut_short()
+    assert not interview.outcome.cut_short and interview.outcome.answers == {"walk": True}
+
+
 def test_hearing_after_the_end_is_an_error() -> None:
     interview = Interview((WALK,))
     interview.hear(said("yes"))

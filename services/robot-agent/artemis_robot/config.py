@@ -41,6 +41,12 @@ class RobotSettings(BaseSettings):
     resend_after_s: float = Field(default=2.0, gt=0, description="first retry of an unacked message")
     resend_max_s: float = Field(default=30.0, gt=0, description="retry back-off cap")
     outbox_max_messages: int = Field(default=100_000, ge=100, description="bounds the outbox on disk")
+    stop_flush_s: float = Field(
+        default=3.0,
+        ge=0,
+        le=60,
+        description="on stop, wait this long for the hub to acknowledge what is pending",
+    )
     # The search mission (issue #6): search -> approach -> arrived -> next in the simulated world.
     mission: Literal["scripted", "search"] = Field(default="scripted", description="scripted or search")
     sim_endpoint: str = Field(default="tcp/127.0.0.1:7450", description="the world process's Zenoh endpoint")

@@ -42,6 +42,7 @@ class InterviewOutcome:
     exchanges: list[Exchange] = field(default_factory=list)
     command_obeyed: bool | None = None  # None: no command given or the camera could not tell
     timed_out: bool = False
+    cut_short: bool = False  # the robot was told to stop before the last question
 
     @property
     def spoke(self) -> bool:
@@ -87,6 +88,12 @@ class Interview:
             self.outcome.timed_out = True
             return None
         return Prompt(question, self._attempt, self._wording(question))
+
+    def cut_short(self) -> None:
+        """End the interview now, keeping what was heard (the robot is being stopped)."""
+        if self.current is not None:
+            self.outcome.cut_short = True
+            self._index = len(self._script)
 
     def _wording(self, question: Question) -> str:
         if self._attempt == 1 or self._last is None:

@@ -47,9 +47,15 @@ def run_interview(
     pose_probe: PoseProbe | None = None,
     on_exchange: Callable[[Exchange], None] = lambda _e: None,
     pacing: Pacing = REAL_TIME,
+    stopping: Callable[[], bool] = lambda: False,
 ) -> InterviewOutcome:
+    """Ask until the script ends, its time budget runs out or ``stopping()`` (checked before each
+    question, so a robot being shut down leaves within one exchange, not the whole budget)."""
     started = pacing.clock()
     while (prompt := interview.prompt(pacing.clock() - started)) is not None:
+        if stopping():
+            interview.cut_short()
+            break
         command = prompt.question.kind is AnswerKind.COMMAND
         before = _look(backend, pose_probe) if command else None
         _say(backend, prompt.wording, pacing)

@@ -77,8 +77,10 @@ class Assessment:
         script: tuple[Question, ...] = SCRIPT,
         max_interview_s: float = 150.0,
         pacing: Pacing = REAL_TIME,
+        stopping: Callable[[], bool] = lambda: False,
     ) -> None:
         self._incident_id = incident_id
+        self._stopping = stopping
         self._recognizer = recognizer
         self._vitals = vitals
         self._pose_probe = pose_probe
@@ -119,6 +121,7 @@ class Assessment:
                 pose_probe=self._pose_probe,
                 on_exchange=on_exchange,
                 pacing=self._pacing,
+                stopping=self._stopping,
             )
         except Exception:  # a dead speaker or microphone must not cost the victim their report
             log.exception("the interview of %s failed; reporting without it", encounter.encounter_id)
@@ -218,18 +221,26 @@ def _oriented(outcome: InterviewOutcome) -> bool:
 
 def _interview_fields(outcome: InterviewOutcome | None) -> dict[str, Any]:
     """What the interview tells the report; nothing at all when it could not be held (a failed
-    speaker or microphone says nothing about the victim, least of all that they are unresponsive)."""
+    speaker or microphone says nothing about the victim, least of all that they are unresponsive).
+    An interview cut short gives its answers but no verdict on responsiveness: it may have stopped
+    before the questions that tell "does not answer" from "was not asked yet"."""
     if outcome is None:
         return {}
-    status = judge(outcome.spoke, outcome.command_obeyed, _oriented(outcome))
     pain = _number(outcome, "pain")
-    return {
+    heard = {
         "complaint": _complaint(outcome),
+        "age_years": _number(outcome, "age"),
+        "pain_0_10": None if pain is None else round(pain),
+    }
+    if outcome.cut_short:
+        walk = outcome.answers.get("walk")
+        return {**heard, "ambulatory": walk if isinstance(walk, bool) else None}
+    status = judge(outcome.spoke, outcome.command_obeyed, _oriented(outcome))
+    return {
+        **heard,
         "mental_status": status.mental_status,
         "follows_commands": status.follows_commands,
         "ambulatory": _ambulatory(outcome, status.mental_status),
-        "age_years": _number(outcome, "age"),
-        "pain_0_10": None if pain is None else round(pain),
     }
 
 
@@ -260,6 +271,7 @@ def build_assessment(
     pacing: Pacing = REAL_TIME,
     stt: SttSettings | None = None,
     truth: TruthLookup | None = None,
+    stopping: Callable[[], bool] = lambda: False,
 ) -> Assessment:
     """The handler as the agent uses it: STT from ARTEMIS_ROBOT_STT_* settings, the sim's vitals
     sensor when a scene is given (a real sensor is passed as ``vitals``), BlazePose for the command.
@@ -272,4 +284,5 @@ def build_assessment(
         vitals,
         pose_probe=None if detector is None else pose_probe_from(detector),
         pacing=pacing,
+        stopping=stopping,
     )

@@ -48,12 +48,16 @@ def make_planner(name: str, width: float, height: float, stop_fraction: float, s
     return FarthestPointPlanner(stop_fraction=stop_fraction)
 
 
-def _assessment(settings: RobotSettings, backend: ZenohSimBackend, detector: PersonDetector) -> Assessment:
+def _assessment(
+    settings: RobotSettings, backend: ZenohSimBackend, detector: PersonDetector, stop: threading.Event
+) -> Assessment:
     """Issue #7: interview, vitals (the sim sensor reads the record of whom the world says the robot
     is beside), responsiveness."""
     scene = Scene.load(settings.scene) if settings.scene else None
     truth = record_beside(scene, backend.victim_in_front) if scene else None
-    return build_assessment(settings.incident_id, scene=scene, detector=detector, truth=truth)
+    return build_assessment(
+        settings.incident_id, scene=scene, detector=detector, truth=truth, stopping=stop.is_set
+    )
 
 
 def run_search(
@@ -86,7 +90,7 @@ def _search_on_go1(
         settings,
         reporting,
         body,
-        lambda detector: build_assessment(settings.incident_id, detector=detector),
+        lambda detector: build_assessment(settings.incident_id, detector=detector, stopping=stop.is_set),
         site,
         stop,
         exit_when_done,
@@ -109,7 +113,7 @@ def _search(
             reporting,
             backend,
             # Issue #7: interview, vitals (the sim sensor reads the scene's records), responsiveness.
-            lambda detector: _assessment(settings, backend, detector),
+            lambda detector: _assessment(settings, backend, detector, stop),
             _Site(width, height, horizontal_fov_rad(), "in the simulated world"),
             stop,
             exit_when_done,

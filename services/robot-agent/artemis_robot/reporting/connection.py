@@ -2,6 +2,7 @@
 
 import logging
 import threading
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -50,9 +51,18 @@ def open_reporting(settings: RobotSettings) -> Iterator[Reporting]:
     try:
         yield Reporting(outbox, session, link)
     finally:
+        _flush(outbox, settings.stop_flush_s)
         log.info(
             "robot %s stopping; %d messages still unacknowledged", settings.robot_id, outbox.pending_count()
         )
         link.stop()
         close_session(session)
         outbox.close()
+
+
+def _flush(outbox: Outbox, within_s: float) -> None:
+    """Give the link a moment to deliver the last report (a robot stopped just after an interview):
+    what stays unacknowledged is kept in the outbox and sent at the next start."""
+    deadline = time.monotonic() + within_s
+    while outbox.pending_count() > 0 and time.monotonic() < deadline:
+        time.sleep(0.1)
