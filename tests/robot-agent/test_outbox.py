@@ -1,10 +1,12 @@
 """The outbox keeps every message until acknowledged, across restarts, within its bound."""
 
+import threading
 from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
+from artemis_robot.reporting.connection import flush_pending
 from artemis_robot.reporting.link import retry_delay
 from artemis_robot.reporting.outbox import Outbox, OutboxFullError
 from artemis_shared.keys import decode_message
@@ -67,17 +69,13 @@ def test_retry_delay_backs_off_exponentially_to_a_cap() -> None:
 def test_a_stopping_robot_waits_for_the_hub_to_acknowledge_its_last_messages(
     tmp_path: Path, status_factory: Callable[..., RobotStatus]
 ) -> None:
-    import threading
-
-    from artemis_robot.reporting.connection import _flush
-
     outbox = Outbox(tmp_path / "o.sqlite", 100)
     for seq in range(3):
         outbox.put(status_factory(seq))
     hub = threading.Timer(0.3, outbox.acknowledge, args=([0, 1, 2],))  # the acks arrive while stopping
     hub.start()
-    _flush(outbox, within_s=30.0)
-    assert outbox.pending_count() == 0  # checked before the timer is joined: _flush waited for it
+    flush_pending(outbox, within_s=30.0)
+    assert outbox.pending_count() == 0  # checked before the timer is joined: flush_pending waited for it
     hub.join()
     outbox.close()
 
@@ -85,11 +83,9 @@ def test_a_stopping_robot_waits_for_the_hub_to_acknowledge_its_last_messages(
 def test_a_stopping_robot_keeps_what_the_hub_never_acknowledged(
     tmp_path: Path, status_factory: Callable[..., RobotStatus]
 ) -> None:
-    from artemis_robot.reporting.connection import _flush
-
     outbox = Outbox(tmp_path / "o.sqlite", 100)
     outbox.put(status_factory(0))
-    _flush(outbox, within_s=0.2)  # no hub: gives up after its grace
+    flush_pending(outbox, within_s=0.2)  # no hub: gives up after its grace
     outbox.close()
     reopened = Outbox(tmp_path / "o.sqlite", 100)
     assert reopened.pending_count() == 1  # sent at the next start

@@ -51,7 +51,7 @@ def open_reporting(settings: RobotSettings) -> Iterator[Reporting]:
     try:
         yield Reporting(outbox, session, link)
     finally:
-        _flush(outbox, settings.stop_flush_s)
+        flush_pending(outbox, settings.stop_flush_s)
         log.info(
             "robot %s stopping; %d messages still unacknowledged", settings.robot_id, outbox.pending_count()
         )
@@ -60,7 +60,7 @@ def open_reporting(settings: RobotSettings) -> Iterator[Reporting]:
         outbox.close()
 
 
-def _flush(outbox: Outbox, within_s: float) -> None:
+def flush_pending(outbox: Outbox, within_s: float) -> None:
     """Give the link a moment to deliver the last report (a robot stopped just after an interview):
     what stays unacknowledged is kept in the outbox and sent at the next start."""
     deadline = time.monotonic() + within_s
