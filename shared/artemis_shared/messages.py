@@ -106,6 +106,16 @@ class MentalStatus(StrEnum):
     UNRESPONSIVE = "unresponsive"
 
 
+class InterviewStatus(StrEnum):
+    """How far the robot's interview got. Anything short of COMPLETED means some questions were
+    never asked, so an unknown answer is "not asked", not "did not answer": a responder asks in person."""
+
+    COMPLETED = "completed"  # the script ran to its end (a silent victim ends it early, by design)
+    TIMED_OUT = "timed_out"  # the time budget ran out before the last question
+    CUT_SHORT = "cut_short"  # the robot was stopped mid-interview: no verdict on responsiveness
+    NOT_HELD = "not_held"  # no interview (speaker or microphone failed, or no voice): no verdict
+
+
 # --- status and track ---------------------------------------------------------------------
 
 
@@ -285,6 +295,7 @@ class VictimReport(RobotMessage):
     vitals: list[VitalsReading] = Field(default_factory=list, max_length=50)
     transcripts: list[Transcript] = Field(default_factory=list, max_length=50)
     complaint: ChiefComplaint | None = None
+    interview: InterviewStatus | None = None  # None: from a robot older than this field
     mental_status: MentalStatus | None = None
     follows_commands: bool | None = None
     ambulatory: bool | None = None

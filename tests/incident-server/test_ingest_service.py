@@ -13,7 +13,8 @@ from artemis_hub.ingest.service import store_batch
 from artemis_hub.observation.models import DetectionRecord, VitalsRecord
 from artemis_hub.robot.models import Robot, RobotMessageRecord
 from artemis_hub.victim.models import Victim, VictimState
-from artemis_shared.messages import RobotMessage, RobotStatus, Snapshot
+from artemis_hub.victim.service import summary
+from artemis_shared.messages import InterviewStatus, RobotMessage, RobotStatus, Snapshot
 
 
 def _count(factory: sessionmaker[Session], model: type) -> int:
@@ -131,3 +132,28 @@ def test_the_log_keeps_a_message_as_it_arrived_but_never_its_snapshot_bytes(
     logged = _logged(session_factory)
     assert logged["r1:4"] == json.loads(as_sent)  # no message_id, the robot's own offset: as sent
     assert logged["r1:5"] == json.loads(sighting.model_dump_json(exclude={"snapshot": {"jpeg"}}))
+
+
+def _interview_of_live_victim(factory: sessionmaker[Session]) -> InterviewStatus | None:
+    with factory() as session:
+        (victim,) = session.scalars(select(Victim).where(Victim.merged_into_id.is_(None))).all()
+        return summary(session, victim).interview
+
+
+def test_a_cut_interview_is_shown_until_another_robot_completes_one(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _store(session_factory, [report("r1", "a", 1, 10.0, 10.0, interview=InterviewStatus.CUT_SHORT)])
+    assert _interview_of_live_victim(session_factory) is InterviewStatus.CUT_SHORT
+    _store(session_factory, [report("r2", "b", 1, 10.5, 10.0, interview=InterviewStatus.COMPLETED)])
+    assert _interview_of_live_victim(session_factory) is InterviewStatus.COMPLETED
+    # A later robot that could not hold its interview takes nothing away from the finished one.
+    _store(session_factory, [report("r3", "c", 1, 10.0, 10.5, interview=InterviewStatus.NOT_HELD)])
+    assert _interview_of_live_victim(session_factory) is InterviewStatus.COMPLETED
+
+
+def test_a_report_without_the_interview_field_leaves_it_unknown(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _store(session_factory, [report("r1", "a", 1, 10.0, 10.0)])
+    assert _interview_of_live_victim(session_factory) is None

@@ -10,6 +10,7 @@ from artemis_robot.mission.encounter import Encounter
 from artemis_robot.vitals.noise import NoiseModel
 from artemis_robot.vitals.sensor import SimVitalsSensor
 from artemis_shared.messages import (
+    InterviewStatus,
     MentalStatus,
     PersonDetection,
     Pose2D,
@@ -66,6 +67,7 @@ def assess(
     pacing: Pacing,
     script: tuple[Any, ...] = SCRIPT,
     stop_after: int | None = None,  # the robot is told to stop after this many exchanges
+    max_interview_s: float = 150.0,
 ) -> Sink:
     sink = Sink()
     sink.encounter = encounter()
@@ -75,8 +77,9 @@ def assess(
         return stop_after is not None and len(sink.of(Transcript)) >= stop_after
 
     handler = Assessment(
-        "inc", whisper, vitals, pose_probe=backend.pose_probe, script=script, pacing=pacing, stopping=stopping
-    )
+        "inc", whisper, vitals, pose_probe=backend.pose_probe, script=script,
+        max_interview_s=max_interview_s, pacing=pacing, stopping=stopping,
+    )  # fmt: skip
     handler.handle(backend, sink.encounter, sink.publish, sink.next_seq)
     return sink
 
@@ -91,7 +94,7 @@ def test_a_talking_victim_is_interviewed_and_reported(
     assert report.age_years == 67
     assert report.pain_0_10 == 8  # the simulator's pain for acuity 2
     assert report.mental_status is MentalStatus.ALERT and report.follows_commands is True
-    assert report.ambulatory is False
+    assert report.ambulatory is False and report.interview is InterviewStatus.COMPLETED
     assert (
         report.location == SitePoint(x_m=4.0, y_m=1.0)
         and sink.encounter is not None
@@ -115,6 +118,7 @@ def test_an_unresponsive_victim_is_asked_again_then_given_a_command(
     (report,) = sink.of(VictimReport)
     assert report.mental_status is MentalStatus.UNRESPONSIVE and report.follows_commands is False
     assert report.ambulatory is False and report.complaint is None and report.age_years is None
+    assert report.interview is InterviewStatus.COMPLETED  # silence ends the script, by design
     asked = [t.question_id for t in sink.of(Transcript)]
     assert asked == ["hear_me", "hear_me.2", "hear_me.3", "raise_arm"]
     assert not any(t.responded for t in sink.of(Transcript))
@@ -157,6 +161,7 @@ def test_a_dead_speaker_still_reports_the_victim_with_vitals_and_an_unknown_ment
     (report,) = sink.of(VictimReport)
     assert report.location == SitePoint(x_m=4.0, y_m=1.0) and report.vitals == sink.of(VitalsReading)
     assert report.mental_status is None and report.ambulatory is None  # not "unresponsive": unknown
+    assert report.interview is InterviewStatus.NOT_HELD
 
 
 def test_a_robot_stopped_mid_interview_reports_what_it_heard_and_no_responsiveness_verdict(
@@ -169,9 +174,20 @@ def test_a_robot_stopped_mid_interview_reports_what_it_heard_and_no_responsivene
     assert report.complaint is not None and report.complaint.category == "limb_injury"
     assert report.age_years is None and report.pain_0_10 is None  # never asked
     assert report.mental_status is None and report.follows_commands is None  # unknown, not judged
-    assert report.ambulatory is None
+    assert report.ambulatory is None and report.interview is InterviewStatus.CUT_SHORT
     assert report.vitals == sink.of(VitalsReading) and len(report.vitals) == 1  # still read
     assert backend.said[-1].startswith("Thank you")
+
+
+def test_an_interview_past_its_time_budget_says_so_in_the_report(
+    whisper: Any, talking_backend: Any, pacing: Pacing
+) -> None:
+    backend = talking_backend(VictimVoice(victim(responsive=True)).reply)
+    sink = assess(backend, whisper, pacing, max_interview_s=1.0)  # over after the first exchange
+    (report,) = sink.of(VictimReport)
+    assert [t.question_id for t in sink.of(Transcript)] == ["hear_me"]
+    assert report.interview is InterviewStatus.TIMED_OUT
+    assert report.age_years is None and report.pain_0_10 is None  # never asked
 
 
 def test_build_assessment_wires_the_scene_sensor_and_the_configured_engine(

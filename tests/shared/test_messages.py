@@ -96,6 +96,7 @@ def every_message() -> list[RobotMessage]:
             vitals=[_vitals()],
             transcripts=[_transcript()],
             complaint=ChiefComplaint(text="my chest hurts", category="chest_pain", confidence=0.9),
+            interview="completed",
             mental_status="alert",
             follows_commands=True,
             ambulatory=False,
@@ -216,6 +217,13 @@ def test_a_report_cannot_bundle_another_persons_vitals() -> None:
     with pytest.raises(ValidationError, match="belongs to another encounter"):
         VictimReport(
             **BASE, seq=10, encounter_id="go1-a-e1", location=SitePoint(x_m=0, y_m=0), vitals=[other]
+        )
+
+
+def test_an_unknown_interview_status_is_refused_naming_the_field() -> None:
+    with pytest.raises(ValidationError, match=r"interview\n.*'completed', 'timed_out', 'cut_short'"):
+        VictimReport(
+            **BASE, seq=11, encounter_id="go1-a-e1", location=SitePoint(x_m=0, y_m=0), interview="partial"
         )
 
 

@@ -23,6 +23,7 @@ from helpers.processes import Processes, free_port, get_json, wait_until
 from artemis_shared.messages import (
     AbsentReason,
     ChiefComplaint,
+    InterviewStatus,
     Measurement,
     MentalStatus,
     PersonDetection,
@@ -196,6 +197,7 @@ class Site:
         complaint: str | None = None,
         heart_rate: float | None = None,
         snapshot: bool = False,
+        interview: InterviewStatus | None = None,
     ) -> int:
         """A robot's report of one person (detection, vitals, interview); returns the hub's victim id."""
         at = utc_now() - timedelta(seconds=ago_s)
@@ -252,7 +254,11 @@ class Site:
             complaint=ChiefComplaint(text=complaint) if complaint else None,
             vitals=vitals,
             transcripts=transcripts,
-            mental_status=MentalStatus.ALERT if complaint else None,
+            interview=interview,
+            # A cut interview gives no verdict on responsiveness (as the robot reports it).
+            mental_status=MentalStatus.ALERT
+            if complaint and interview is not InterviewStatus.CUT_SHORT
+            else None,
         )
         parts += [*vitals, *transcripts, report]
         self.ingest(*parts)

@@ -12,7 +12,7 @@ import pytest
 from helpers.hub import RESPONDER
 from helpers.processes import wait_until
 
-from artemis_shared.messages import Measurement, VitalsReading
+from artemis_shared.messages import InterviewStatus, Measurement, VitalsReading
 
 pytestmark = [pytest.mark.browser, pytest.mark.e2e, pytest.mark.timeout(90)]
 
@@ -323,3 +323,31 @@ def test_a_merge_is_undone_from_the_victim_it_was_merged_into(
     assert site.victim_detail(twin)["merged_into_id"] is None
     merges = [m for m in site.victim_detail(seeded.c)["merges"] if m["absorbed_id"] == twin]
     assert merges and all(m["undone_at"] is not None for m in merges)
+
+
+def test_an_interview_cut_short_is_flagged_in_the_list_and_the_detail(
+    site: Any, seeded: Seeded, new_page: Any, shoot: Any
+) -> None:
+    # The robot was stopped after the complaint: what it heard stands, the rest was never asked.
+    cut = site.victim("r1", "gina", 16, 6, complaint="my arm hurts", interview=InterviewStatus.CUT_SHORT)
+    done = site.victim("r1", "hank", 6, 16, complaint="my knee hurts", interview=InterviewStatus.COMPLETED)
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    row = page.locator(f'.victim-row[data-victim-id="{cut}"]')
+    row.locator(".row-what", has_text="my arm hurts · interview cut short").wait_for()
+    assert "interview" not in page.locator(f'.victim-row[data-victim-id="{done}"] .row-what').inner_text()
+
+    row.click()
+    detail = page.locator("#detail")
+    warning = detail.locator("[data-testid=interview-incomplete]")
+    warning.wait_for()
+    assert warning.inner_text().startswith("Interview cut short: a “—” below may never have been asked")
+    assert detail.locator('dt:text-is("Interview") + dd').inner_text().startswith("Cut short")
+    assert detail.locator('dt:text-is("Mental status") + dd').inner_text() == "—"
+    warning.scroll_into_view_if_needed()
+    shoot(page, "10-interview-cut-short-1280x800")
+
+    page.click(f'.victim-row[data-victim-id="{done}"]')
+    detail.locator('dt:text-is("Interview") + dd', has_text="Completed").wait_for()
+    assert detail.locator("[data-testid=interview-incomplete]").count() == 0
+    assert detail.locator('dt:text-is("Mental status") + dd').inner_text() == "alert"

@@ -10,6 +10,7 @@ from sqlalchemy.orm import Mapped, mapped_column, relationship
 
 from artemis_hub.database.core import Base, UtcDateTime
 from artemis_hub.observation.models import Observation
+from artemis_shared.messages import InterviewStatus
 from artemis_shared.triage import MciCategory
 
 
@@ -159,6 +160,7 @@ class VictimSummary(BaseModel):
     complaint: str | None
     complaint_category: str | None
     mental_status: str | None
+    interview: InterviewStatus | None  # the best any robot got: "completed" if one finished
     snapshot_url: str | None
     merged_into_id: int | None
 

@@ -27,6 +27,7 @@ from artemis_hub.victim.models import (
     VictimSummary,
     VitalsRead,
 )
+from artemis_shared.messages import InterviewStatus
 from artemis_shared.timeutil import utc_now
 from artemis_shared.triage import TriageRequest
 
@@ -56,17 +57,31 @@ def inputs_changed(victim: Victim) -> None:
     victim.updated_at = max(victim.updated_at, utc_now())
 
 
+def _reports(victim: Victim) -> list[dict[str, Any]]:
+    """The robots' reports on this victim, oldest first."""
+    reports = (o.report for o in victim.observations if o.report)
+    return sorted(reports, key=lambda r: str(r["created_at"]))
+
+
 def latest_report_fields(victim: Victim) -> dict[str, Any]:
     """Each interview field from the newest report that has it."""
-    reports = sorted((o.report for o in victim.observations if o.report), key=lambda r: str(r["created_at"]))
     fields: dict[str, Any] = {}
-    for report in reports:
+    for report in _reports(victim):
         fields |= {k: report[k] for k in _REPORT_INPUTS if report.get(k) is not None}
         complaint = report.get("complaint") or {}
         if complaint.get("text"):
             fields["chief_complaint"] = complaint["text"]
             fields["complaint_category"] = complaint.get("category")
     return fields
+
+
+def interview_status(victim: Victim) -> InterviewStatus | None:
+    """How far the interviews of this victim got: "completed" when any robot finished one (its
+    answers stand), else the newest report's status, so an unasked question is shown as unasked."""
+    known = [InterviewStatus(r["interview"]) for r in _reports(victim) if r.get("interview")]
+    if InterviewStatus.COMPLETED in known:
+        return InterviewStatus.COMPLETED
+    return known[-1] if known else None
 
 
 def triage_request(session: Session, victim: Victim) -> TriageRequest | None:
@@ -123,6 +138,7 @@ def summarise(victim: Victim, snapshot_url: str | None) -> VictimSummary:
         complaint=report.get("chief_complaint"),
         complaint_category=report.get("complaint_category"),
         mental_status=report.get("mental_status"),
+        interview=interview_status(victim),
         snapshot_url=snapshot_url,
         merged_into_id=victim.merged_into_id,
     )

@@ -29,6 +29,7 @@ from artemis_shared.limits import VITAL_LIMITS
 from artemis_shared.messages import (
     AbsentReason,
     ChiefComplaint,
+    InterviewStatus,
     Landmark,
     Measurement,
     MentalStatus,
@@ -219,15 +220,22 @@ def _oriented(outcome: InterviewOutcome) -> bool:
     return named + sum(numbers) >= 2
 
 
+def _interview_status(outcome: InterviewOutcome) -> InterviewStatus:
+    if outcome.cut_short:
+        return InterviewStatus.CUT_SHORT
+    return InterviewStatus.TIMED_OUT if outcome.timed_out else InterviewStatus.COMPLETED
+
+
 def _interview_fields(outcome: InterviewOutcome | None) -> dict[str, Any]:
     """What the interview tells the report; nothing at all when it could not be held (a failed
     speaker or microphone says nothing about the victim, least of all that they are unresponsive).
     An interview cut short gives its answers but no verdict on responsiveness: it may have stopped
     before the questions that tell "does not answer" from "was not asked yet"."""
     if outcome is None:
-        return {}
+        return {"interview": InterviewStatus.NOT_HELD}
     pain = _number(outcome, "pain")
     heard = {
+        "interview": _interview_status(outcome),
         "complaint": _complaint(outcome),
         "age_years": _number(outcome, "age"),
         "pain_0_10": None if pain is None else round(pain),

@@ -1,12 +1,12 @@
-"""The default arrival handler until the interview (issue #7) is plugged in.
+"""An arrival handler with no voice and no sensors (search tests and benchmarks use it).
 
 It reports only what search and approach really measured: where the person is and how they were
-detected. No vitals, no answers, no acuity inputs are invented; the report says so in its absence.
+detected. No vitals, no answers, no acuity inputs are invented; the report says no interview was held.
 """
 
 from artemis_robot.backend.base import RobotBackend
 from artemis_robot.mission.encounter import Encounter, NextSeq, Publish
-from artemis_shared.messages import VictimReport
+from artemis_shared.messages import InterviewStatus, VictimReport
 
 
 class LocationOnlyHandler:
@@ -24,5 +24,6 @@ class LocationOnlyHandler:
                 location=encounter.victim_position,
                 location_uncertainty_m=encounter.location_uncertainty_m,
                 detection=encounter.detection,
+                interview=InterviewStatus.NOT_HELD,
             )
         )

@@ -13,6 +13,7 @@ from typing import Any
 
 from artemis_robot.mission.route import leg, nearest_neighbour_order, standoff
 from artemis_shared.messages import (
+    InterviewStatus,
     Measurement,
     PersonDetection,
     Pose2D,
@@ -135,6 +136,7 @@ class ScriptedMission:
                 detection=detection,
                 vitals=vitals,
                 age_years=victim.record.age_years if victim.record else None,
+                interview=InterviewStatus.NOT_HELD,  # the replay asks nothing
             )
         )
 

@@ -2,7 +2,7 @@
 
 import { h } from "./dom.js";
 import { ApiError, blobUrl, getJson, postJson } from "./api.js";
-import { CATEGORIES, STATES, byUrgency, clockTime, pct, place, tagOf } from "./format.js";
+import { CATEGORIES, INTERVIEWS, STATES, byUrgency, clockTime, interviewWarning, pct, place, tagOf } from "./format.js";
 
 // START colour a responder most likely means for an ESI level; only a preselection, always editable.
 const DEFAULT_CATEGORY = { 1: "immediate", 2: "immediate", 3: "delayed", 4: "minor", 5: "minor" };
@@ -291,6 +291,7 @@ export class VictimDetail {
 
   interviewSection(v) {
     const facts = [
+      ["Interview", INTERVIEWS[v.interview]?.label ?? "—"],
       ["Complaint", v.complaint ? `${v.complaint}${v.complaint_category ? ` (${v.complaint_category})` : ""}` : "—"],
       ["Mental status", v.mental_status ?? "—"],
       ["Follows commands", yesNo(v.follows_commands)],
@@ -308,10 +309,12 @@ export class VictimDetail {
         h("span", { class: "meta" }, `${clockTime(t.created_at)} · ${t.stt_engine}${t.stt_confidence !== null ? ` · confidence ${pct(t.stt_confidence)}` : ""}`),
       ),
     );
+    const warning = interviewWarning(v);
     return h(
       "section",
       {},
       h("h3", {}, "What the robot learned"),
+      warning ? h("p", { class: "message error", "data-testid": "interview-incomplete" }, `${warning[0].toUpperCase()}${warning.slice(1)}: a “—” below may never have been asked. Ask in person.`) : null,
       h("dl", { class: "facts" }, facts.flatMap(([k, val]) => [h("dt", {}, k), h("dd", {}, val)])),
       h("h4", {}, "Interview"),
       transcript.length ? h("ul", { class: "transcript" }, transcript) : h("p", {}, "No interview recorded."),

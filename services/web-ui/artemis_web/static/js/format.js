@@ -18,6 +18,20 @@ export const STATES = {
   deceased: "Deceased",
 };
 
+// How far the robot's interview got (InterviewStatus in shared/artemis_shared/messages.py). Short of
+// "completed", an unknown answer means "not asked", and a medic must ask in person.
+export const INTERVIEWS = {
+  completed: { label: "Completed", incomplete: null },
+  timed_out: { label: "Ran out of time: the last questions were not asked", incomplete: "interview ran out of time" },
+  cut_short: { label: "Cut short (robot stopped): responsiveness not assessed", incomplete: "interview cut short" },
+  not_held: { label: "Not held (the robot could not talk with the person): nothing assessed", incomplete: "no interview" },
+};
+
+/** A short warning for the list when the interview left questions unasked, else null. */
+export function interviewWarning(victim) {
+  return INTERVIEWS[victim.interview]?.incomplete ?? null;
+}
+
 // Responder-driven states: the person has been reached and is no longer waiting for help.
 export const RESPONDER_STATES = ["reached", "treated", "transported", "deceased"];
 

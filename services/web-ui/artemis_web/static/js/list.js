@@ -1,7 +1,7 @@
 // The incident commander's board (counts per START category) and the victim list, most urgent first.
 
 import { h } from "./dom.js";
-import { STATES, byUrgency, duration, place, tagOf } from "./format.js";
+import { STATES, byUrgency, duration, interviewWarning, place, tagOf } from "./format.js";
 import { hubNow } from "./api.js";
 
 const FILTERS = ["all", "unassessed", "awaiting_triage", "triaged", "reached", "treated", "transported", "deceased"];
@@ -79,7 +79,9 @@ export class VictimList {
   row(v, now) {
     const tag = tagOf(v);
     const found = (now - Date.parse(v.found_at)) / 1000;
-    const what = v.complaint || (v.triage_error ? `no acuity: ${v.triage_error}` : "no complaint recorded");
+    const said = v.complaint || (v.triage_error ? `no acuity: ${v.triage_error}` : "no complaint recorded");
+    const warning = interviewWarning(v);
+    const what = warning ? `${said} · ${warning}` : said;
     return h(
       "li",
       {},
