@@ -89,4 +89,5 @@ def test_a_sim_victims_spoken_complaint_reaches_the_hub(
     (row,) = get_json(f"http://127.0.0.1:{http}/api/v1/victims", token=RESPONDER)["items"]
     assert row["complaint_category"] == "chest_pain", row
     assert "chest" in str(row["complaint"]).lower()
+    assert row["interview"] == "completed", row
     assert handler.last.report.age_years == 54
