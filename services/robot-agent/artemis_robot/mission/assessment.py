@@ -227,7 +227,7 @@ def _interview_status(outcome: InterviewOutcome) -> InterviewStatus:
 
 
 def _interview_fields(outcome: InterviewOutcome | None) -> dict[str, Any]:
-    """What the interview tells the report; nothing at all when it could not be held (a failed
+    """What the interview tells the report; only that it was not held when it could not be (a failed
     speaker or microphone says nothing about the victim, least of all that they are unresponsive).
     An interview cut short gives its answers but no verdict on responsiveness: it may have stopped
     before the questions that tell "does not answer" from "was not asked yet"."""
