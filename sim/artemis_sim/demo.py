@@ -5,6 +5,7 @@ on loopback. Ctrl-C (or SIGTERM) stops every process it started.
 """
 
 import argparse
+import ctypes
 import json
 import os
 import secrets
@@ -13,12 +14,30 @@ import subprocess
 import sys
 import time
 import urllib.request
+from collections.abc import Callable
 from pathlib import Path
 from types import FrameType
 
 from artemis_sim.scene import Scene, generate_scene
 
 _BIN = Path(sys.executable).parent
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+# Loaded here, not in the forked child, where a dlopen could deadlock on a lock held by another thread.
+_LIBC = ctypes.CDLL(None, use_errno=True) if sys.platform == "linux" else None
+
+
+def _terminate_with_supervisor(supervisor_pid: int) -> Callable[[], None]:
+    """A preexec hook: the child gets SIGTERM when the supervisor dies, even by SIGKILL, so no
+    robot or hub outlives it (Linux; elsewhere only the supervisor's own stop reaches them)."""
+
+    def arm() -> None:
+        if _LIBC is None:
+            return
+        _LIBC.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+        if os.getppid() != supervisor_pid:  # it died before the hook was armed
+            os._exit(1)
+
+    return arm
 
 
 def _wait_http(url: str, timeout_s: float) -> bool:
@@ -38,6 +57,7 @@ class Fleet:
 
     Each child has a session of its own, so a Ctrl-C at the terminal reaches only this supervisor,
     which then stops the children in that order (a terminal's SIGINT would hit them all at once).
+    Should the supervisor itself be killed, every child is sent SIGTERM at once instead.
     """
 
     def __init__(self, log_dir: Path, stop_timeout_s: float = 30.0) -> None:
@@ -53,6 +73,7 @@ class Fleet:
             stdout=log,
             stderr=subprocess.STDOUT,
             start_new_session=True,
+            preexec_fn=_terminate_with_supervisor(os.getpid()),
         )
         self._children.append((group or name, name, child))
 

@@ -2,6 +2,8 @@
 hand over their last reports while the world and the hub still run (real child processes)."""
 
 import os
+import signal
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -96,3 +98,47 @@ def test_the_log_of_each_child_is_kept(tmp_path: Path) -> None:
     child.wait(timeout=30)
     fleet.stop()
     assert "hello from the child" in (tmp_path / "talker.log").read_text()
+
+
+# A supervisor that starts one child, says its pid, then waits to be killed.
+_SUPERVISOR = """
+import sys, time
+from pathlib import Path
+from artemis_sim.demo import Fleet
+tmp = Path(sys.argv[1])
+fleet = Fleet(tmp)
+fleet.start("robot", [sys.executable, "-c", sys.argv[2], "robot", str(tmp / "stopped.log"),
+                      str(tmp / "robot.ready"), "0"], {})
+(tmp / "child.pid").write_text(str(fleet.process("robot").pid))
+for _ in range(600):
+    time.sleep(0.1)
+"""
+
+
+def test_a_killed_supervisor_takes_its_children_with_it(tmp_path: Path) -> None:
+    supervisor = subprocess.Popen([sys.executable, "-c", _SUPERVISOR, str(tmp_path), _CHILD])
+    child_pid: int | None = None
+    try:
+        _wait_ready([tmp_path / "robot.ready", tmp_path / "child.pid"])
+        child_pid = int((tmp_path / "child.pid").read_text())
+        supervisor.kill()  # SIGKILL: the supervisor cannot stop anyone itself
+        supervisor.wait(timeout=30)
+        _wait_ready([tmp_path / "stopped.log"])  # the child's own SIGTERM handler ran
+        assert (tmp_path / "stopped.log").read_text().split() == ["robot"]
+        assert _gone_within(child_pid, 10.0), f"child {child_pid} outlived its supervisor"
+    finally:
+        supervisor.kill()
+        if child_pid is not None and not _gone_within(child_pid, 0.0):
+            os.kill(child_pid, signal.SIGKILL)  # a failed run leaves nothing behind
+
+
+def _gone_within(pid: int, timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return True
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.05)
