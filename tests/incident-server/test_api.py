@@ -147,6 +147,33 @@ def test_responder_states_and_filters(client: TestClient) -> None:
     assert [v["id"] for v in reached] == [2]
 
 
+def test_a_place_where_a_responder_found_no_one_leaves_the_route_and_takes_no_new_find(
+    client: TestClient,
+) -> None:
+    seed(client)  # victim 1 at (5, 5), 2 at (30, 30), 3 at (15, 2)
+    headers = bearer(RESPONDER)
+    response = client.post("/api/v1/victims/1/state", json={"state": "not_found"}, headers=headers)
+    assert response.status_code == 200 and response.json()["state"] == "not_found"
+    route = client.get("/api/v1/incidents/inc/route?from=0,0", headers=headers).json()
+    assert 1 not in [s["victim_id"] for s in route["stops"]]
+    # Another robot finds someone at that very place: a new victim, not folded into the empty place.
+    ingest(client, detection("r2", "later", 1, 5.3, 5.1))
+    victims = client.get("/api/v1/victims", headers=headers).json()["items"]
+    assert len(victims) == 4 and {v["id"]: v["state"] for v in victims}[1] == "not_found"
+    (later,) = [v for v in victims if v["robots"] == ["r2"]]
+    assert later["state"] in ("unassessed", "awaiting_triage") and later["merged_into_id"] is None
+    # EMS get no patient for a place where no one was; the victim's own record says so.
+    bundle = client.get("/api/v1/incidents/inc/fhir", headers=bearer(EMS)).json()
+    patients = [e["resource"]["id"] for e in bundle["entry"] if e["resource"]["resourceType"] == "Patient"]
+    assert "victim-1" not in patients and len(patients) == 3
+    (patient,) = [
+        e["resource"]
+        for e in client.get("/api/v1/victims/1/fhir", headers=bearer(EMS)).json()["entry"]
+        if e["resource"]["resourceType"] == "Patient"
+    ]
+    assert patient["active"] is False and patient["deceasedBoolean"] is False
+
+
 def test_detail_shows_what_the_robot_learned(client: TestClient) -> None:
     seed(client)
     detail = client.get("/api/v1/victims/1", headers=bearer(RESPONDER)).json()

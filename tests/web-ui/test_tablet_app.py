@@ -351,3 +351,29 @@ def test_an_interview_cut_short_is_flagged_in_the_list_and_the_detail(
     detail.locator('dt:text-is("Interview") + dd', has_text="Completed").wait_for()
     assert detail.locator("[data-testid=interview-incomplete]").count() == 0
     assert detail.locator('dt:text-is("Mental status") + dd').inner_text() == "alert"
+
+
+def test_a_place_where_no_one_is_found_is_marked_so_after_a_second_tap(
+    site: Any, seeded: Seeded, new_page: Any, shoot: Any
+) -> None:
+    phantom = site.victim("r1", "poster", 22, 20, ago_s=30)  # a detection with nobody there
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    total = page.locator(".count.total .count-n")
+    row = page.locator(f'.victim-row[data-victim-id="{phantom}"]')
+    row.wait_for()
+    casualties = int(total.inner_text())
+    row.click()
+    detail = page.locator("#detail")
+    button = detail.locator('[data-state="not_found"]')
+    button.click()
+    button.locator("text=Tap again: no one here").wait_for()
+    assert site.victim_detail(phantom)["state"] != "not_found"  # one tap sends nothing
+    button.click()
+    detail.locator('[data-state="not_found"]', has_text="✓ No one found").wait_for()
+    assert site.victim_detail(phantom)["state"] == "not_found"
+    row.locator(".row-title", has_text="No one found").wait_for()
+    wait_until(lambda: int(total.inner_text()) == casualties - 1, 5, "the board to stop counting the place")
+    page.locator('[data-filter="not_found"]').click()
+    assert list_ids(page) == [phantom]
+    shoot(page, "11-no-one-found-1280x800")

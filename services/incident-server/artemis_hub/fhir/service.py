@@ -140,7 +140,7 @@ def victim_resources(victim: VictimDetail) -> list[dict[str, Any]]:
         {
             "resourceType": "Patient",
             "id": patient,
-            "active": victim.state != "deceased",
+            "active": victim.state not in ("deceased", "not_found"),
             "identifier": [
                 {"system": f"{ARTEMIS}:incident:{victim.incident_id}:victim", "value": str(victim.id)}
             ],

@@ -14,7 +14,7 @@ from artemis_hub.fhir.service import bundle, victim_resources
 from artemis_hub.incident.models import Incident, IncidentRead, SiteMap
 from artemis_hub.incident.service import set_site
 from artemis_hub.route.models import RouteRead, plan_for
-from artemis_hub.victim.models import RESPONDER_STATES
+from artemis_hub.victim.models import RESPONDER_STATES, VictimState
 from artemis_hub.victim.service import detail, list_victims
 from artemis_shared.timeutil import utc_now
 
@@ -84,5 +84,6 @@ def read_route(
 def read_incident_fhir(incident_id: str, session: SessionDep, _who: Reader) -> dict[str, object]:
     _incident(session, incident_id)
     victims, _total = list_victims(session, incident_id, states=None, limit=10_000, offset=0)
-    resources = [r for v in victims for r in victim_resources(detail(session, v))]
+    people = [v for v in victims if v.state != VictimState.NOT_FOUND]  # no patient where no one was
+    resources = [r for v in people for r in victim_resources(detail(session, v))]
     return bundle(resources, f"incident-{incident_id}", utc_now().isoformat())

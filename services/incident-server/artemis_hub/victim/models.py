@@ -22,9 +22,18 @@ class VictimState(StrEnum):
     TREATED = "treated"
     TRANSPORTED = "transported"
     DECEASED = "deceased"
+    # A responder went there and found no one: a false detection, or the person moved on. Kept with
+    # its history, off the route and the casualty counts; a later find nearby is a new victim.
+    NOT_FOUND = "not_found"
 
 
-RESPONDER_STATES = (VictimState.REACHED, VictimState.TREATED, VictimState.TRANSPORTED, VictimState.DECEASED)
+RESPONDER_STATES = (
+    VictimState.REACHED,
+    VictimState.TREATED,
+    VictimState.TRANSPORTED,
+    VictimState.DECEASED,
+    VictimState.NOT_FOUND,
+)
 PRE_TRIAGE_STATES = (VictimState.UNASSESSED, VictimState.AWAITING_TRIAGE)
 
 
@@ -205,7 +214,7 @@ class AcuityOverride(BaseModel):
 
 
 class StateChange(BaseModel):
-    state: VictimState = Field(description="reached, treated, transported or deceased")
+    state: VictimState = Field(description="reached, treated, transported, deceased or not_found")
 
 
 class MergeRequest(BaseModel):

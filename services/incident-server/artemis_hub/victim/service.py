@@ -237,7 +237,8 @@ def nearby_candidates(
     session: Session, victim: Victim, radius_m: float, window: timedelta
 ) -> list[tuple[float, Victim]]:
     """Other live victims within radius_m, seen by a robot within the window of our last sighting,
-    that none of our robots has seen (one robot's two encounters are two people)."""
+    that none of our robots has seen (one robot's two encounters are two people). A place where a
+    responder found no one is no candidate: whoever a robot finds there now is someone new."""
     if victim.x_m is None or victim.y_m is None:
         return []
     ours = {o.robot_id for o in victim.observations}
@@ -248,6 +249,7 @@ def nearby_candidates(
             Victim.id != victim.id,
             Victim.merged_into_id.is_(None),
             Victim.x_m.is_not(None),
+            Victim.state != VictimState.NOT_FOUND,
         )
         .options(selectinload(Victim.observations))
     )

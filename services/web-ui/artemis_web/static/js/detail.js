@@ -2,7 +2,7 @@
 
 import { h } from "./dom.js";
 import { ApiError, blobUrl, getJson, postJson } from "./api.js";
-import { CATEGORIES, INTERVIEWS, STATES, byUrgency, clockTime, interviewWarning, pct, place, tagOf } from "./format.js";
+import { CATEGORIES, INTERVIEWS, RESPONDER_STATES, STATES, byUrgency, clockTime, interviewWarning, pct, place, tagOf } from "./format.js";
 
 // START colour a responder most likely means for an ESI level; only a preselection, always editable.
 const DEFAULT_CATEGORY = { 1: "immediate", 2: "immediate", 3: "delayed", 4: "minor", 5: "minor" };
@@ -14,6 +14,7 @@ const VITALS = [
   ["diastolic_bp_mmhg", "Diastolic BP", "mmHg", 0],
   ["temperature_c", "Temperature", "°C", 1],
 ];
+const CONFIRM_STATE = { deceased: "Tap again: deceased", not_found: "Tap again: no one here" };
 const SOURCES = { model: "Model", "responder-confirm": "Responder confirmed", "responder-override": "Responder override" };
 
 export class VictimDetail {
@@ -28,7 +29,7 @@ export class VictimDetail {
     this.snapshotUrl = null;
     this.snapshotPath = null;
     this.overrideOpen = false;
-    this.pendingDeceased = false;
+    this.pendingState = null;
     // What the responder has typed or chosen survives re-renders (a stream event for this victim
     // re-draws the view, possibly while someone is typing a reason with gloves on).
     this.draft = null; // {acuity, category, reason} while the override form is open
@@ -44,7 +45,7 @@ export class VictimDetail {
   async open(victimId) {
     if (victimId !== this.victimId) {
       this.overrideOpen = false;
-      this.pendingDeceased = false;
+      this.pendingState = null;
       this.draft = null;
       this.dupReason = "";
       this.mergeOther = "";
@@ -102,7 +103,7 @@ export class VictimDetail {
       await postJson(`/victims/${this.victimId}/${path}`, body);
       this.message = { text: done, error: false };
       this.overrideOpen = false;
-      this.pendingDeceased = false;
+      this.pendingState = null;
       this.draft = null;
       this.dupReason = "";
       this.mergeOther = "";
@@ -269,7 +270,7 @@ export class VictimDetail {
   stateSection(v) {
     const button = (state) => {
       const current = v.state === state;
-      const confirming = state === "deceased" && this.pendingDeceased;
+      const confirming = this.pendingState === state;
       return h(
         "button",
         {
@@ -278,15 +279,15 @@ export class VictimDetail {
           "data-state": state,
           disabled: current,
           onclick: () => {
-            // Deceased hides the person from the route: one more deliberate tap.
-            if (state === "deceased" && !this.pendingDeceased) return ((this.pendingDeceased = true), this.render());
+            // Both take the place off the route: one more deliberate tap.
+            if (state in CONFIRM_STATE && !confirming) return ((this.pendingState = state), this.render());
             this.act("state", { state }, `Marked ${STATES[state].toLowerCase()}.`);
           },
         },
-        current ? `✓ ${STATES[state]}` : confirming ? "Tap again: deceased" : STATES[state],
+        current ? `✓ ${STATES[state]}` : confirming ? CONFIRM_STATE[state] : STATES[state],
       );
     };
-    return h("section", {}, h("h3", {}, "Responder status"), h("div", { class: "actions" }, ["reached", "treated", "transported", "deceased"].map(button)));
+    return h("section", {}, h("h3", {}, "Responder status"), h("div", { class: "actions" }, RESPONDER_STATES.map(button)));
   }
 
   interviewSection(v) {

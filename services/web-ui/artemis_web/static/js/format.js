@@ -16,6 +16,7 @@ export const STATES = {
   treated: "Treated",
   transported: "Transported",
   deceased: "Deceased",
+  not_found: "No one found",
 };
 
 // How far the robot's interview got (InterviewStatus in shared/artemis_shared/messages.py). Short of
@@ -33,11 +34,15 @@ export function interviewWarning(victim) {
 }
 
 // Responder-driven states: the person has been reached and is no longer waiting for help.
-export const RESPONDER_STATES = ["reached", "treated", "transported", "deceased"];
+export const RESPONDER_STATES = ["reached", "treated", "transported", "deceased", "not_found"];
+
+// A responder found no one there (a false detection, or the person moved on): not a casualty.
+export const isCasualty = (victim) => victim.state !== "not_found";
 
 /** The tag a victim wears on the map and in the list: START colour class and what it says. */
 export function tagOf(victim) {
   if (victim.state === "deceased") return { colour: "black", label: "Deceased", short: "✝" };
+  if (victim.state === "not_found") return { colour: "none", label: "No one found", short: "∅" };
   const category = CATEGORIES[victim.mci_category];
   if (!category || victim.acuity === null || victim.acuity === undefined) {
     return { colour: "none", label: "Not triaged", short: "?" };

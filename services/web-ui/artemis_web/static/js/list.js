@@ -1,10 +1,10 @@
 // The incident commander's board (counts per START category) and the victim list, most urgent first.
 
 import { h } from "./dom.js";
-import { STATES, byUrgency, duration, interviewWarning, place, tagOf } from "./format.js";
+import { STATES, byUrgency, duration, interviewWarning, isCasualty, place, tagOf } from "./format.js";
 import { hubNow } from "./api.js";
 
-const FILTERS = ["all", "unassessed", "awaiting_triage", "triaged", "reached", "treated", "transported", "deceased"];
+const FILTERS = ["all", "unassessed", "awaiting_triage", "triaged", "reached", "treated", "transported", "deceased", "not_found"];
 
 export class VictimList {
   constructor(boardEl, filterEl, listEl, store, { onSelect }) {
@@ -36,7 +36,8 @@ export class VictimList {
     );
   }
 
-  renderBoard(victims) {
+  renderBoard(all) {
+    const victims = all.filter(isCasualty); // the board counts people, not places found empty
     const counts = { red: 0, yellow: 0, green: 0, black: 0, none: 0 };
     for (const v of victims) counts[tagOf(v).colour] += 1;
     const cell = (colour, label) =>
