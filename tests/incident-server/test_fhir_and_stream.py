@@ -93,6 +93,36 @@ def test_victim_bundle_is_valid_fhir_r4_with_loinc_vitals_and_nemsis_colour(clie
     assert resources["Patient"][0]["id"] == "victim-1" and resources["Location"]
 
 
+def _interview(bundle: dict[str, Any], victim_id: int) -> dict[str, dict[str, Any]]:
+    by_code = {}
+    for r in _resources(bundle)["Observation"]:
+        coding = r["code"]["coding"][0]
+        if (
+            coding["system"] == "urn:artemis:interview"
+            and r["subject"]["reference"] == f"Patient/victim-{victim_id}"
+        ):
+            by_code[coding["code"]] = r
+    return by_code
+
+
+def test_the_bundle_carries_what_the_interview_learned_or_why_it_did_not(client: TestClient) -> None:
+    talked = report(
+        "r1", "a", 1, 4, 7, complaint="my chest hurts", mental_status="alert", interview="completed"
+    )
+    stopped = report("r1", "b", 2, 20, 20, complaint="my arm", interview="cut_short")
+    ingest(client, talked, stopped, report("r1", "c", 3, 30, 2))  # the third: a robot without the field
+    bundle = client.get("/api/v1/incidents/inc/fhir", headers=bearer(EMS)).json()
+    Bundle.model_validate(bundle)
+    first = _interview(bundle, 1)
+    assert first["chief-complaint"]["valueCodeableConcept"]["text"] == "my chest hurts"
+    assert first["avpu"]["valueCodeableConcept"]["coding"][0]["code"] == "alert"
+    assert first["avpu"]["note"] == [{"text": "interview: completed"}]
+    second = _interview(bundle, 2)
+    assert second["avpu"]["dataAbsentReason"]["coding"][0]["code"] == "not-performed"  # never judged
+    assert "valueCodeableConcept" not in second["avpu"]
+    assert _interview(bundle, 3) == {}  # nothing was learned, nothing is claimed
+
+
 def test_incident_bundle_holds_every_victim_and_validates(client: TestClient) -> None:
     _victim_with_vitals(client)
     ingest(client, detection("r1", "b", 4, 20, 20))

@@ -1,4 +1,5 @@
-"""FHIR R4 bundles for EMS systems: Patient, vital-signs Observations (LOINC), triage, Location.
+"""FHIR R4 bundles for EMS systems: Patient, vital-signs Observations (LOINC), what the interview
+learned (chief complaint, AVPU), triage, Location.
 
 Codes from ../shared/docs/triage-references.md: LOINC vital signs, NEMSIS v3.5 eScene.08 for the MCI
 colour. The site frame is local metres, not WGS84, so positions travel as an extension rather than
@@ -8,6 +9,7 @@ Location.position (which must be latitude/longitude).
 from typing import Any
 
 from artemis_hub.victim.models import VictimDetail, VitalsRead
+from artemis_shared.messages import InterviewStatus
 from artemis_shared.triage import NEMSIS_ESCENE_08, MciCategory
 
 LOINC = "http://loinc.org"
@@ -91,19 +93,52 @@ def vital_observations(patient: str, vitals: VitalsRead) -> list[dict[str, Any]]
     return resources
 
 
+def _survey(patient: str, victim: VictimDetail, ident: str, code: dict[str, Any]) -> dict[str, Any]:
+    return {
+        "resourceType": "Observation",
+        "id": f"{ident}-{victim.id}",
+        "status": "preliminary",
+        "category": [_concept(OBS_CATEGORY, "survey", "Survey")],
+        "code": code,
+        "subject": _ref("Patient", patient),
+        "effectiveDateTime": victim.updated_at.isoformat(),
+    }
+
+
+def interview_observations(patient: str, victim: VictimDetail) -> list[dict[str, Any]]:
+    """The chief complaint in the victim's words (with its category) and the AVPU level the robot
+    judged, or why it is absent: an interview cut short or not held judged nothing."""
+    if victim.interview is None and victim.complaint is None and victim.mental_status is None:
+        return []  # no robot has reported an interview
+    resources = []
+    if victim.complaint:
+        said: dict[str, Any] = {"text": victim.complaint}
+        if victim.complaint_category:
+            said["coding"] = [{"system": f"{ARTEMIS}:complaint-category", "code": victim.complaint_category}]
+        code = _concept(f"{ARTEMIS}:interview", "chief-complaint", "Chief complaint, as the robot heard it")
+        resources.append(_survey(patient, victim, "complaint", code) | {"valueCodeableConcept": said})
+    code = _concept(
+        f"{ARTEMIS}:interview", "avpu", "Level of responsiveness (AVPU) from the robot's interview"
+    )
+    avpu = _survey(patient, victim, "avpu", code) | {"note": [{"text": f"interview: {victim.interview}"}]}
+    if victim.mental_status:
+        level = victim.mental_status
+        avpu["valueCodeableConcept"] = _concept(f"{ARTEMIS}:avpu", level, level.capitalize())
+    else:
+        unasked = victim.interview in (InterviewStatus.CUT_SHORT, InterviewStatus.NOT_HELD)
+        reason = ("not-performed", "Not Performed") if unasked else ("unknown", "Unknown")
+        avpu["dataAbsentReason"] = _concept(ABSENT, *reason)
+    return [*resources, avpu]
+
+
 def triage_resources(patient: str, victim: VictimDetail) -> list[dict[str, Any]]:
     if victim.acuity is None or victim.mci_category is None:
         return []
     category = MciCategory(victim.mci_category)
     colour = _concept(NEMSIS_ESCENE_08_SYSTEM, NEMSIS_ESCENE_08[category], NEMSIS_DISPLAY[category])
-    acuity = {
-        "resourceType": "Observation",
-        "id": f"triage-{victim.id}",
+    code = _concept(f"{ARTEMIS}:triage", "acuity", "Triage acuity level (ESI-like, 1 most urgent)")
+    acuity = _survey(patient, victim, "triage", code) | {
         "status": "preliminary" if victim.acuity_source == "model" else "final",
-        "category": [_concept(OBS_CATEGORY, "survey", "Survey")],
-        "code": _concept(f"{ARTEMIS}:triage", "acuity", "Triage acuity level (ESI-like, 1 most urgent)"),
-        "subject": _ref("Patient", patient),
-        "effectiveDateTime": victim.updated_at.isoformat(),
         "valueInteger": victim.acuity,
         "method": {"text": f"source: {victim.acuity_source}"},
     }
@@ -150,6 +185,7 @@ def victim_resources(victim: VictimDetail) -> list[dict[str, Any]]:
     ]
     for vitals in victim.vitals:
         resources.extend(vital_observations(patient, vitals))
+    resources.extend(interview_observations(patient, victim))
     resources.extend(triage_resources(patient, victim))
     if (location := location_resource(victim)) is not None:
         resources.append(location)
