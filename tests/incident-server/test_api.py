@@ -174,6 +174,26 @@ def test_a_place_where_a_responder_found_no_one_leaves_the_route_and_takes_no_ne
     assert patient["active"] is False and patient["deceasedBoolean"] is False
 
 
+def test_a_responder_mark_can_be_undone_and_the_victim_waits_again(client: TestClient) -> None:
+    seed(client)
+    headers = bearer(RESPONDER)
+    assert client.post("/api/v1/victims/2/reopen", headers=headers).status_code == 409  # nothing marked
+    client.post(
+        "/api/v1/victims/2/override",
+        json={"acuity": 2, "mci_category": "immediate", "reason": "pale, fast pulse"},
+        headers=headers,
+    )
+    client.post("/api/v1/victims/2/state", json={"state": "not_found"}, headers=headers)
+    assert client.post("/api/v1/victims/2/reopen", headers=bearer(EMS)).status_code == 403
+    response = client.post("/api/v1/victims/2/reopen", headers=headers)
+    assert response.status_code == 200 and response.json()["state"] == "triaged"
+    route = client.get("/api/v1/incidents/inc/route?from=0,0", headers=headers).json()
+    assert route["stops"][0]["victim_id"] == 2  # back on the route, first as the most urgent
+    client.post("/api/v1/victims/3/state", json={"state": "deceased"}, headers=headers)
+    reopened = client.post("/api/v1/victims/3/reopen", headers=headers).json()
+    assert reopened["state"] == "unassessed" and reopened["acuity"] is None  # never triaged
+
+
 def test_detail_shows_what_the_robot_learned(client: TestClient) -> None:
     seed(client)
     detail = client.get("/api/v1/victims/1", headers=bearer(RESPONDER)).json()

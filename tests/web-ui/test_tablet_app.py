@@ -377,3 +377,10 @@ def test_a_place_where_no_one_is_found_is_marked_so_after_a_second_tap(
     page.locator('[data-filter="not_found"]').click()
     assert list_ids(page) == [phantom]
     shoot(page, "11-no-one-found-1280x800")
+
+    # The medic finds the person after all, a few metres on: the mark is undone, one tap.
+    detail.locator("[data-testid=reopen]").click()
+    detail.locator(".message", has_text="Back to waiting").wait_for()
+    assert site.victim_detail(phantom)["state"] == "unassessed"
+    wait_until(lambda: int(total.inner_text()) == casualties, 5, "the board to count the person again")
+    assert detail.locator("[data-testid=reopen]").count() == 0

@@ -15,6 +15,7 @@ from artemis_hub.observation.models import DetectionRecord, Observation, Transcr
 from artemis_hub.observation.service import latest_vitals
 from artemis_hub.victim.models import (
     PRE_TRIAGE_STATES,
+    RESPONDER_STATES,
     AssessmentRead,
     DetectionRead,
     Merge,
@@ -272,6 +273,15 @@ def set_responder_state(victim: Victim, state: VictimState) -> None:
     if state in PRE_TRIAGE_STATES or state == VictimState.TRIAGED:
         raise ValueError(f"state {state.value!r} is set by triage, not by a responder")
     victim.state = state
+    victim.updated_at = utc_now()
+
+
+def reopen(victim: Victim) -> None:
+    """Undo a responder's mark (a mis-tap, or the person was there after all): back on the route,
+    in the state triage left it in."""
+    if victim.state not in RESPONDER_STATES:
+        raise ValueError(f"victim {victim.id} is {victim.state}: only a responder's mark can be undone")
+    victim.state = VictimState.TRIAGED if victim.acuity is not None else VictimState.UNASSESSED
     victim.updated_at = utc_now()
 
 

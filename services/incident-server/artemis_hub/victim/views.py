@@ -27,7 +27,15 @@ from artemis_hub.victim.models import (
     VictimState,
     VictimSummary,
 )
-from artemis_hub.victim.service import detail, emit_victim, list_victims, load, set_responder_state, summaries
+from artemis_hub.victim.service import (
+    detail,
+    emit_victim,
+    list_victims,
+    load,
+    reopen,
+    set_responder_state,
+    summaries,
+)
 from artemis_shared.timeutil import utc_now
 
 router = APIRouter(tags=["victims"])
@@ -87,7 +95,7 @@ def _act(
     victim_id: RowId,
     who: Principal,
     action: str,
-    body: AcuityConfirm | AcuityOverride | StateChange | MergeRequest | SplitRequest,
+    body: AcuityConfirm | AcuityOverride | StateChange | MergeRequest | SplitRequest | None,
 ) -> VictimDetail:
     try:
         with transaction(factory) as session:
@@ -111,6 +119,8 @@ def _apply_action(session: Session, victim: Victim, who: Principal, action: str,
             )
         case "state", StateChange(state=state):
             set_responder_state(victim, state)
+        case "reopen", None:
+            reopen(victim)
         case "merge", MergeRequest(other_victim_id=other_id, reason=reason):
             other = _victim(session, other_id, victim.incident_id)
             merges.merge(session, victim, other, reason=f"{who.name}: {reason}", actor=who.name)
@@ -152,6 +162,13 @@ def change_state(
     victim_id: RowId, body: StateChange, factory: FactoryDep, settings: SettingsDep, who: Actor
 ) -> VictimDetail:
     return _act(factory, settings, victim_id, who, "state", body)
+
+
+@router.post("/victims/{victim_id}/reopen", response_model=VictimDetail)
+def reopen_victim(victim_id: RowId, factory: FactoryDep, settings: SettingsDep, who: Actor) -> VictimDetail:
+    """Undo reached / treated / transported / deceased / not_found: the victim waits again (409 if
+    no responder had marked it)."""
+    return _act(factory, settings, victim_id, who, "reopen", None)
 
 
 @router.post("/victims/{victim_id}/merge", response_model=VictimDetail)

@@ -287,7 +287,11 @@ export class VictimDetail {
         current ? `✓ ${STATES[state]}` : confirming ? CONFIRM_STATE[state] : STATES[state],
       );
     };
-    return h("section", {}, h("h3", {}, "Responder status"), h("div", { class: "actions" }, RESPONDER_STATES.map(button)));
+    // A mark made by mistake (or a person there after all) is undone here: the victim waits again.
+    const undo = RESPONDER_STATES.includes(v.state)
+      ? h("button", { type: "button", class: "btn", "data-testid": "reopen", onclick: () => this.act("reopen", undefined, "Back to waiting: on the route again.") }, "Undo: back to waiting")
+      : null;
+    return h("section", {}, h("h3", {}, "Responder status"), h("div", { class: "actions" }, RESPONDER_STATES.map(button), undo));
   }
 
   interviewSection(v) {
