@@ -194,6 +194,41 @@ def test_a_responder_mark_can_be_undone_and_the_victim_waits_again(client: TestC
     assert reopened["state"] == "unassessed" and reopened["acuity"] is None  # never triaged
 
 
+def test_every_responder_mark_and_undo_is_kept_with_who_when_and_the_note(client: TestClient) -> None:
+    seed(client)
+    headers = bearer(RESPONDER)
+    waiting = client.post("/api/v1/victims/2/state", json={"state": "reached"}, headers=headers).json()[
+        "state_changes"
+    ][0]["from_state"]
+    assert waiting in ("unassessed", "awaiting_triage")  # whatever triage left it in
+    marked = client.post(
+        "/api/v1/victims/2/state", json={"state": "deceased", "note": "  no pulse, 14:02  "}, headers=headers
+    )
+    assert marked.status_code == 200
+    undone = client.post("/api/v1/victims/2/reopen", json={"note": "pulse after all"}, headers=headers)
+    log = [(c["from_state"], c["to_state"], c["actor"], c["note"]) for c in undone.json()["state_changes"]]
+    assert log == [
+        (waiting, "reached", "medic-1", None),
+        ("reached", "deceased", "medic-1", "no pulse, 14:02"),  # trimmed
+        ("deceased", "unassessed", "medic-1", "pulse after all"),
+    ]
+
+
+def test_a_refused_mark_names_the_field_and_leaves_no_trace(client: TestClient) -> None:
+    seed(client)
+    headers = bearer(RESPONDER)
+    too_long = client.post(
+        "/api/v1/victims/2/state", json={"state": "reached", "note": "x" * 501}, headers=headers
+    )
+    assert too_long.status_code == 422 and "note" in too_long.text
+    by_triage = client.post(
+        "/api/v1/victims/2/state", json={"state": "triaged", "note": "?"}, headers=headers
+    )
+    assert by_triage.status_code == 409 and "set by triage" in by_triage.text
+    detail = client.get("/api/v1/victims/2", headers=headers).json()
+    assert detail["state_changes"] == [] and detail["state"] != "reached"
+
+
 def test_detail_shows_what_the_robot_learned(client: TestClient) -> None:
     seed(client)
     detail = client.get("/api/v1/victims/1", headers=bearer(RESPONDER)).json()

@@ -6,7 +6,7 @@ from artemis_hub.event.models import AuditEntry, Event
 from artemis_hub.incident.models import Incident
 from artemis_hub.observation.models import DetectionRecord, Observation, TranscriptRecord, VitalsRecord
 from artemis_hub.robot.models import Robot, RobotMessageRecord, TrackPoint
-from artemis_hub.victim.models import Merge, Victim
+from artemis_hub.victim.models import Merge, StateChangeRecord, Victim
 
 __all__ = [
     "Assessment",
@@ -19,6 +19,7 @@ __all__ = [
     "Observation",
     "Robot",
     "RobotMessageRecord",
+    "StateChangeRecord",
     "TrackPoint",
     "TranscriptRecord",
     "Victim",

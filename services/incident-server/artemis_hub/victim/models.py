@@ -75,6 +75,21 @@ class Merge(Base):
     undone_by: Mapped[str | None] = mapped_column(String(100))
 
 
+class StateChangeRecord(Base):
+    """A responder's mark on a victim (reached, deceased, undone …): who, when, from what, and any
+    note. Rows are never updated; together they are the victim's care log."""
+
+    __tablename__ = "victim_state_change"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    victim_id: Mapped[int] = mapped_column(ForeignKey("victim.id"), index=True)
+    at: Mapped[datetime] = mapped_column(UtcDateTime())
+    from_state: Mapped[str] = mapped_column(String(32))
+    to_state: Mapped[str] = mapped_column(String(32))
+    actor: Mapped[str] = mapped_column(String(100))
+    note: Mapped[str | None] = mapped_column(String(500))
+
+
 # --- API schemas ------------------------------------------------------------------------------
 
 
@@ -141,6 +156,15 @@ class AssessmentRead(BaseModel):
     reason: str | None
 
 
+class StateChangeRead(BaseModel):
+    id: int
+    at: datetime
+    from_state: VictimState
+    to_state: VictimState
+    actor: str
+    note: str | None
+
+
 class MergeRead(BaseModel):
     id: int
     survivor_id: int
@@ -181,6 +205,7 @@ class VictimDetail(VictimSummary):
     detections: list[DetectionRead]
     assessments: list[AssessmentRead]
     merges: list[MergeRead]  # merges into or out of this victim, undone ones included
+    state_changes: list[StateChangeRead]  # responders' marks, oldest first
     age_years: float | None
     pain_0_10: int | None
     follows_commands: bool | None
@@ -213,8 +238,18 @@ class AcuityOverride(BaseModel):
     reason: str = Reason
 
 
+Note = Field(
+    default=None, max_length=500, description="optional: what the responder saw or did (kept in the care log)"
+)
+
+
 class StateChange(BaseModel):
     state: VictimState = Field(description="reached, treated, transported, deceased or not_found")
+    note: str | None = Note
+
+
+class Reopen(BaseModel):
+    note: str | None = Note
 
 
 class MergeRequest(BaseModel):

@@ -21,6 +21,8 @@ from artemis_hub.victim.models import (
     Merge,
     MergeRead,
     ObservationRead,
+    StateChangeRead,
+    StateChangeRecord,
     TranscriptRead,
     Victim,
     VictimDetail,
@@ -174,6 +176,9 @@ def detail(session: Session, victim: Victim) -> VictimDetail:
         detections=detections,
         assessments=[AssessmentRead(**_columns(a, AssessmentRead)) for a in assessments],
         merges=[MergeRead(**_columns(m, MergeRead)) for m in _merges(session, victim.id)],
+        state_changes=[
+            StateChangeRead(**_columns(c, StateChangeRead)) for c in state_changes(session, victim.id)
+        ],
         age_years=report.get("age_years"),
         pain_0_10=report.get("pain_0_10"),
         follows_commands=_follows_commands(victim),
@@ -269,20 +274,44 @@ def _last_seen(victim: Victim) -> datetime:
     return max((o.last_seen_at for o in victim.observations), default=victim.found_at)
 
 
-def set_responder_state(victim: Victim, state: VictimState) -> None:
+def set_responder_state(
+    session: Session, victim: Victim, state: VictimState, *, actor: str, note: str | None = None
+) -> None:
     if state in PRE_TRIAGE_STATES or state == VictimState.TRIAGED:
         raise ValueError(f"state {state.value!r} is set by triage, not by a responder")
-    victim.state = state
-    victim.updated_at = utc_now()
+    _log_state_change(session, victim, state, actor, note)
 
 
-def reopen(victim: Victim) -> None:
+def reopen(session: Session, victim: Victim, *, actor: str, note: str | None = None) -> None:
     """Undo a responder's mark (a mis-tap, or the person was there after all): back on the route,
     in the state triage left it in."""
     if victim.state not in RESPONDER_STATES:
         raise ValueError(f"victim {victim.id} is {victim.state}: only a responder's mark can be undone")
-    victim.state = VictimState.TRIAGED if victim.acuity is not None else VictimState.UNASSESSED
-    victim.updated_at = utc_now()
+    waiting = VictimState.TRIAGED if victim.acuity is not None else VictimState.UNASSESSED
+    _log_state_change(session, victim, waiting, actor, note)
+
+
+def _log_state_change(
+    session: Session, victim: Victim, state: VictimState, actor: str, note: str | None
+) -> None:
+    now = utc_now()
+    session.add(
+        StateChangeRecord(
+            victim_id=victim.id,
+            at=now,
+            from_state=victim.state,
+            to_state=state,
+            actor=actor,
+            note=(note or "").strip() or None,
+        )
+    )
+    victim.state = state
+    victim.updated_at = now
+
+
+def state_changes(session: Session, victim_id: int) -> list[StateChangeRecord]:
+    query = select(StateChangeRecord).where(StateChangeRecord.victim_id == victim_id)
+    return list(session.scalars(query.order_by(StateChangeRecord.at, StateChangeRecord.id)))
 
 
 def reobserve(session: Session, observation: Observation) -> Victim:

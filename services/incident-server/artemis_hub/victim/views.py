@@ -2,7 +2,7 @@
 
 from typing import Annotated
 
-from fastapi import APIRouter, HTTPException, Query, Response
+from fastapi import APIRouter, Body, HTTPException, Query, Response
 from sqlalchemy.orm import Session, sessionmaker
 
 from artemis_hub.assessment import service as assessments
@@ -20,6 +20,7 @@ from artemis_hub.victim.models import (
     Merge,
     MergeRequest,
     Page,
+    Reopen,
     SplitRequest,
     StateChange,
     Victim,
@@ -95,7 +96,7 @@ def _act(
     victim_id: RowId,
     who: Principal,
     action: str,
-    body: AcuityConfirm | AcuityOverride | StateChange | MergeRequest | SplitRequest | None,
+    body: AcuityConfirm | AcuityOverride | StateChange | Reopen | MergeRequest | SplitRequest,
 ) -> VictimDetail:
     try:
         with transaction(factory) as session:
@@ -117,10 +118,10 @@ def _apply_action(session: Session, victim: Victim, who: Principal, action: str,
             assessments.override(
                 session, victim, acuity=acuity, category=category, actor=who.name, reason=reason
             )
-        case "state", StateChange(state=state):
-            set_responder_state(victim, state)
-        case "reopen", None:
-            reopen(victim)
+        case "state", StateChange(state=state, note=note):
+            set_responder_state(session, victim, state, actor=who.name, note=note)
+        case "reopen", Reopen(note=note):
+            reopen(session, victim, actor=who.name, note=note)
         case "merge", MergeRequest(other_victim_id=other_id, reason=reason):
             other = _victim(session, other_id, victim.incident_id)
             merges.merge(session, victim, other, reason=f"{who.name}: {reason}", actor=who.name)
@@ -165,10 +166,16 @@ def change_state(
 
 
 @router.post("/victims/{victim_id}/reopen", response_model=VictimDetail)
-def reopen_victim(victim_id: RowId, factory: FactoryDep, settings: SettingsDep, who: Actor) -> VictimDetail:
+def reopen_victim(
+    victim_id: RowId,
+    factory: FactoryDep,
+    settings: SettingsDep,
+    who: Actor,
+    body: Annotated[Reopen | None, Body()] = None,
+) -> VictimDetail:
     """Undo reached / treated / transported / deceased / not_found: the victim waits again (409 if
-    no responder had marked it)."""
-    return _act(factory, settings, victim_id, who, "reopen", None)
+    no responder had marked it). The body (an optional note) may be left out."""
+    return _act(factory, settings, victim_id, who, "reopen", body or Reopen())
 
 
 @router.post("/victims/{victim_id}/merge", response_model=VictimDetail)
