@@ -366,16 +366,26 @@ def test_a_place_where_no_one_is_found_is_marked_so_after_a_second_tap(
     row.click()
     detail = page.locator("#detail")
     button = detail.locator('[data-state="not_found"]')
+    detail.locator("#state-note").fill("a poster of a person, no one here")
     button.click()
     button.locator("text=Tap again: no one here").wait_for()
     assert site.victim_detail(phantom)["state"] != "not_found"  # one tap sends nothing
     button.click()
     detail.locator('[data-state="not_found"]', has_text="✓ No one found").wait_for()
     assert site.victim_detail(phantom)["state"] == "not_found"
+    marked = detail.locator("[data-testid=history-state]").first
+    assert "Marked No one found" in marked.inner_text() and "by medic-1" in marked.inner_text()
+    assert marked.locator(".history-reason").inner_text() == "Note: a poster of a person, no one here"
+    assert detail.locator("#state-note").input_value() == ""  # the note went with the mark
     row.locator(".row-title", has_text="No one found").wait_for()
     wait_until(lambda: int(total.inner_text()) == casualties - 1, 5, "the board to stop counting the place")
     page.locator('[data-filter="not_found"]').click()
     assert list_ids(page) == [phantom]
+    chips = page.eval_on_selector_all(
+        ".chip", "cs => cs.map(c => [c.getBoundingClientRect().top, c.scrollWidth - c.clientWidth])"
+    )
+    assert len({top for top, _ in chips}) == 2, "the filter chips take two rows beside the map"
+    assert all(overflow <= 0 for _, overflow in chips), f"a chip's label is cut off: {chips}"
     shoot(page, "11-no-one-found-1280x800")
 
     # The medic finds the person after all, a few metres on: the mark is undone, one tap.
@@ -384,3 +394,8 @@ def test_a_place_where_no_one_is_found_is_marked_so_after_a_second_tap(
     assert site.victim_detail(phantom)["state"] == "unassessed"
     wait_until(lambda: int(total.inner_text()) == casualties, 5, "the board to count the person again")
     assert detail.locator("[data-testid=reopen]").count() == 0
+    history = detail.locator("[data-testid=history-state]")
+    assert history.count() == 2  # newest first: the undo, then the mark, both kept
+    assert "Undone: No one found → Unassessed" in history.first.inner_text()
+    history.last.scroll_into_view_if_needed()
+    shoot(page, "12-status-history-1280x800")

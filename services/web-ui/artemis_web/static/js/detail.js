@@ -35,6 +35,7 @@ export class VictimDetail {
     this.draft = null; // {acuity, category, reason} while the override form is open
     this.dupReason = "";
     this.mergeOther = "";
+    this.stateNote = "";
     this.message = null; // {text, error}
     this.loadSerial = 0;
     store.subscribe((change) => {
@@ -49,6 +50,7 @@ export class VictimDetail {
       this.draft = null;
       this.dupReason = "";
       this.mergeOther = "";
+      this.stateNote = "";
       this.message = null;
       this.data = null;
     }
@@ -107,6 +109,7 @@ export class VictimDetail {
       this.draft = null;
       this.dupReason = "";
       this.mergeOther = "";
+      this.stateNote = "";
     } catch (error) {
       const text = error instanceof ApiError && error.status === 403 ? "This token may only read: sign in with a responder token to act." : error.message;
       this.message = { text: `Not saved: ${text}`, error: true };
@@ -268,6 +271,11 @@ export class VictimDetail {
   }
 
   stateSection(v) {
+    // Optional, and sent with whichever mark is tapped next: "no pulse 14:02", "moved to the blue tent".
+    const note = h("input", { type: "text", id: "state-note", maxlength: 500, placeholder: "Note (optional, kept in the history)", autocomplete: "off", "aria-label": "Note for the status change" });
+    note.value = this.stateNote;
+    note.addEventListener("input", () => (this.stateNote = note.value));
+    const noted = () => ({ note: note.value.trim() || null });
     const button = (state) => {
       const current = v.state === state;
       const confirming = this.pendingState === state;
@@ -281,7 +289,7 @@ export class VictimDetail {
           onclick: () => {
             // Both take the place off the route: one more deliberate tap.
             if (state in CONFIRM_STATE && !confirming) return ((this.pendingState = state), this.render());
-            this.act("state", { state }, `Marked ${STATES[state].toLowerCase()}.`);
+            this.act("state", { state, ...noted() }, `Marked ${STATES[state].toLowerCase()}.`);
           },
         },
         current ? `✓ ${STATES[state]}` : confirming ? CONFIRM_STATE[state] : STATES[state],
@@ -289,9 +297,9 @@ export class VictimDetail {
     };
     // A mark made by mistake (or a person there after all) is undone here: the victim waits again.
     const undo = RESPONDER_STATES.includes(v.state)
-      ? h("button", { type: "button", class: "btn", "data-testid": "reopen", onclick: () => this.act("reopen", undefined, "Back to waiting: on the route again.") }, "Undo: back to waiting")
+      ? h("button", { type: "button", class: "btn", "data-testid": "reopen", onclick: () => this.act("reopen", noted(), "Back to waiting: on the route again.") }, "Undo: back to waiting")
       : null;
-    return h("section", {}, h("h3", {}, "Responder status"), h("div", { class: "actions" }, RESPONDER_STATES.map(button), undo));
+    return h("section", {}, h("h3", {}, "Responder status"), note, h("div", { class: "actions" }, RESPONDER_STATES.map(button), undo));
   }
 
   interviewSection(v) {
@@ -350,18 +358,13 @@ export class VictimDetail {
   }
 
   historySection(v) {
-    const items = [...v.assessments].reverse().map((a) =>
-      h(
-        "li",
-        { class: `history-item source-${a.source}`, "data-testid": "history-item" },
-        h("span", { class: "history-head" }, `${clockTime(a.created_at)} · ${SOURCES[a.source] ?? a.source} · ESI ${a.acuity} ${CATEGORIES[a.mci_category]?.label ?? a.mci_category}`),
-        a.actor ? h("span", {}, `by ${a.actor}`) : null,
-        a.reason ? h("span", { class: "history-reason" }, `Reason: ${a.reason}`) : null,
-        a.model_name ? h("span", { class: "meta" }, `model ${a.model_name} ${a.model_version ?? ""}`) : null,
-        a.rules_fired.length ? h("span", { class: "meta" }, `rules: ${a.rules_fired.join(", ")}`) : null,
-      ),
-    );
-    return h("section", {}, h("h3", {}, "Assessment history"), items.length ? h("ol", { class: "history" }, items) : h("p", {}, "No assessment yet."));
+    // Acuities and responders' marks in one list, newest first: what happened to this person, when.
+    const entries = [
+      ...v.assessments.map((a) => ({ at: a.created_at, item: assessmentItem(a) })),
+      ...(v.state_changes ?? []).map((c) => ({ at: c.at, item: stateChangeItem(c) })),
+    ];
+    entries.sort((a, b) => Date.parse(b.at) - Date.parse(a.at));
+    return h("section", {}, h("h3", {}, "History"), entries.length ? h("ol", { class: "history" }, entries.map((e) => e.item)) : h("p", {}, "No assessment yet."));
   }
 
   duplicatesSection(v) {
@@ -459,6 +462,30 @@ export class VictimDetail {
       undos,
     );
   }
+}
+
+function assessmentItem(a) {
+  return h(
+    "li",
+    { class: `history-item source-${a.source}`, "data-testid": "history-item" },
+    h("span", { class: "history-head" }, `${clockTime(a.created_at)} · ${SOURCES[a.source] ?? a.source} · ESI ${a.acuity} ${CATEGORIES[a.mci_category]?.label ?? a.mci_category}`),
+    a.actor ? h("span", {}, `by ${a.actor}`) : null,
+    a.reason ? h("span", { class: "history-reason" }, `Reason: ${a.reason}`) : null,
+    a.model_name ? h("span", { class: "meta" }, `model ${a.model_name} ${a.model_version ?? ""}`) : null,
+    a.rules_fired.length ? h("span", { class: "meta" }, `rules: ${a.rules_fired.join(", ")}`) : null,
+  );
+}
+
+function stateChangeItem(c) {
+  const undone = RESPONDER_STATES.includes(c.from_state) && !RESPONDER_STATES.includes(c.to_state);
+  const what = undone ? `Undone: ${STATES[c.from_state]} → ${STATES[c.to_state]}` : `Marked ${STATES[c.to_state] ?? c.to_state}`;
+  return h(
+    "li",
+    { class: "history-item source-state", "data-testid": "history-state" },
+    h("span", { class: "history-head" }, `${clockTime(c.at)} · ${what}`),
+    h("span", {}, `by ${c.actor}`),
+    c.note ? h("span", { class: "history-reason" }, `Note: ${c.note}`) : null,
+  );
 }
 
 function yesNo(value) {

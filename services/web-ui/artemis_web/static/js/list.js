@@ -5,6 +5,8 @@ import { STATES, byUrgency, duration, interviewWarning, isCasualty, place, tagOf
 import { hubNow } from "./api.js";
 
 const FILTERS = ["all", "unassessed", "awaiting_triage", "triaged", "reached", "treated", "transported", "deceased", "not_found"];
+// Short enough for two rows of chips beside the map at 1280x800; the button's title has the full name.
+const CHIP_LABELS = { all: "All", awaiting_triage: "Awaiting", not_found: "No one" };
 
 export class VictimList {
   constructor(boardEl, filterEl, listEl, store, { onSelect }) {
@@ -65,12 +67,13 @@ export class VictimList {
             class: `chip${f === this.filter ? " active" : ""}`,
             "aria-pressed": f === this.filter ? "true" : "false",
             "data-filter": f,
+            title: f === "all" ? "All victims" : STATES[f],
             onclick: () => {
               this.filter = f;
               this.render();
             },
           },
-          h("span", {}, f === "all" ? "All" : f === "awaiting_triage" ? "Awaiting" : STATES[f]),
+          h("span", {}, CHIP_LABELS[f] ?? STATES[f]),
           h("b", {}, String(counts[f])),
         ),
       ),
