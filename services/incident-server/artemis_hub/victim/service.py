@@ -150,31 +150,15 @@ def summarise(victim: Victim, snapshot_url: str | None) -> VictimSummary:
 def detail(session: Session, victim: Victim) -> VictimDetail:
     ids = _obs_ids(victim)
     report = latest_report_fields(victim)
-
-    def rows(model: Any) -> list[Any]:
-        return list(
-            session.scalars(select(model).where(model.observation_id.in_(ids)).order_by(model.created_at))
-        )
-
-    detections = [
-        DetectionRead(
-            **_columns(d, DetectionRead),
-            snapshot_url=(f"/api/v1/detections/{d.id}/snapshot.jpg" if d.snapshot_jpeg else None),
-        )
-        for d in rows(DetectionRecord)
-    ]
-    assessments = session.scalars(
-        select(Assessment)
-        .where(Assessment.victim_id == victim.id)
-        .order_by(Assessment.created_at, Assessment.id)
-    )
     return VictimDetail(
         **summary(session, victim).model_dump(),
         observations=[ObservationRead(**_columns(o, ObservationRead)) for o in victim.observations],
-        vitals=[VitalsRead(**_columns(v, VitalsRead)) for v in rows(VitalsRecord)],
-        transcripts=[TranscriptRead(**_columns(t, TranscriptRead)) for t in rows(TranscriptRecord)],
-        detections=detections,
-        assessments=[AssessmentRead(**_columns(a, AssessmentRead)) for a in assessments],
+        vitals=[VitalsRead(**_columns(v, VitalsRead)) for v in _rows(session, VitalsRecord, ids)],
+        transcripts=[
+            TranscriptRead(**_columns(t, TranscriptRead)) for t in _rows(session, TranscriptRecord, ids)
+        ],
+        detections=[_detection(d) for d in _rows(session, DetectionRecord, ids)],
+        assessments=[AssessmentRead(**_columns(a, AssessmentRead)) for a in _assessments(session, victim.id)],
         merges=[MergeRead(**_columns(m, MergeRead)) for m in _merges(session, victim.id)],
         state_changes=[
             StateChangeRead(**_columns(c, StateChangeRead)) for c in state_changes(session, victim.id)
@@ -185,6 +169,22 @@ def detail(session: Session, victim: Victim) -> VictimDetail:
         ambulatory=report.get("ambulatory"),
         injury=report.get("injury"),
     )
+
+
+def _rows(session: Session, model: Any, observation_ids: list[int]) -> list[Any]:
+    """What the robots sent about these observations (vitals, transcripts, detections), oldest first."""
+    query = select(model).where(model.observation_id.in_(observation_ids)).order_by(model.created_at)
+    return list(session.scalars(query))
+
+
+def _detection(record: DetectionRecord) -> DetectionRead:
+    url = f"/api/v1/detections/{record.id}/snapshot.jpg" if record.snapshot_jpeg else None
+    return DetectionRead(**_columns(record, DetectionRead), snapshot_url=url)
+
+
+def _assessments(session: Session, victim_id: int) -> list[Assessment]:
+    query = select(Assessment).where(Assessment.victim_id == victim_id)
+    return list(session.scalars(query.order_by(Assessment.created_at, Assessment.id)))
 
 
 def _merges(session: Session, victim_id: int) -> list[Merge]:
