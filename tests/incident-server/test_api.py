@@ -367,3 +367,63 @@ def test_splitting_off_a_merged_report_closes_its_merge(client: TestClient) -> N
     )
     merges = client.get("/api/v1/victims/1", headers=headers).json()["merges"]
     assert all(m["undone_at"] is not None for m in merges)  # nothing left for an "undo" to move back
+
+
+def _mark(client: TestClient, victim_id: int, acuity: int, state: str) -> None:
+    headers = bearer(RESPONDER)
+    body = {"acuity": acuity, "mci_category": "immediate" if acuity <= 2 else "delayed", "reason": "seen"}
+    assert client.post(f"/api/v1/victims/{victim_id}/override", json=body, headers=headers).status_code == 200
+    marked = client.post(f"/api/v1/victims/{victim_id}/state", json={"state": state}, headers=headers)
+    assert marked.status_code == 200
+
+
+def test_a_merge_carries_a_responders_judgement_and_its_undo_takes_it_back(client: TestClient) -> None:
+    seed(client)  # victim 1 has vitals but no acuity (triage-api is down); 3 has nothing
+    headers = bearer(RESPONDER)
+    _mark(client, 3, 1, "reached")  # the medic is with the person robot r1's report "c" is of
+    merged = client.post(
+        "/api/v1/victims/1/merge", json={"other_victim_id": 3, "reason": "same person"}, headers=headers
+    ).json()
+    assert (merged["acuity"], merged["acuity_source"], merged["state"]) == (1, "responder", "reached")
+    assert merged["assessments"][-1]["source"] == "merge-carried"
+    assert merged["state_changes"][-1]["note"] == "carried over from #3 (merged in)"
+    route = client.get("/api/v1/incidents/inc/route?from=0,0", headers=headers).json()
+    assert 1 not in [s["victim_id"] for s in route["stops"]]  # nobody is sent to a person reached
+    (merge_id,) = _merge_ids(client)
+    split = client.post(
+        "/api/v1/victims/1/split", json={"merge_id": merge_id, "reason": "two people"}, headers=headers
+    ).json()
+    assert split["acuity"] is None and split["state"] in ("unassessed", "awaiting_triage")
+    assert split["state_changes"][-1]["note"] == "merge with #3 undone"
+    other = client.get("/api/v1/victims/3", headers=headers).json()
+    assert (other["acuity"], other["state"], other["merged_into_id"]) == (1, "reached", None)
+
+
+def test_of_two_responders_judgements_the_more_urgent_acuity_and_the_later_mark_stand(
+    client: TestClient,
+) -> None:
+    seed(client)
+    headers = bearer(RESPONDER)
+    _mark(client, 1, 2, "treated")
+    _mark(client, 3, 3, "transported")
+    merged = client.post(
+        "/api/v1/victims/1/merge", json={"other_victim_id": 3, "reason": "same person"}, headers=headers
+    ).json()
+    assert (merged["acuity"], merged["state"]) == (2, "transported")
+    (merge_id,) = _merge_ids(client)
+    client.post("/api/v1/victims/1/state", json={"state": "deceased"}, headers=headers)
+    split = client.post(
+        "/api/v1/victims/1/split", json={"merge_id": merge_id, "reason": "two people"}, headers=headers
+    ).json()
+    assert (split["acuity"], split["state"]) == (2, "deceased")  # a mark made since the merge stands
+
+
+def test_an_action_on_a_victim_merged_away_is_refused_naming_where_it_went(client: TestClient) -> None:
+    seed(client)
+    headers = bearer(RESPONDER)
+    client.post(
+        "/api/v1/victims/1/merge", json={"other_victim_id": 3, "reason": "same person"}, headers=headers
+    )
+    stale = client.post("/api/v1/victims/3/state", json={"state": "reached"}, headers=headers)
+    assert stale.status_code == 409 and "merged into victim 1" in stale.text
+    assert client.get("/api/v1/victims/3", headers=headers).json()["state_changes"] == []

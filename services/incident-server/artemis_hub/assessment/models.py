@@ -15,7 +15,9 @@ class Assessment(Base):
     id: Mapped[int] = mapped_column(primary_key=True)
     victim_id: Mapped[int] = mapped_column(ForeignKey("victim.id"), index=True)
     created_at: Mapped[datetime] = mapped_column(UtcDateTime())
-    source: Mapped[str] = mapped_column(String(32))  # "model", "responder-confirm", "responder-override"
+    # "model", "responder-confirm", "responder-override"; "merge-carried" (a responder's acuity from a
+    # victim merged in) and "merge-undone" (that merge undone: back to this victim's own acuity)
+    source: Mapped[str] = mapped_column(String(32))
     acuity: Mapped[int] = mapped_column(Integer)
     mci_category: Mapped[str] = mapped_column(String(16))
     probabilities: Mapped[dict[str, float] | None] = mapped_column(JSON)
@@ -26,3 +28,4 @@ class Assessment(Base):
     request: Mapped[dict[str, Any] | None] = mapped_column(JSON)  # what the model was asked
     actor: Mapped[str | None] = mapped_column(String(100))  # the responder, for "responder" rows
     reason: Mapped[str | None] = mapped_column(String(1000))
+    merge_id: Mapped[int | None] = mapped_column(ForeignKey("victim_merge.id"))  # for merge-* rows

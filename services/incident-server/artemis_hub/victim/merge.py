@@ -1,7 +1,8 @@
 """One person, two robots: folding victims together, and undoing it when a responder says so.
 
-A merge only moves observations (and the acuity history stays with each victim id), so an undo puts
-back exactly what was moved.
+A merge moves observations (the acuity history and the responders' marks stay with each victim id),
+and the survivor takes the absorbed victim's responder judgement (carry.py), so an undo puts back
+exactly what was moved and carried.
 """
 
 from datetime import datetime, timedelta
@@ -12,6 +13,7 @@ from sqlalchemy.orm import Session
 from artemis_hub.event.models import EventKind
 from artemis_hub.event.service import emit
 from artemis_hub.observation.models import Observation
+from artemis_hub.victim.carry import carry_judgement, revert_carry
 from artemis_hub.victim.models import Merge, Victim
 from artemis_hub.victim.service import emit_victim, inputs_changed, nearby_candidates, refresh_position
 from artemis_shared.timeutil import utc_now
@@ -73,6 +75,8 @@ def merge(session: Session, survivor: Victim, absorbed: Victim, *, reason: str, 
         at=utc_now(),
     )
     session.add(record)
+    session.flush()
+    carry_judgement(session, survivor, absorbed, record)
     _after_change(session, survivor, absorbed)
     emit(
         session,
@@ -97,6 +101,7 @@ def undo_merge(session: Session, record: Merge, *, actor: str) -> tuple[Victim, 
     session.expire(absorbed, ["observations"])
     absorbed.merged_into_id = None
     record.undone_at, record.undone_by = utc_now(), actor
+    revert_carry(session, survivor, record, actor=actor)
     _after_change(session, survivor, absorbed)
     emit(
         session,

@@ -88,6 +88,7 @@ class StateChangeRecord(Base):
     to_state: Mapped[str] = mapped_column(String(32))
     actor: Mapped[str] = mapped_column(String(100))
     note: Mapped[str | None] = mapped_column(String(500))
+    merge_id: Mapped[int | None] = mapped_column(ForeignKey("victim_merge.id"))  # a mark a merge carried
 
 
 # --- API schemas ------------------------------------------------------------------------------

@@ -158,7 +158,9 @@ def detail(session: Session, victim: Victim) -> VictimDetail:
             TranscriptRead(**_columns(t, TranscriptRead)) for t in _rows(session, TranscriptRecord, ids)
         ],
         detections=[_detection(d) for d in _rows(session, DetectionRecord, ids)],
-        assessments=[AssessmentRead(**_columns(a, AssessmentRead)) for a in _assessments(session, victim.id)],
+        assessments=[
+            AssessmentRead(**_columns(a, AssessmentRead)) for a in assessment_history(session, victim.id)
+        ],
         merges=[MergeRead(**_columns(m, MergeRead)) for m in _merges(session, victim.id)],
         state_changes=[
             StateChangeRead(**_columns(c, StateChangeRead)) for c in state_changes(session, victim.id)
@@ -182,7 +184,8 @@ def _detection(record: DetectionRecord) -> DetectionRead:
     return DetectionRead(**_columns(record, DetectionRead), snapshot_url=url)
 
 
-def _assessments(session: Session, victim_id: int) -> list[Assessment]:
+def assessment_history(session: Session, victim_id: int) -> list[Assessment]:
+    """Every acuity this victim was given, oldest first."""
     query = select(Assessment).where(Assessment.victim_id == victim_id)
     return list(session.scalars(query.order_by(Assessment.created_at, Assessment.id)))
 
@@ -279,7 +282,7 @@ def set_responder_state(
 ) -> None:
     if state in PRE_TRIAGE_STATES or state == VictimState.TRIAGED:
         raise ValueError(f"state {state.value!r} is set by triage, not by a responder")
-    _log_state_change(session, victim, state, actor, note)
+    log_state_change(session, victim, state, actor=actor, note=note)
 
 
 def reopen(session: Session, victim: Victim, *, actor: str, note: str | None = None) -> None:
@@ -288,11 +291,17 @@ def reopen(session: Session, victim: Victim, *, actor: str, note: str | None = N
     if victim.state not in RESPONDER_STATES:
         raise ValueError(f"victim {victim.id} is {victim.state}: only a responder's mark can be undone")
     waiting = VictimState.TRIAGED if victim.acuity is not None else VictimState.UNASSESSED
-    _log_state_change(session, victim, waiting, actor, note)
+    log_state_change(session, victim, waiting, actor=actor, note=note)
 
 
-def _log_state_change(
-    session: Session, victim: Victim, state: VictimState, actor: str, note: str | None
+def log_state_change(
+    session: Session,
+    victim: Victim,
+    state: VictimState,
+    *,
+    actor: str,
+    note: str | None,
+    merge_id: int | None = None,
 ) -> None:
     now = utc_now()
     session.add(
@@ -303,6 +312,7 @@ def _log_state_change(
             to_state=state,
             actor=actor,
             note=(note or "").strip() or None,
+            merge_id=merge_id,
         )
     )
     victim.state = state

@@ -111,6 +111,10 @@ def _act(
 
 
 def _apply_action(session: Session, victim: Victim, who: Principal, action: str, body: object) -> None:
+    if victim.merged_into_id is not None:  # a tablet that has not seen the merge yet
+        raise ValueError(
+            f"victim {victim.id} was merged into victim {victim.merged_into_id}: act on that one"
+        )
     match action, body:
         case "confirm", AcuityConfirm(reason=reason):
             assessments.confirm(session, victim, actor=who.name, reason=reason)

@@ -15,7 +15,13 @@ const VITALS = [
   ["temperature_c", "Temperature", "°C", 1],
 ];
 const CONFIRM_STATE = { deceased: "Tap again: deceased", not_found: "Tap again: no one here" };
-const SOURCES = { model: "Model", "responder-confirm": "Responder confirmed", "responder-override": "Responder override" };
+const SOURCES = {
+  model: "Model",
+  "responder-confirm": "Responder confirmed",
+  "responder-override": "Responder override",
+  "merge-carried": "Responder's, from a merged report",
+  "merge-undone": "Merge undone",
+};
 
 export class VictimDetail {
   constructor(root, store, { onClose, onShowOnMap, onUnauthorised }) {
