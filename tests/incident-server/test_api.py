@@ -369,6 +369,30 @@ def test_splitting_off_a_merged_report_closes_its_merge(client: TestClient) -> N
     assert all(m["undone_at"] is not None for m in merges)  # nothing left for an "undo" to move back
 
 
+def test_a_report_split_off_a_reached_victim_is_someone_still_waiting(client: TestClient) -> None:
+    seed(client)
+    headers = bearer(RESPONDER)
+    ingest(client, detection("r2", "x", 1, 5.5, 5.2))  # r2 sees victim 1: merged automatically
+    _mark(client, 1, 2, "reached")
+    observation = next(
+        o
+        for o in client.get("/api/v1/victims/1", headers=headers).json()["observations"]
+        if o["robot_id"] == "r2"
+    )
+    client.post(
+        "/api/v1/victims/1/split",
+        json={"observation_id": observation["id"], "reason": "two"},
+        headers=headers,
+    )
+    (twin,) = [
+        v for v in client.get("/api/v1/victims", headers=headers).json()["items"] if v["robots"] == ["r2"]
+    ]
+    assert twin["state"] in ("unassessed", "awaiting_triage") and twin["acuity"] is None
+    route = client.get("/api/v1/incidents/inc/route?from=0,0", headers=headers).json()
+    assert twin["id"] in [s["victim_id"] for s in route["stops"]]
+    assert client.get("/api/v1/victims/1", headers=headers).json()["state"] == "reached"
+
+
 def _mark(client: TestClient, victim_id: int, acuity: int, state: str) -> None:
     headers = bearer(RESPONDER)
     body = {"acuity": acuity, "mci_category": "immediate" if acuity <= 2 else "delayed", "reason": "seen"}

@@ -14,7 +14,7 @@ from artemis_hub.event.models import EventKind
 from artemis_hub.event.service import emit
 from artemis_hub.observation.models import Observation
 from artemis_hub.victim.carry import carry_judgement, revert_carry
-from artemis_hub.victim.models import Merge, Victim
+from artemis_hub.victim.models import Merge, Victim, VictimState
 from artemis_hub.victim.service import emit_victim, inputs_changed, nearby_candidates, refresh_position
 from artemis_shared.timeutil import utc_now
 
@@ -123,7 +123,7 @@ def split_observation(session: Session, victim: Victim, observation_id: int, *, 
     _forget_in_merges(session, victim, observation_id, actor, now)
     twin = Victim(
         incident_id=victim.incident_id,
-        state=victim.state,
+        state=VictimState.UNASSESSED,  # someone else: not the person a responder reached or triaged
         found_at=observation.first_seen_at,
         updated_at=now,
         needs_triage=True,
