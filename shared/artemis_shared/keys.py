@@ -2,6 +2,7 @@
 
 artemis/<incident>/robot/<robot_id>/<stream>   a robot's published messages
 artemis/<incident>/hub/ack/<robot_id>          the hub's HubAck after each commit
+artemis/<incident>/hub/order/<robot_id>        the command post's RobotOrder (hold or not)
 """
 
 from dataclasses import dataclass
@@ -50,6 +51,10 @@ def all_robots(incident_id: str) -> str:
 
 def hub_ack_key(incident_id: str, robot_id: str) -> str:
     return f"{_ROOT}/{incident_id}/hub/ack/{robot_id}"
+
+
+def hub_order_key(incident_id: str, robot_id: str) -> str:
+    return f"{_ROOT}/{incident_id}/hub/order/{robot_id}"
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,5 @@
-"""Messages a robot publishes on Zenoh (one class per stream) and the hub's acknowledgement.
+"""Messages a robot publishes on Zenoh (one class per stream), the hub's acknowledgement, and the
+command post's standing order to a robot.
 
 Every robot message carries the robot's id, a per-robot monotonically increasing ``seq`` and a
 ``message_id`` derived from both, so the hub can store each message exactly once however often
@@ -93,6 +94,7 @@ class RobotMode(StrEnum):
     INTERVIEWING = "interviewing"
     RETURNING = "returning"
     TELEOP = "teleop"
+    HELD = "held"  # standing still on the command post's order (RobotOrder) until released
     FAULT = "fault"
     DONE = "done"
 
@@ -318,6 +320,25 @@ AnyRobotMessage = Annotated[
     RobotStatus | TrackSample | PersonDetection | VitalsReading | Transcript | VictimReport,
     Field(discriminator="kind"),
 ]
+
+
+class RobotOrder(Contract):
+    """The command post's standing order for one robot: hold (stand still where it is) or not.
+
+    A state, not an event: the hub sends it when it changes and again after every batch holding a
+    status of that robot, so a robot that missed one still gets it within a status period, and
+    ``revision`` (raised on every change) lets the robot ignore an older one arriving late. A hold
+    travels over the radio: it is not an emergency stop, which stays on the robot itself.
+    """
+
+    schema_version: Literal[1] = SCHEMA_VERSION
+    incident_id: Identifier
+    robot_id: Identifier
+    hold: bool
+    revision: Annotated[int, Field(ge=0, lt=2**63)]
+    ordered_by: Annotated[str, StringConstraints(max_length=100)] | None = None
+    reason: Annotated[str, StringConstraints(max_length=200)] | None = None
+    ordered_at: UtcDatetime = Field(default_factory=utc_now)
 
 
 class HubAck(Contract):

@@ -20,7 +20,7 @@ def test_the_migrated_schema_matches_the_models(database_url: str) -> None:
     assert differences == []  # a model changed without its migration (see database/migrate.py)
 
 
-def test_an_older_database_upgrades_with_its_victims_kept(database_url: str) -> None:
+def test_an_older_database_upgrades_with_its_victims_and_robots_kept(database_url: str) -> None:
     engine = make_engine(database_url)
     config = alembic_config(engine.url.render_as_string(hide_password=False))
     upgrade(engine)
@@ -35,9 +35,18 @@ def test_an_older_database_upgrades_with_its_victims_kept(database_url: str) -> 
             ),
             {"at": "2026-12-21 04:00:00+00:00"},
         )
+        connection.execute(
+            text(
+                "INSERT INTO robot (incident_id, robot_id, last_seen_at, status_seq)"
+                " VALUES ('inc', 'r1', :at, 7)"
+            ),
+            {"at": "2026-12-21 04:00:00+00:00"},
+        )
     upgrade(engine)
     with engine.connect() as connection:
         states = connection.execute(text("SELECT state FROM victim")).scalars().all()
         changes = connection.execute(text("SELECT count(*) FROM victim_state_change")).scalar_one()
+        robots = connection.execute(text("SELECT robot_id, hold, order_revision FROM robot")).all()
     engine.dispose()
     assert (states, changes) == (["deceased"], 0)
+    assert [(r, bool(h), n) for r, h, n in robots] == [("r1", False, 0)]  # known robots are not held

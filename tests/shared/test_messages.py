@@ -6,7 +6,14 @@ from datetime import UTC, datetime, timedelta, timezone
 import pytest
 from pydantic import ValidationError
 
-from artemis_shared.keys import decode_message, encode_message, key_for, parse_robot_key, robot_key
+from artemis_shared.keys import (
+    decode_message,
+    encode_message,
+    hub_order_key,
+    key_for,
+    parse_robot_key,
+    robot_key,
+)
 from artemis_shared.messages import (
     ChiefComplaint,
     HubAck,
@@ -16,6 +23,7 @@ from artemis_shared.messages import (
     Pose2D,
     PoseSample,
     RobotMessage,
+    RobotOrder,
     RobotStatus,
     SitePoint,
     Snapshot,
@@ -239,3 +247,13 @@ def test_a_message_on_the_wrong_key_is_refused() -> None:
 def test_hub_ack_round_trips() -> None:
     ack = HubAck(robot_id="go1-a", seqs=[1, 2, 5], hub_id="hub-1")
     assert HubAck.model_validate_json(ack.model_dump_json()) == ack
+
+
+def test_a_robot_order_names_what_is_wrong_and_travels_on_its_own_key() -> None:
+    with pytest.raises(ValidationError, match=r"revision\n.*greater than or equal to 0"):
+        RobotOrder(incident_id="inc-1", robot_id="go1-a", hold=True, revision=-1)
+    with pytest.raises(ValidationError, match=r"robot_id\n.*pattern"):
+        RobotOrder(incident_id="inc-1", robot_id="go1/a", hold=True, revision=1)
+    order = RobotOrder(incident_id="inc-1", robot_id="go1-a", hold=True, revision=3, reason="medics there")
+    assert RobotOrder.model_validate_json(order.model_dump_json()) == order
+    assert hub_order_key("inc-1", "go1-a") == "artemis/inc-1/hub/order/go1-a"

@@ -158,7 +158,15 @@ class Site:
         )
         assert response.status_code == 200, response.text
 
-    def status(self, robot_id: str, x: float, y: float, yaw: float, ago_s: float = 0) -> None:
+    def status(
+        self,
+        robot_id: str,
+        x: float,
+        y: float,
+        yaw: float,
+        ago_s: float = 0,
+        mode: RobotMode = RobotMode.SEARCHING,
+    ) -> None:
         self.ingest(
             RobotStatus(
                 incident_id=INCIDENT,
@@ -167,9 +175,15 @@ class Site:
                 created_at=utc_now() - timedelta(seconds=ago_s),
                 pose=Pose2D(x_m=x, y_m=y, yaw_rad=yaw),
                 battery_pct=76,
-                mode=RobotMode.SEARCHING,
+                mode=mode,
             )
         )
+
+    def robot(self, robot_id: str) -> dict[str, Any]:
+        response = self.http.get(f"/api/v1/robots/{robot_id}", headers=bearer(RESPONDER))
+        response.raise_for_status()
+        robot: dict[str, Any] = response.json()
+        return robot
 
     def track(self, robot_id: str, points: list[tuple[float, float]], ago_s: float = 0) -> None:
         start = utc_now() - timedelta(seconds=ago_s + len(points))

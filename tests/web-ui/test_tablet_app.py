@@ -12,7 +12,7 @@ import pytest
 from helpers.hub import RESPONDER
 from helpers.processes import wait_until
 
-from artemis_shared.messages import InterviewStatus, Measurement, VitalsReading
+from artemis_shared.messages import InterviewStatus, Measurement, RobotMode, VitalsReading
 
 pytestmark = [pytest.mark.browser, pytest.mark.e2e, pytest.mark.timeout(90)]
 
@@ -399,3 +399,25 @@ def test_a_place_where_no_one_is_found_is_marked_so_after_a_second_tap(
     assert "Undone: No one found → Unassessed" in history.first.inner_text()
     history.last.scroll_into_view_if_needed()
     shoot(page, "12-status-history-1280x800")
+
+
+def test_the_command_post_holds_a_robot_and_sees_it_obey_then_releases_it(
+    site: Any, seeded: Seeded, new_page: Any, shoot: Any
+) -> None:
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    site.status("r1", 24, 8, 0.6)
+    chip = page.locator('.robot-chip[data-robot-id="r1"]')
+    button = page.locator("[data-testid=hold-r1]")
+    button.wait_for()
+    assert button.inner_text() == "Hold"
+    button.click()
+    chip.locator(".robot-order", has_text="hold sent by medic-1, waiting for the robot").wait_for()
+    assert site.robot("r1")["hold"] is True
+    site.status("r1", 24, 8, 0.6, mode=RobotMode.HELD)  # the robot's own word that it stands
+    chip.locator(".robot-order", has_text="HELD by medic-1").wait_for()
+    assert "held" in (chip.get_attribute("class") or "")
+    shoot(page, "13-robot-held-1280x800")
+    button.click()
+    page.locator("[data-testid=hold-r1]", has_text="Hold").wait_for()
+    assert site.robot("r1")["hold"] is False and chip.locator(".robot-order").inner_text() == ""

@@ -10,6 +10,7 @@ from sqlalchemy.orm import Session, sessionmaker
 from artemis_hub.auth.models import ACTORS, ADMINS, INGESTERS, READERS, Principal, Role
 from artemis_hub.auth.service import identify
 from artemis_hub.config import HubSettings
+from artemis_hub.robot.orders import OrderSender
 
 _bearer = HTTPBearer(auto_error=False, description="a token configured in ARTEMIS_TOKENS")
 
@@ -22,6 +23,11 @@ def get_session(request: Request) -> Iterator[Session]:
 def get_factory(request: Request) -> sessionmaker[Session]:
     factory: sessionmaker[Session] = request.app.state.session_factory
     return factory
+
+
+def get_orders(request: Request) -> OrderSender:
+    orders: OrderSender = request.app.state.ingest.orders
+    return orders
 
 
 def get_settings(request: Request) -> HubSettings:
@@ -49,6 +55,7 @@ def _require(roles: frozenset[Role]) -> Callable[..., Principal]:
 SessionDep = Annotated[Session, Depends(get_session)]
 SettingsDep = Annotated[HubSettings, Depends(get_settings)]
 FactoryDep = Annotated[sessionmaker[Session], Depends(get_factory)]
+OrdersDep = Annotated[OrderSender, Depends(get_orders)]
 Reader = Annotated[Principal, Depends(_require(READERS))]
 Actor = Annotated[Principal, Depends(_require(ACTORS))]
 Ingester = Annotated[Principal, Depends(_require(INGESTERS))]

@@ -20,6 +20,8 @@ from sqlalchemy.orm import Session, sessionmaker
 
 from artemis_hub.database.core import transaction
 from artemis_hub.ingest.service import MergePolicy, store_batch
+from artemis_hub.robot.orders import OrderSender
+from artemis_hub.robot.service import ordered_robots
 from artemis_shared.keys import all_robots, decode_message, hub_ack_key
 from artemis_shared.messages import HubAck, RobotMessage
 
@@ -58,6 +60,7 @@ class IngestWorker:
         queue_max: int = 50_000,
     ) -> None:
         self._zenoh = session
+        self.orders = OrderSender(session)
         self._factory = factory
         self._incident_id = incident_id
         self._hub_id = hub_id
@@ -145,7 +148,9 @@ class IngestWorker:
             self.stats.batches += 1
             self.stats.stored += len(fresh)
             self.stats.duplicates += len(messages) - len(fresh)
-        self._ack([m for m in messages if m.incident_id == self._incident_id])
+        ours = [m for m in messages if m.incident_id == self._incident_id]
+        self._ack(ours)
+        self._resend_orders(ours)
         if fresh and self._on_stored is not None:
             self._on_stored(fresh)
 
@@ -156,6 +161,16 @@ class IngestWorker:
             log.exception("could not store %s; it stays unacknowledged", message.message_id)
             with self.stats.lock:
                 self.stats.failed_commits += 1
+
+    def _resend_orders(self, messages: Sequence[RobotMessage]) -> None:
+        """A robot that sends a status hears its standing order again (see robot/orders.py)."""
+        reporting = {m.robot_id for m in messages if m.kind == "status"}
+        if not reporting:
+            return
+        with self._factory() as session:
+            standing = ordered_robots(session, self._incident_id, reporting)
+        for order in standing:
+            self.orders.send(order)
 
     def _ack(self, messages: Sequence[RobotMessage]) -> None:
         by_robot: dict[str, list[int]] = defaultdict(list)

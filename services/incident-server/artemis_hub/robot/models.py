@@ -3,7 +3,7 @@
 from datetime import datetime
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, Field
 from sqlalchemy import JSON, BigInteger, Float, Index, Integer, String, UniqueConstraint
 from sqlalchemy.orm import Mapped, mapped_column
 
@@ -25,6 +25,12 @@ class Robot(Base):
     mode: Mapped[str | None] = mapped_column(String(32))
     last_error: Mapped[str | None] = mapped_column(String(500))
     status_seq: Mapped[int] = mapped_column(BigInteger, default=-1)
+    # The command post's standing order (artemis_shared.messages.RobotOrder): hold, or not.
+    hold: Mapped[bool] = mapped_column(default=False)
+    order_revision: Mapped[int] = mapped_column(BigInteger, default=0)  # 0: never ordered
+    order_by: Mapped[str | None] = mapped_column(String(100))
+    order_reason: Mapped[str | None] = mapped_column(String(200))
+    order_at: Mapped[datetime | None] = mapped_column(UtcDateTime())
 
 
 class RobotMessageRecord(Base):
@@ -81,4 +87,12 @@ class RobotRead(BaseModel):
     battery_pct: float | None
     mode: str | None
     last_error: str | None
+    hold: bool  # ordered to hold; ``mode`` "held" once the robot has stopped for it
+    order_by: str | None
+    order_reason: str | None
+    order_at: datetime | None
     status_age_s: float | None = None
+
+
+class HoldRequest(BaseModel):
+    reason: str | None = Field(default=None, max_length=200, description="why (kept with the order)")

@@ -6,7 +6,7 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from artemis_hub.robot.models import Robot, RobotRead, TrackPoint
-from artemis_shared.messages import RobotStatus
+from artemis_shared.messages import RobotOrder, RobotStatus
 from artemis_shared.timeutil import utc_now
 
 
@@ -43,6 +43,42 @@ def apply_status(robot: Robot, status: RobotStatus) -> bool:
     robot.mode = status.mode
     robot.last_error = status.last_error
     return True
+
+
+def order(
+    session: Session, incident_id: str, robot_id: str, *, hold: bool, actor: str, reason: str | None
+) -> Robot | None:
+    """Change a robot's standing order (None: the hub never heard of it). The row is locked so two
+    hubs ordering at once still give each change its own revision."""
+    query = select(Robot).where(Robot.incident_id == incident_id, Robot.robot_id == robot_id)
+    robot = session.scalar(query.with_for_update())
+    if robot is None:
+        return None
+    robot.hold, robot.order_by = hold, actor
+    robot.order_reason = (reason or "").strip() or None
+    robot.order_at = utc_now()
+    robot.order_revision += 1
+    return robot
+
+
+def standing_order(robot: Robot) -> RobotOrder:
+    return RobotOrder(
+        incident_id=robot.incident_id,
+        robot_id=robot.robot_id,
+        hold=robot.hold,
+        revision=robot.order_revision,
+        ordered_by=robot.order_by,
+        reason=robot.order_reason,
+        ordered_at=robot.order_at or utc_now(),
+    )
+
+
+def ordered_robots(session: Session, incident_id: str, robot_ids: set[str]) -> list[RobotOrder]:
+    """The standing orders of those robots that were ever given one (to send again)."""
+    query = select(Robot).where(
+        Robot.incident_id == incident_id, Robot.robot_id.in_(robot_ids), Robot.order_revision > 0
+    )
+    return [standing_order(r) for r in session.scalars(query)]
 
 
 def read(robot: Robot) -> RobotRead:

@@ -3,11 +3,14 @@
 from datetime import datetime
 from typing import Annotated
 
-from fastapi import APIRouter, HTTPException, Query
+from fastapi import APIRouter, Body, HTTPException, Query
 
-from artemis_hub.deps import Reader, SessionDep, SettingsDep
-from artemis_hub.robot.models import RobotRead, TrackPointRead
-from artemis_hub.robot.service import find, list_robots, read, track
+from artemis_hub.database.core import transaction
+from artemis_hub.deps import Actor, FactoryDep, OrdersDep, Reader, SessionDep, SettingsDep
+from artemis_hub.event.models import EventKind
+from artemis_hub.event.service import emit, lock_event_order
+from artemis_hub.robot.models import HoldRequest, RobotRead, TrackPointRead
+from artemis_hub.robot.service import find, list_robots, order, read, standing_order, track
 
 router = APIRouter(prefix="/robots", tags=["robots"])
 
@@ -39,3 +42,49 @@ def read_track(
     return [
         TrackPointRead.model_validate(p) for p in track(session, settings.incident_id, robot_id, since, limit)
     ]
+
+
+@router.post("/{robot_id}/hold", response_model=RobotRead)
+def hold_robot(
+    robot_id: str,
+    factory: FactoryDep,
+    settings: SettingsDep,
+    orders: OrdersDep,
+    who: Actor,
+    body: Annotated[HoldRequest | None, Body()] = None,
+) -> RobotRead:
+    """Order the robot to stand still where it is until released (its status then says "held").
+    Over the radio: not an emergency stop."""
+    return _order(
+        factory, settings, orders, robot_id, who.name, hold=True, reason=(body or HoldRequest()).reason
+    )
+
+
+@router.post("/{robot_id}/release", response_model=RobotRead)
+def release_robot(
+    robot_id: str, factory: FactoryDep, settings: SettingsDep, orders: OrdersDep, who: Actor
+) -> RobotRead:
+    """Let a held robot go on with its mission."""
+    return _order(factory, settings, orders, robot_id, who.name, hold=False, reason=None)
+
+
+def _order(
+    factory: FactoryDep,
+    settings: SettingsDep,
+    orders: OrdersDep,
+    robot_id: str,
+    actor: str,
+    *,
+    hold: bool,
+    reason: str | None,
+) -> RobotRead:
+    with transaction(factory) as session:
+        lock_event_order(session)
+        robot = order(session, settings.incident_id, robot_id, hold=hold, actor=actor, reason=reason)
+        if robot is None:
+            raise HTTPException(404, f"no robot {robot_id!r}")
+        view = read(robot)
+        emit(session, settings.incident_id, EventKind.ROBOT, view.model_dump(mode="json"))
+        sent = standing_order(robot)
+    orders.send(sent)  # after the commit: what the robot hears is what is stored
+    return view

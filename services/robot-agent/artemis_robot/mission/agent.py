@@ -54,6 +54,7 @@ from artemis_robot.mission.confirm import (
     worth_reporting,
 )
 from artemis_robot.mission.encounter import ArrivalHandler, Encounter, NextSeq, Publish
+from artemis_robot.mission.orders import StandingOrders
 from artemis_robot.mission.watch import BodyWatch
 from artemis_robot.navigation.follow import FollowConfig, PathFollower, mark_echo
 from artemis_robot.perception.detector import (
@@ -151,6 +152,7 @@ class SearchMission:
         config: AgentConfig | None = None,
         share: CoverageShare | None = None,
         peers: PeerFinds | None = None,
+        orders: StandingOrders | None = None,
     ) -> None:
         self.backend, self.planner, self.detector, self.handler = backend, planner, detector, handler
         self.coverage, self._publish, self._next_seq = coverage, publish, next_seq
@@ -158,7 +160,9 @@ class SearchMission:
         self.config = config or AgentConfig()
         self.reckoner = DeadReckoner(start)
         self._driver = SearchDriver(planner, PathFollower(self.config.follow), self.config.driver)
-        self._share, self._peers = share, peers
+        self._share, self._peers, self._orders = share, peers, orders
+        self._held = False  # standing still on the command post's order
+        self.held_ticks = 0
         self.state = ApproachState()
         self.found: list[Found] = []
         self._given_up: list[Found] = []  # targets of abandoned approaches and of non-persons, with when
@@ -210,6 +214,9 @@ class SearchMission:
         self.t = frame.t
         self.frame_rate.frame(frame.t)
         pose = self.reckoner.update(frame.t, imu.gyro_rad_s[2], self._cmd, imu.body_velocity_m_s)
+        if self._hold_ordered():
+            self._stand(pose)
+            return
         self._observe_ground(pose, frame, ranged.range_m)
         sighting = self._look(frame, pose)
         obs = Observation(
@@ -234,6 +241,22 @@ class SearchMission:
         self._report()
 
     # --- parts of a tick -------------------------------------------------------------------
+
+    def _hold_ordered(self) -> bool:
+        held = self._orders is not None and self._orders.held
+        if held != self._held:
+            self._held = held
+            self._report(force=True)  # the command post sees "held" (or its end) now
+        return held
+
+    def _stand(self, pose: Pose) -> None:
+        """Held: stand still, keep reckoning and reporting; no search, no approach until released
+        (an approach then goes on, or gives up if the person is out of sight)."""
+        self.held_ticks += 1
+        self._cmd = STOP
+        self.backend.command(STOP)
+        self._track.append(PoseSample(t=utc_now(), pose=self._pose2d(pose), source="fused"))
+        self._report()
 
     def _sense(self) -> Senses | None:
         """The next frame, stamped in mission time, with the range and IMU read after it, waiting
@@ -485,6 +508,8 @@ class SearchMission:
             self._publish(TrackSample(**self._envelope(), samples=self._track))
             self._track = []
         mode = RobotMode.DONE if self.done else _MODES[self.state.phase]
+        if self._held and not self.done:
+            mode = RobotMode.HELD
         if self._fault is not None:
             mode = RobotMode.FAULT
         self._publish(

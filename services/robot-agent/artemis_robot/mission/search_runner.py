@@ -13,6 +13,7 @@ from artemis_robot.config import RobotSettings
 from artemis_robot.localisation.dead_reckoning import Pose
 from artemis_robot.mission.agent import AgentConfig, SearchMission
 from artemis_robot.mission.assessment import Assessment, build_assessment
+from artemis_robot.mission.orders import StandingOrders
 from artemis_robot.perception.detector import PersonDetector
 from artemis_robot.reporting.connection import Reporting, open_reporting
 from artemis_robot.search.coverage import CoverageMap
@@ -153,6 +154,7 @@ def _run_mission(
         config.see_range_m,
     )
     peers = PeerFinds(reporting.session, settings.incident_id, settings.robot_id)
+    orders = StandingOrders(reporting.session, settings.incident_id, settings.robot_id)
     planner = make_planner(
         settings.planner, site.width_m, site.height_m, settings.stop_fraction, hash(settings.robot_id) % 1000
     )
@@ -171,6 +173,7 @@ def _run_mission(
         config=config,
         share=share,
         peers=peers,
+        orders=orders,
     )
     log.info(
         "robot %s searching a %.0f x %.0f m site %s (%s)",
@@ -195,6 +198,7 @@ def _run_mission(
         )
         reporting.wait_for_acks(stop, exit_when_done)
     finally:
+        orders.close()
         peers.close()
         share.close()
         detector.close()

@@ -81,7 +81,7 @@ function startApp(token) {
     },
     onUnauthorised: unauthorised,
   });
-  new RobotStrip($("#robots"), store);
+  new RobotStrip($("#robots"), store, { onUnauthorised: unauthorised });
   $("#logout").onclick = () => signOut();
 
   function openVictim(id) {

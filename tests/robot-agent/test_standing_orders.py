@@ -1,0 +1,78 @@
+"""The command post holds a robot: it stands where it is, says "held", and goes on when released.
+
+The mission runs on the scripted body of helpers/scripted_body.py; the order arrives over real
+Zenoh on 127.0.0.1 as the hub sends it.
+"""
+
+from typing import Any
+
+from helpers.processes import free_port, wait_until
+from helpers.scripted_body import CONFIG, PERIOD_S, approaching, statuses
+
+from artemis_robot.control.approach import STOP, Phase
+from artemis_robot.mission.orders import StandingOrders
+from artemis_shared.keys import hub_order_key
+from artemis_shared.messages import RobotMode, RobotOrder
+from artemis_shared.zenoh_session import ZenohSettings, close_session, open_session
+
+
+class NoZenoh:
+    """A session that delivers nothing: the test hands orders to ``apply`` itself."""
+
+    def declare_subscriber(self, key: str, callback: Any) -> Any:
+        return self
+
+    def undeclare(self) -> None:
+        pass
+
+
+def order(revision: int, hold: bool, robot_id: str = "r1") -> RobotOrder:
+    return RobotOrder(incident_id="demo", robot_id=robot_id, hold=hold, revision=revision, ordered_by="ic")
+
+
+def test_the_newest_order_for_this_robot_wins_and_a_late_older_one_changes_nothing() -> None:
+    orders = StandingOrders(NoZenoh(), "demo", "r1")
+    assert not orders.held
+    assert orders.apply(order(2, True)) and orders.held
+    assert not orders.apply(order(1, False)) and orders.held  # sent before the hold, arrived after
+    assert not orders.apply(order(3, False, robot_id="r2")) and orders.held  # another robot's
+    assert orders.apply(order(3, False)) and not orders.held
+
+
+def test_a_held_robot_stands_still_reports_held_and_goes_on_when_released() -> None:
+    orders = StandingOrders(NoZenoh(), "demo", "r1")
+    body, _detector, agent = approaching(orders=orders)
+    orders.apply(order(1, True, robot_id="r1"))
+    del body.events[:]
+    for _ in range(int(CONFIG.report_period_s / PERIOD_S) + 2):
+        agent.tick()
+    commands = [c for kind, c in body.events if kind == "cmd"]
+    assert commands and all(c == STOP for c in commands)
+    assert statuses(body.events)[0].mode is RobotMode.HELD  # said at once, not a period later
+    assert all(s.mode is RobotMode.HELD for s in statuses(body.events))
+    assert agent.state.phase is Phase.APPROACH  # the approach waits, it is not dropped
+    orders.apply(order(2, False))
+    del body.events[:]
+    agent.tick()
+    assert statuses(body.events)[0].mode is RobotMode.APPROACHING
+    assert body._cmd.vx_m_s > 0  # walking on to the person it saw
+
+
+def test_an_order_sent_on_zenoh_reaches_the_robot_and_a_malformed_one_is_ignored() -> None:
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    hub = open_session(ZenohSettings(listen=[endpoint]))
+    robot = open_session(ZenohSettings(connect=[endpoint]))
+    orders = StandingOrders(robot, "demo", "r1")
+    try:
+        key = hub_order_key("demo", "r1")
+        hub.put(key, b'{"hold": "yes"}')
+
+        def held() -> bool:
+            hub.put(key, order(1, True).model_dump_json())  # as the hub re-sends it after each status
+            return orders.held
+
+        wait_until(held, 10, "the robot to hear the hold")
+    finally:
+        orders.close()
+        close_session(robot)
+        close_session(hub)
