@@ -417,6 +417,7 @@ def test_the_command_post_holds_a_robot_and_sees_it_obey_then_releases_it(
     site.status("r1", 24, 8, 0.6, mode=RobotMode.HELD)  # the robot's own word that it stands
     chip.locator(".robot-order", has_text="HELD by medic-1").wait_for()
     assert "held" in (chip.get_attribute("class") or "")
+    assert "HELD" in page.locator('.robot[data-robot-id="r1"] .robot-label').text_content()
     shoot(page, "13-robot-held-1280x800")
     button.click()
     page.locator("[data-testid=hold-r1]", has_text="Hold").wait_for()

@@ -321,7 +321,7 @@ export class SiteMap {
             "g",
             { class: `robot${silent ? " silent" : ""}`, "data-robot-id": robot.robot_id },
             s("g", { transform: `rotate(${heading})` }, s("path", { d: "M 30 0 L -14 -18 L -6 0 L -14 18 Z" })),
-            s("text", { class: "robot-label", y: 40 }, `${robot.robot_id} · ${silent ? "silent " : ""}${duration(age)}`),
+            s("text", { class: "robot-label", y: 40 }, `${robot.robot_id} · ${robot.mode === "held" ? "HELD · " : ""}${silent ? "silent " : ""}${duration(age)}`),
           ),
         ),
       );
