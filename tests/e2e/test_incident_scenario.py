@@ -7,8 +7,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from helpers.hub import RESPONDER, TOKENS
-from helpers.processes import Processes, free_port, get_json, wait_until
+from helpers.hub import RESPONDER
+from helpers.processes import Processes, get_json, wait_until
+from helpers.site import start_site
 
 from artemis_sim.records import bind_records
 from artemis_sim.scene import generate_scene
@@ -17,71 +18,13 @@ from artemis_sim.score_cli import score_from_hub
 pytestmark = [pytest.mark.e2e, pytest.mark.timeout(420)]
 
 
-def _start_site(processes: Processes, tmp_path: Path, scene: Path) -> tuple[int, int]:
-    hub, triage, zenoh, world = free_port(), free_port(), free_port(), free_port()
-    processes.start("triage", "artemis-triage", ["--port", str(triage)], {})
-    processes.start(
-        "hub",
-        "artemis-hub",
-        ["--port", str(hub)],
-        {
-            "DATABASE_URL": f"sqlite:///{tmp_path / 'hub.db'}",
-            "ARTEMIS_TOKENS": TOKENS,
-            "ARTEMIS_ZENOH__LISTEN": f'["tcp/127.0.0.1:{zenoh}"]',
-            "ARTEMIS_TRIAGE_URL": f"http://127.0.0.1:{triage}",
-            "ARTEMIS_TRIAGE_RETRY_S": "1",
-        },
-    )
-    wait_until(
-        lambda: get_json(f"http://127.0.0.1:{triage}/readyz")["ready"], 60, "triage-api with its model"
-    )
-    wait_until(lambda: get_json(f"http://127.0.0.1:{hub}/healthz"), 60, "the hub")
-    starts = {"r1": (1.0, 1.0, 0.785), "r2": (11.0, 11.0, -2.356)}
-    processes.start(
-        "world",
-        "artemis-sim",
-        [
-            "world",
-            "--scene",
-            str(scene),
-            "--listen",
-            f"tcp/127.0.0.1:{world}",
-            *[a for rid, (x, y, yaw) in starts.items() for a in ("--robot", f"{rid}:{x},{y},{yaw}")],
-        ],
-        {"MUJOCO_GL": "egl"},
-    )
-    for robot_id, (x, y, yaw) in starts.items():
-        processes.start(
-            robot_id,
-            "artemis-robot",
-            [
-                "--robot-id",
-                robot_id,
-                "--scene",
-                str(scene),
-                "--mission",
-                "search",
-                "--state-dir",
-                str(tmp_path),
-            ],
-            {
-                "ARTEMIS_ROBOT_ZENOH__CONNECT": f'["tcp/127.0.0.1:{zenoh}"]',
-                "ARTEMIS_ROBOT_SIM_ENDPOINT": f"tcp/127.0.0.1:{world}",
-                "ARTEMIS_ROBOT_START_X_M": str(x),
-                "ARTEMIS_ROBOT_START_Y_M": str(y),
-                "ARTEMIS_ROBOT_START_YAW_RAD": str(yaw),
-            },
-        )
-    return hub, triage
-
-
 def test_a_small_incident_end_to_end_is_scored(processes: Processes, tmp_path: Path) -> None:
     # Four people, not two: on a slow CI host (2026-12-20) both robots passed the only two without
     # a detection. The test is about the chain from camera to API; search rates are benchmarks'.
     scene = bind_records(generate_scene(seed=5, victims=4, width_m=12, height_m=12, rubble=1), "nhamcs2020")
     scene.save(tmp_path / "scene.json")
     started = datetime.now(UTC)
-    hub, _triage = _start_site(processes, tmp_path, tmp_path / "scene.json")
+    hub, _triage = start_site(processes, tmp_path, tmp_path / "scene.json")
     url = f"http://127.0.0.1:{hub}"
 
     def triaged() -> Any:
