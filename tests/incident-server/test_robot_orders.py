@@ -120,3 +120,14 @@ def test_only_responders_order_and_bad_orders_name_the_problem(site: tuple[TestC
     long = client.post("/api/v1/robots/r1/hold", json={"reason": "x" * 201}, headers=bearer(RESPONDER))
     assert long.status_code == 422 and "reason" in long.text
     assert client.get("/api/v1/robots/r1", headers=bearer(RESPONDER)).json()["hold"] is False
+
+
+def test_the_whole_fleet_is_held_and_released_at_once(site: tuple[TestClient, Robot]) -> None:
+    client, robot = site
+    held = client.post("/api/v1/robots/hold", json={"reason": "gas smell"}, headers=bearer(RESPONDER))
+    assert held.status_code == 200
+    assert [(r["robot_id"], r["hold"], r["order_reason"]) for r in held.json()] == [("r1", True, "gas smell")]
+    wait_until(lambda: any(o.hold for o in robot.heard()), 10, "the robot to hear the fleet hold")
+    released = client.post("/api/v1/robots/release", headers=bearer(RESPONDER)).json()
+    assert [r["hold"] for r in released] == [False]
+    assert client.post("/api/v1/robots/hold", headers=bearer(EMS)).status_code == 403

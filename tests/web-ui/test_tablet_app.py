@@ -422,3 +422,13 @@ def test_the_command_post_holds_a_robot_and_sees_it_obey_then_releases_it(
     button.click()
     page.locator("[data-testid=hold-r1]", has_text="Hold").wait_for()
     assert site.robot("r1")["hold"] is False and chip.locator(".robot-order").inner_text() == ""
+
+    # A hazard: the whole fleet at one tap, and back.
+    assert page.locator("[data-testid=release-all]").is_hidden()
+    page.click("[data-testid=hold-all]")
+    page.locator("[data-testid=release-all]").wait_for()
+    assert site.robot("r1")["hold"] is True and site.robot("r2")["hold"] is True
+    assert page.locator("[data-testid=hold-all]").is_hidden()  # nothing left to hold
+    page.click("[data-testid=release-all]")
+    page.locator("[data-testid=hold-all]").wait_for()
+    assert site.robot("r1")["hold"] is False and site.robot("r2")["hold"] is False

@@ -46,19 +46,21 @@ def apply_status(robot: Robot, status: RobotStatus) -> bool:
 
 
 def order(
-    session: Session, incident_id: str, robot_id: str, *, hold: bool, actor: str, reason: str | None
-) -> Robot | None:
-    """Change a robot's standing order (None: the hub never heard of it). The row is locked so two
-    hubs ordering at once still give each change its own revision."""
-    query = select(Robot).where(Robot.incident_id == incident_id, Robot.robot_id == robot_id)
-    robot = session.scalar(query.with_for_update())
-    if robot is None:
-        return None
-    robot.hold, robot.order_by = hold, actor
-    robot.order_reason = (reason or "").strip() or None
-    robot.order_at = utc_now()
-    robot.order_revision += 1
-    return robot
+    session: Session, incident_id: str, robot_id: str | None, *, hold: bool, actor: str, reason: str | None
+) -> list[Robot]:
+    """Change the standing order of one robot, or of every robot the hub knows (``robot_id`` None: a
+    hazard, stop the fleet). The rows are locked so two hubs ordering at once still give each change
+    its own revision; an unknown robot gives an empty list."""
+    query = select(Robot).where(Robot.incident_id == incident_id)
+    if robot_id is not None:
+        query = query.where(Robot.robot_id == robot_id)
+    robots = list(session.scalars(query.order_by(Robot.robot_id).with_for_update()))
+    for robot in robots:
+        robot.hold, robot.order_by = hold, actor
+        robot.order_reason = (reason or "").strip() or None
+        robot.order_at = utc_now()
+        robot.order_revision += 1
+    return robots
 
 
 def standing_order(robot: Robot) -> RobotOrder:

@@ -44,6 +44,26 @@ def read_track(
     ]
 
 
+@router.post("/hold", response_model=list[RobotRead])
+def hold_fleet(
+    factory: FactoryDep,
+    settings: SettingsDep,
+    orders: OrdersDep,
+    who: Actor,
+    body: Annotated[HoldRequest | None, Body()] = None,
+) -> list[RobotRead]:
+    """Hold every robot the hub knows (a hazard: stop the fleet). Over the radio: not an emergency stop."""
+    return _order(factory, settings, orders, None, who.name, hold=True, reason=(body or HoldRequest()).reason)
+
+
+@router.post("/release", response_model=list[RobotRead])
+def release_fleet(
+    factory: FactoryDep, settings: SettingsDep, orders: OrdersDep, who: Actor
+) -> list[RobotRead]:
+    """Release every robot the hub knows."""
+    return _order(factory, settings, orders, None, who.name, hold=False, reason=None)
+
+
 @router.post("/{robot_id}/hold", response_model=RobotRead)
 def hold_robot(
     robot_id: str,
@@ -55,9 +75,8 @@ def hold_robot(
 ) -> RobotRead:
     """Order the robot to stand still where it is until released (its status then says "held").
     Over the radio: not an emergency stop."""
-    return _order(
-        factory, settings, orders, robot_id, who.name, hold=True, reason=(body or HoldRequest()).reason
-    )
+    reason = (body or HoldRequest()).reason
+    return _one(robot_id, _order(factory, settings, orders, robot_id, who.name, hold=True, reason=reason))
 
 
 @router.post("/{robot_id}/release", response_model=RobotRead)
@@ -65,26 +84,32 @@ def release_robot(
     robot_id: str, factory: FactoryDep, settings: SettingsDep, orders: OrdersDep, who: Actor
 ) -> RobotRead:
     """Let a held robot go on with its mission."""
-    return _order(factory, settings, orders, robot_id, who.name, hold=False, reason=None)
+    return _one(robot_id, _order(factory, settings, orders, robot_id, who.name, hold=False, reason=None))
+
+
+def _one(robot_id: str, views: list[RobotRead]) -> RobotRead:
+    if not views:
+        raise HTTPException(404, f"no robot {robot_id!r}")
+    return views[0]
 
 
 def _order(
     factory: FactoryDep,
     settings: SettingsDep,
     orders: OrdersDep,
-    robot_id: str,
+    robot_id: str | None,
     actor: str,
     *,
     hold: bool,
     reason: str | None,
-) -> RobotRead:
+) -> list[RobotRead]:
     with transaction(factory) as session:
         lock_event_order(session)
-        robot = order(session, settings.incident_id, robot_id, hold=hold, actor=actor, reason=reason)
-        if robot is None:
-            raise HTTPException(404, f"no robot {robot_id!r}")
-        view = read(robot)
-        emit(session, settings.incident_id, EventKind.ROBOT, view.model_dump(mode="json"))
-        sent = standing_order(robot)
-    orders.send(sent)  # after the commit: what the robot hears is what is stored
-    return view
+        robots = order(session, settings.incident_id, robot_id, hold=hold, actor=actor, reason=reason)
+        views = [read(r) for r in robots]
+        for view in views:
+            emit(session, settings.incident_id, EventKind.ROBOT, view.model_dump(mode="json"))
+        sent = [standing_order(r) for r in robots]
+    for standing in sent:  # after the commit: what a robot hears is what is stored
+        orders.send(standing)
+    return views

@@ -14,6 +14,12 @@ export class RobotStrip {
     this.views = new Map(); // robot_id -> {chip, text, order, error, button}: kept, so a tap is never lost to a redraw
     this.errors = new Map(); // robot_id -> why the last order was not taken
     this.label = h("span", { class: "strip-label" });
+    // A hazard (gas, a further collapse): every robot stops with one tap, and goes on with one.
+    this.holdAll = h("button", { type: "button", class: "btn danger", "data-testid": "hold-all" }, "Hold all");
+    this.releaseAll = h("button", { type: "button", class: "btn", "data-testid": "release-all" }, "Release all");
+    this.holdAll.addEventListener("click", () => this.order("/robots/hold", null));
+    this.releaseAll.addEventListener("click", () => this.order("/robots/release", null));
+    this.fleetError = h("span", { class: "robot-error" });
     store.subscribe((change) => change.robots && this.render());
     setInterval(() => this.render(), 1000);
   }
@@ -23,7 +29,11 @@ export class RobotStrip {
     const now = hubNow();
     this.label.textContent = robots.length ? "Robots" : "No robot has reported yet";
     for (const r of robots) this.update(this.views.get(r.robot_id) ?? this.create(r.robot_id), r, now);
-    const order = [this.label, ...robots.map((r) => this.views.get(r.robot_id).chip)];
+    this.holdAll.hidden = robots.length === 0 || robots.every((r) => r.hold);
+    this.releaseAll.hidden = !robots.some((r) => r.hold);
+    setText(this.fleetError, this.errors.get(null) ?? "");
+    const fleet = [this.holdAll, this.releaseAll, this.fleetError];
+    const order = [this.label, ...fleet, ...robots.map((r) => this.views.get(r.robot_id).chip)];
     const same = order.length === this.root.children.length && order.every((node, i) => this.root.children[i] === node);
     if (!same) this.root.replaceChildren(...order);
   }
@@ -53,13 +63,19 @@ export class RobotStrip {
     view.button.setAttribute("aria-label", r.hold ? `Release robot ${r.robot_id}: it goes on searching` : `Hold robot ${r.robot_id} where it is`);
   }
 
-  async toggleHold(robotId) {
+  toggleHold(robotId) {
     const robot = this.store.robots.get(robotId);
-    const path = `/robots/${encodeURIComponent(robotId)}/${robot?.hold ? "release" : "hold"}`;
+    return this.order(`/robots/${encodeURIComponent(robotId)}/${robot?.hold ? "release" : "hold"}`, robotId);
+  }
+
+  // robotId null: the whole fleet. The hub answers with the robots as ordered.
+  async order(path, robotId) {
     try {
       const updated = await postJson(path, {});
       this.errors.delete(robotId);
-      this.store.robots.set(robotId, { ...robot, ...updated });
+      for (const r of Array.isArray(updated) ? updated : [updated]) {
+        this.store.robots.set(r.robot_id, { ...this.store.robots.get(r.robot_id), ...r });
+      }
     } catch (error) {
       if (error instanceof ApiError && error.status === 401) return this.onUnauthorised?.(error.message);
       const text = error instanceof ApiError && error.status === 403 ? "this token may only read" : error.message;
