@@ -76,3 +76,32 @@ def test_an_order_sent_on_zenoh_reaches_the_robot_and_a_malformed_one_is_ignored
         orders.close()
         close_session(robot)
         close_session(hub)
+
+
+def _hold_for(agent: Any, orders: StandingOrders, seconds: float, revision: int) -> None:
+    orders.apply(order(revision, True))
+    for _ in range(int(seconds / PERIOD_S) + 1):
+        agent.tick()
+    orders.apply(order(revision + 1, False))
+
+
+def test_a_long_hold_mid_approach_does_not_make_the_robot_give_up_the_person() -> None:
+    orders = StandingOrders(NoZenoh(), "demo", "r1")
+    body, _detector, agent = approaching(orders=orders)
+    _hold_for(agent, orders, CONFIG.approach.give_up_after_s + 10, revision=1)
+    agent.tick()
+    assert agent.state.phase is Phase.APPROACH and not agent.state.gave_up
+    assert body._cmd.vx_m_s > 0
+
+
+def test_a_long_hold_while_driving_to_a_goal_does_not_mark_the_goal_unreachable() -> None:
+    orders = StandingOrders(NoZenoh(), "demo", "r1")
+    _body, detector, agent = approaching(orders=orders)
+    detector.sees = False
+    for _ in range(int(CONFIG.approach.lost_after_s / PERIOD_S) + 5):  # the person lost: search again
+        agent.tick()
+    assert agent.state.phase is Phase.SEARCH and agent._driver.goal is not None
+    goal, blocked = agent._driver.goal, int(agent.coverage.blocked.sum())
+    _hold_for(agent, orders, CONFIG.driver.goal_timeout_s + 10, revision=1)
+    agent.tick()
+    assert agent._driver.goal == goal and int(agent.coverage.blocked.sum()) == blocked

@@ -68,6 +68,17 @@ class ApproachState:
     gave_up: bool = False  # set on the tick an approach is abandoned, for the caller to note where
 
 
+def resumed_after(state: ApproachState, paused_s: float) -> ApproachState:
+    """The approach as it was before a pause of ``paused_s`` (a hold): its timers start again where
+    they stopped, so a long hold does not make the robot give up the person it was walking to."""
+    return replace(
+        state,
+        last_seen_t=state.last_seen_t + paused_s,
+        started_t=state.started_t + paused_s,
+        sidestep_until_t=state.sidestep_until_t + paused_s,
+    )
+
+
 def _seen(state: ApproachState, obs: Observation) -> ApproachState:
     assert obs.bearing_rad is not None
     return replace(

@@ -40,6 +40,7 @@ from artemis_robot.control.approach import (
     Observation,
     Phase,
     next_search,
+    resumed_after,
     step,
 )
 from artemis_robot.control.pace import FrameRate, PaceConfig, paced
@@ -162,6 +163,7 @@ class SearchMission:
         self._driver = SearchDriver(planner, PathFollower(self.config.follow), self.config.driver)
         self._share, self._peers, self._orders = share, peers, orders
         self._held = False  # standing still on the command post's order
+        self._held_since = 0.0
         self.held_ticks = 0
         self.state = ApproachState()
         self.found: list[Found] = []
@@ -246,6 +248,12 @@ class SearchMission:
         held = self._orders is not None and self._orders.held
         if held != self._held:
             self._held = held
+            if held:
+                self._held_since = self.t
+            else:  # a hold is not time spent approaching or driving to a goal
+                paused = self.t - self._held_since
+                self.state = resumed_after(self.state, paused)
+                self._driver.pause(paused)
             self._report(force=True)  # the command post sees "held" (or its end) now
         return held
 

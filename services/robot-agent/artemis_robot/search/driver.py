@@ -50,6 +50,10 @@ class SearchDriver:
     def drop_goal(self) -> None:
         self.goal = None
 
+    def pause(self, seconds: float) -> None:
+        """A hold of ``seconds``: not time spent failing to reach the goal (it is not marked blocked)."""
+        self._goal_since += seconds
+
     def command(
         self, t: float, pose: Pose, range_m: float | None, coverage: CoverageMap
     ) -> VelocityCommand | None:
