@@ -349,22 +349,25 @@ def test_the_hub_names_its_incident_and_streams_site_changes(client: TestClient)
     assert [e["payload"]["height_m"] for e in events if e["kind"] == "site"] == [30]
 
 
+def _split_off(client: TestClient, victim_id: int, field: str, value: str) -> None:
+    """Split off the observation of the victim whose ``field`` is ``value``: another person."""
+    headers = bearer(RESPONDER)
+    observations = client.get(f"/api/v1/victims/{victim_id}", headers=headers).json()["observations"]
+    observation = next(o for o in observations if o[field] == value)
+    client.post(
+        f"/api/v1/victims/{victim_id}/split",
+        json={"observation_id": observation["id"], "reason": "two people"},
+        headers=headers,
+    )
+
+
 def test_splitting_off_a_merged_report_closes_its_merge(client: TestClient) -> None:
     seed(client)
     headers = bearer(RESPONDER)
     client.post(
         "/api/v1/victims/1/merge", json={"other_victim_id": 3, "reason": "same person"}, headers=headers
     )
-    observation = next(
-        o
-        for o in client.get("/api/v1/victims/1", headers=headers).json()["observations"]
-        if o["encounter_id"] == "r1-c"
-    )
-    client.post(
-        "/api/v1/victims/1/split",
-        json={"observation_id": observation["id"], "reason": "two people"},
-        headers=headers,
-    )
+    _split_off(client, 1, "encounter_id", "r1-c")
     merges = client.get("/api/v1/victims/1", headers=headers).json()["merges"]
     assert all(m["undone_at"] is not None for m in merges)  # nothing left for an "undo" to move back
 
@@ -374,16 +377,7 @@ def test_a_report_split_off_a_reached_victim_is_someone_still_waiting(client: Te
     headers = bearer(RESPONDER)
     ingest(client, detection("r2", "x", 1, 5.5, 5.2))  # r2 sees victim 1: merged automatically
     _mark(client, 1, 2, "reached")
-    observation = next(
-        o
-        for o in client.get("/api/v1/victims/1", headers=headers).json()["observations"]
-        if o["robot_id"] == "r2"
-    )
-    client.post(
-        "/api/v1/victims/1/split",
-        json={"observation_id": observation["id"], "reason": "two"},
-        headers=headers,
-    )
+    _split_off(client, 1, "robot_id", "r2")
     (twin,) = [
         v for v in client.get("/api/v1/victims", headers=headers).json()["items"] if v["robots"] == ["r2"]
     ]
