@@ -167,8 +167,12 @@ class IngestWorker:
         reporting = {m.robot_id for m in messages if m.kind == "status"}
         if not reporting:
             return
-        with self._factory() as session:
-            standing = ordered_robots(session, self._incident_id, reporting)
+        try:
+            with self._factory() as session:
+                standing = ordered_robots(session, self._incident_id, reporting)
+        except Exception:  # the batch is stored and acked: the next status tries again
+            log.exception("could not read the standing orders of %s", sorted(reporting))
+            return
         for order in standing:
             self.orders.send(order)
 
