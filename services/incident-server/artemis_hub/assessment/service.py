@@ -48,7 +48,7 @@ def confirm(session: Session, victim: Victim, *, actor: str, reason: str | None)
     current = latest(session, victim.id)
     if current is None or victim.acuity is None or victim.mci_category is None:
         raise ValueError("there is no acuity to confirm yet: override it instead")
-    return _responder_row(
+    return responder_row(
         session, victim, "responder-confirm", victim.acuity, MciCategory(victim.mci_category), actor, reason
     )
 
@@ -56,10 +56,10 @@ def confirm(session: Session, victim: Victim, *, actor: str, reason: str | None)
 def override(
     session: Session, victim: Victim, *, acuity: int, category: MciCategory, actor: str, reason: str
 ) -> Assessment:
-    return _responder_row(session, victim, "responder-override", acuity, category, actor, reason)
+    return responder_row(session, victim, "responder-override", acuity, category, actor, reason)
 
 
-def _responder_row(
+def responder_row(
     session: Session,
     victim: Victim,
     source: str,
@@ -67,7 +67,9 @@ def _responder_row(
     category: MciCategory,
     actor: str,
     reason: str | None,
+    merge_id: int | None = None,
 ) -> Assessment:
+    """A responder's acuity (given, confirmed, or carried by a merge): kept, and now the victim's."""
     row = Assessment(
         victim_id=victim.id,
         created_at=utc_now(),
@@ -77,6 +79,7 @@ def _responder_row(
         rules_fired=[],
         actor=actor,
         reason=reason,
+        merge_id=merge_id,
     )
     session.add(row)
     victim.acuity, victim.mci_category, victim.acuity_source = acuity, category, "responder"

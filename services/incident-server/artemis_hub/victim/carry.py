@@ -11,16 +11,15 @@ from datetime import UTC, datetime
 
 from sqlalchemy.orm import Session
 
-from artemis_hub.assessment.models import Assessment
+from artemis_hub.assessment.service import responder_row
 from artemis_hub.victim.models import (
-    PRE_TRIAGE_STATES,
     RESPONDER_STATES,
     Merge,
     Victim,
     VictimState,
 )
 from artemis_hub.victim.service import assessment_history, log_state_change, state_changes
-from artemis_shared.timeutil import utc_now
+from artemis_shared.triage import MciCategory
 
 _NEVER = datetime.min.replace(tzinfo=UTC)
 
@@ -42,11 +41,11 @@ def _carry_acuity(session: Session, survivor: Victim, absorbed: Victim, merge: M
     if ours is not None and ours <= absorbed.acuity:
         return  # two responders' judgements: the more urgent stands
     reason = f"a responder's acuity of #{absorbed.id}, merged into this victim"
-    _add_row(session, survivor, "merge-carried", absorbed.acuity, absorbed.mci_category, merge, reason)
-    survivor.acuity, survivor.mci_category = absorbed.acuity, absorbed.mci_category
-    survivor.acuity_source = "responder"
-    if survivor.state in PRE_TRIAGE_STATES:
-        survivor.state = VictimState.TRIAGED
+    category = MciCategory(absorbed.mci_category)
+    responder_row(
+        session, survivor, "merge-carried", absorbed.acuity, category, merge.actor, reason, merge.id
+    )
+    session.flush()  # a revert in the same transaction must see it
 
 
 def _carry_state(session: Session, survivor: Victim, absorbed: Victim, merge: Merge) -> None:
@@ -84,36 +83,9 @@ def _revert_acuity(session: Session, survivor: Victim, merge: Merge, actor: str)
             survivor.state = VictimState.UNASSESSED
         return
     reason = f"merge with #{merge.absorbed_id} undone: back to this victim's own acuity"
-    _add_row(session, survivor, "merge-undone", own.acuity, own.mci_category, merge, reason, actor=actor)
-    survivor.acuity, survivor.mci_category = own.acuity, own.mci_category
+    category = MciCategory(own.mci_category)
+    responder_row(session, survivor, "merge-undone", own.acuity, category, actor, reason, merge.id)
     survivor.acuity_source = "model" if own.source == "model" else "responder"
-
-
-def _add_row(
-    session: Session,
-    victim: Victim,
-    source: str,
-    acuity: int,
-    category: str,
-    merge: Merge,
-    reason: str,
-    *,
-    actor: str | None = None,
-) -> None:
-    session.add(
-        Assessment(
-            victim_id=victim.id,
-            created_at=utc_now(),
-            source=source,
-            acuity=acuity,
-            mci_category=category,
-            rules_fired=[],
-            actor=actor or merge.actor,
-            reason=reason,
-            merge_id=merge.id,
-        )
-    )
-    session.flush()  # a revert in the same transaction must see it
 
 
 def _last_mark_at(session: Session, victim: Victim) -> datetime:
