@@ -22,11 +22,22 @@ _EVENT_ORDER_LOCK = 7_447_001  # any constant: the key of the advisory lock that
 
 
 def lock_event_order(session: Session) -> None:
-    """Take this transaction's event-order lock (PostgreSQL; a no-op on SQLite, one writer)."""
+    """Take this transaction's event-order lock: PostgreSQL's advisory lock, SQLite's write lock.
+
+    SQLite has one writer, but Python's sqlite3 opens a transaction only at the first write, so rows
+    read before it could change under the reader; BEGIN IMMEDIATE takes the write lock here instead,
+    so what a transaction reads after this call is what it writes over."""
     # Sessions here live for one transaction, so the flag in session.info means "this transaction".
-    if session.get_bind().dialect.name == "postgresql" and not session.info.get("event_lock"):
+    if session.info.get("event_lock"):
+        return
+    dialect = session.get_bind().dialect.name
+    if dialect == "postgresql":
         session.execute(text("SELECT pg_advisory_xact_lock(:key)"), {"key": _EVENT_ORDER_LOCK})
-        session.info["event_lock"] = True
+    elif dialect == "sqlite":
+        driver = session.connection().connection.driver_connection
+        if driver is not None and not driver.in_transaction:  # after a write it holds the lock
+            driver.execute("BEGIN IMMEDIATE")
+    session.info["event_lock"] = True
 
 
 def emit(session: Session, incident_id: str, kind: EventKind, payload: dict[str, Any]) -> None:
