@@ -92,9 +92,10 @@ class RobotMode(StrEnum):
     SEARCHING = "searching"
     APPROACHING = "approaching"
     INTERVIEWING = "interviewing"
-    RETURNING = "returning"
+    RETURNING = "returning"  # driving back to where it started (ordered back, battery low, search done)
     TELEOP = "teleop"
     HELD = "held"  # standing still on the command post's order (RobotOrder) until released
+    RETURNED = "returned"  # back where it started, standing by (a search done says DONE instead)
     FAULT = "fault"
     DONE = "done"
 
@@ -323,7 +324,10 @@ AnyRobotMessage = Annotated[
 
 
 class RobotOrder(Contract):
-    """The command post's standing order for one robot: hold (stand still where it is) or not.
+    """The command post's standing order for one robot: hold (stand still where it is), return to
+    where it started (``return_to_start``: the staging point, where it is fetched or its battery
+    swapped), or neither: search. A hold outranks a return, so a robot held on its way back stands
+    until released and then goes on back.
 
     A state, not an event: the hub sends it when it changes and again after every batch holding a
     status of that robot, so a robot that missed one still gets it within a status period, and
@@ -335,6 +339,7 @@ class RobotOrder(Contract):
     incident_id: Identifier
     robot_id: Identifier
     hold: bool
+    return_to_start: bool = False  # absent in orders of hubs from before the return order
     revision: Annotated[int, Field(ge=0, lt=2**63)]
     ordered_by: Annotated[str, StringConstraints(max_length=100)] | None = None
     reason: Annotated[str, StringConstraints(max_length=200)] | None = None

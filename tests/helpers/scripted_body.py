@@ -46,6 +46,8 @@ class BlinkingBody:
     echo_m: float | None = None
     events: list[tuple[str, object]] = field(default_factory=list)
     controller_quiet: bool = False  # ``controller_silence`` says so (the interview's reads)
+    turns: bool = False  # the gyro feels the commanded yaw rate (else the body never turns)
+    battery: float | None = None  # the charge ``battery_pct`` tells; None: a body that has no battery
     _cmd: VelocityCommand = STOP
     _silent: bool = False
 
@@ -71,7 +73,15 @@ class BlinkingBody:
 
     def imu(self) -> ImuReading:
         self._controller()
-        return ImuReading(self.t, (0.0, 0.0, 0.0), (0.0, 0.0, 9.81), (self._cmd.vx_m_s, self._cmd.vy_m_s))
+        yaw_rate = self._cmd.yaw_rate_rad_s if self.turns else 0.0
+        return ImuReading(
+            self.t, (0.0, 0.0, yaw_rate), (0.0, 0.0, 9.81), (self._cmd.vx_m_s, self._cmd.vy_m_s)
+        )
+
+    def battery_pct(self) -> float:
+        if self.battery is None:
+            raise ControllerSilentError("this body tells no charge")
+        return self.battery
 
     def controller_silence(self) -> ControllerSilentError | None:
         return ControllerSilentError("no state for 1.0 s") if self.controller_quiet else None
@@ -87,6 +97,16 @@ class BlinkingBody:
         return AudioClip(16_000, np.zeros(16, dtype=np.int16))
 
     def close(self) -> None:
+        pass
+
+
+class NoZenoh:
+    """A session that delivers nothing: the test hands orders to ``StandingOrders.apply`` itself."""
+
+    def declare_subscriber(self, key: str, callback: object) -> "NoZenoh":
+        return self
+
+    def undeclare(self) -> None:
         pass
 
 

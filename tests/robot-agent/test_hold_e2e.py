@@ -1,5 +1,6 @@
-"""The command post holds a searching robot and releases it, through the real chain: the hub's REST
-API, Zenoh, the robot process on the MuJoCo world, and the robot's own status back to the hub."""
+"""The command post holds a searching robot, releases it, then calls it back to its start, through
+the real chain: the hub's REST API, Zenoh, the robot process on the MuJoCo world, and the robot's own
+status back to the hub. One site for both orders: starting it is most of the test's time."""
 
 import math
 import time
@@ -14,7 +15,8 @@ from helpers.site import start_site
 
 from artemis_sim.scene import generate_scene
 
-pytestmark = [pytest.mark.e2e, pytest.mark.timeout(240)]
+pytestmark = [pytest.mark.e2e, pytest.mark.timeout(420)]
+START = (2.0, 2.0)
 
 
 def _post(url: str, body: dict[str, Any] | None = None) -> Any:
@@ -23,12 +25,12 @@ def _post(url: str, body: dict[str, Any] | None = None) -> Any:
     return response.json()
 
 
-def test_a_held_robot_stands_says_held_and_searches_on_when_released(
+def test_a_held_robot_stands_and_searches_on_when_released_and_one_called_back_walks_back(
     processes: Processes, tmp_path: Path
 ) -> None:
     generate_scene(seed=3, victims=1, width_m=12, height_m=12, rubble=0).save(tmp_path / "scene.json")
     hub, _ = start_site(
-        processes, tmp_path, tmp_path / "scene.json", {"r1": (2.0, 2.0, 0.785)}, with_triage=False
+        processes, tmp_path, tmp_path / "scene.json", {"r1": (*START, 0.785)}, with_triage=False
     )
     robot_url = f"http://127.0.0.1:{hub}/api/v1/robots/r1"
 
@@ -45,3 +47,9 @@ def test_a_held_robot_stands_says_held_and_searches_on_when_released(
     _post(f"{robot_url}/release")
     wait_until(lambda: robot()["mode"] != "held", 30, "r1 to go on when released")
     assert not robot()["hold"]
+
+    wait_until(lambda: math.dist((robot()["x_m"], robot()["y_m"]), START) > 1.5, 120, "r1 to walk off")
+    _post(f"{robot_url}/return", {"reason": "test"})
+    wait_until(lambda: robot()["mode"] == "returning", 30, "r1 to say it is returning")
+    back = wait_until(lambda: (r := robot())["mode"] == "returned" and r, 120, "r1 to be back at its start")
+    assert math.dist((back["x_m"], back["y_m"]), START) < 1.0  # its own reckoning: within reach of it

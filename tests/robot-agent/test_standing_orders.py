@@ -7,23 +7,13 @@ Zenoh on 127.0.0.1 as the hub sends it.
 from typing import Any
 
 from helpers.processes import free_port, wait_until
-from helpers.scripted_body import CONFIG, PERIOD_S, approaching, statuses
+from helpers.scripted_body import CONFIG, PERIOD_S, NoZenoh, approaching, statuses
 
 from artemis_robot.control.approach import STOP, Phase
 from artemis_robot.mission.orders import StandingOrders
 from artemis_shared.keys import hub_order_key
 from artemis_shared.messages import RobotMode, RobotOrder
 from artemis_shared.zenoh_session import ZenohSettings, close_session, open_session
-
-
-class NoZenoh:
-    """A session that delivers nothing: the test hands orders to ``apply`` itself."""
-
-    def declare_subscriber(self, key: str, callback: Any) -> Any:
-        return self
-
-    def undeclare(self) -> None:
-        pass
 
 
 def order(revision: int, hold: bool, robot_id: str = "r1") -> RobotOrder:

@@ -55,6 +55,13 @@ class RobotSettings(BaseSettings):
     # No camera frame this long: the robot stops, reports the camera lost, and waits for frames. It
     # drives blind until then; the world's camera runs at 15 Hz, so a second is already a fault.
     camera_timeout_s: float = Field(default=1.0, gt=0, description="no frame this long: stop and wait")
+    return_battery_pct: float = Field(
+        default=20.0,
+        ge=0,
+        le=100,
+        description="below this charge the robot goes back to its start on its own",
+    )
+    return_when_done: bool = Field(default=True, description="go back to the start when the search is done")
     start_x_m: float = 1.0
     start_y_m: float = 1.0
     start_yaw_rad: float = Field(default=0.785, ge=-3.1416, le=3.1416)

@@ -14,6 +14,10 @@ hiccup or reboot), the robot stands still, reports ``fault`` with the reason, ke
 goes on where it was when readings return (mission time skips the outage, mission/clock.py); a stop
 asked meanwhile ends the mission as usual. A camera lost or a controller silent during an
 interview is reported when it happens (mission/watch.py); the interview goes on.
+
+The command post's standing order (mission/orders.py) holds the robot where it is, or sends it back
+to where it started; it also goes back on its own when its battery runs low and when the search is
+done (navigation/homing.py), and reports ``returning``, then ``returned`` (``done`` after a search).
 """
 
 import contextlib
@@ -58,6 +62,7 @@ from artemis_robot.mission.encounter import ArrivalHandler, Encounter, NextSeq, 
 from artemis_robot.mission.orders import StandingOrders
 from artemis_robot.mission.watch import BodyWatch
 from artemis_robot.navigation.follow import FollowConfig, PathFollower, mark_echo
+from artemis_robot.navigation.homing import ReturnConfig, ReturnReason, WayBack, return_reason
 from artemis_robot.perception.detector import (
     REGIONS,
     PersonDetector,
@@ -112,7 +117,8 @@ class AgentConfig:
     ignore_given_up_s: float = 120.0  # sightings toward an abandoned approach's target, ignored this long
     confirm: ConfirmConfig = field(default_factory=ConfirmConfig)  # is a person in front on arrival
     near_m: float = 2.5  # nearer than this, look at the whole frame
-    max_duration_s: float = 3600.0
+    homing: ReturnConfig = field(default_factory=ReturnConfig)  # when and how it goes back to its start
+    max_duration_s: float = 3600.0  # of mission time, a hold not counted
     # Camera lost or controller silent: try again this often (wall-clock s), which is also the
     # status period meanwhile. A read that fails at once must not spin the loop; one that blocks
     # has waited already.
@@ -160,10 +166,14 @@ class SearchMission:
         self._incident_id, self._robot_id = ids
         self.config = config or AgentConfig()
         self.reckoner = DeadReckoner(start)
+        self._start = (start.x_m, start.y_m)
+        self._way_back: WayBack | None = None  # going back to the start, or back there
+        self._battery_low = False  # once low, low for the rest of the mission
         self._driver = SearchDriver(planner, PathFollower(self.config.follow), self.config.driver)
         self._share, self._peers, self._orders = share, peers, orders
         self._held = False  # standing still on the command post's order
         self._held_since = 0.0
+        self._held_s = 0.0  # mission time spent held, which the maximum duration does not count
         self.held_ticks = 0
         self.state = ApproachState()
         self.found: list[Found] = []
@@ -203,10 +213,18 @@ class SearchMission:
         self._stop = stop
         self.calibrate()
         t_start = self.t = self.reckoner._t or 0.0
-        while not stop.is_set() and not self.done and self.t - t_start < self.config.max_duration_s:
+        while not stop.is_set() and not self._finished(t_start):
             self.tick()
         self.backend.command(STOP)
         self._report(force=True)
+
+    def _finished(self, t_start: float) -> bool:
+        held_s = self._held_s + (self.t - self._held_since if self._held else 0.0)
+        if self.t - t_start - held_s >= self.config.max_duration_s:
+            return True
+        trip = self._way_back
+        back = trip is not None and (trip.arrived or trip.lost)
+        return self.done and (back or not self.config.homing.when_done)
 
     def tick(self) -> None:
         senses = self._sense()
@@ -220,6 +238,9 @@ class SearchMission:
             self._stand(pose)
             return
         self._observe_ground(pose, frame, ranged.range_m)
+        if self._going_back(pose):
+            self._drive_back(pose, ranged.range_m)
+            return
         sighting = self._look(frame, pose)
         obs = Observation(
             t=frame.t,
@@ -252,6 +273,7 @@ class SearchMission:
                 self._held_since = self.t
             else:  # a hold is not time spent approaching or driving to a goal
                 paused = self.t - self._held_since
+                self._held_s += paused
                 self.state = resumed_after(self.state, paused)
                 self._driver.pause(paused)
             self._report(force=True)  # the command post sees "held" (or its end) now
@@ -265,6 +287,49 @@ class SearchMission:
         self.backend.command(STOP)
         self._track.append(PoseSample(t=utc_now(), pose=self._pose2d(pose), source="fused"))
         self._report()
+
+    def _going_back(self, pose: Pose) -> bool:
+        """Whether to be on the way back (or standing at the start) now; sets off, or searches
+        again when the order to go back was taken back."""
+        self._battery_low = self._battery_low or self._battery_pct < self.config.homing.battery_pct
+        ordered = self._orders is not None and self._orders.returning
+        why = return_reason(ordered, self._battery_low, self.done, self.config.homing)
+        if why is None:
+            if self._way_back is not None:
+                log.info("robot %s: no longer ordered back, searching again", self._robot_id)
+                self._way_back = None
+                self._report(force=True)
+            return False
+        if self._way_back is None:
+            self._set_off(pose, why)
+        return True
+
+    def _set_off(self, pose: Pose, why: ReturnReason) -> None:
+        self._way_back = WayBack(self._start, PathFollower(self.config.follow), self.config.homing)
+        log.info(
+            "robot %s going back to its start (%.1f, %.1f), %.1f m away: %s (battery %.0f%%)",
+            self._robot_id,
+            *self._start,
+            self._way_back.distance_m(pose),
+            why,
+            self._battery_pct,
+        )
+        self.state = next_search(self.state)  # an approach under way is dropped: the order comes first
+        self._driver.drop_goal()
+        self._best = None
+        self._report(force=True)
+
+    def _drive_back(self, pose: Pose, range_m: float | None) -> None:
+        trip = self._way_back
+        assert trip is not None
+        before = (trip.arrived, trip.lost)
+        self._cmd = trip.command(self.t, pose, range_m, self.coverage)
+        self.backend.command(self._cmd)
+        self._track.append(PoseSample(t=utc_now(), pose=self._pose2d(pose), source="fused"))
+        if (trip.arrived, trip.lost) != before:
+            what = "back at its start" if trip.arrived else "no known way back" if trip.lost else "on its way"
+            log.info("robot %s %s, at (%.1f, %.1f)", self._robot_id, what, pose.x_m, pose.y_m)
+        self._report(force=(trip.arrived, trip.lost) != before)
 
     def _sense(self) -> Senses | None:
         """The next frame, stamped in mission time, with the range and IMU read after it, waiting
@@ -515,20 +580,35 @@ class SearchMission:
         if self._track:
             self._publish(TrackSample(**self._envelope(), samples=self._track))
             self._track = []
-        mode = RobotMode.DONE if self.done else _MODES[self.state.phase]
-        if self._held and not self.done:
-            mode = RobotMode.HELD
-        if self._fault is not None:
-            mode = RobotMode.FAULT
+        battery = self._battery()
         self._publish(
             RobotStatus(
                 **self._envelope(),
                 pose=self._pose2d(self.reckoner.pose),
-                battery_pct=self._battery(),
-                mode=mode,
-                last_error=None if self._fault is None else f"{self._fault.what}: {self._fault}"[:500],
+                battery_pct=battery,
+                mode=self._mode(),
+                last_error=self._problem(),
             )
         )
+
+    def _mode(self) -> RobotMode:
+        trip = self._way_back
+        if self._fault is not None:
+            return RobotMode.FAULT
+        if self._held and not (self.done and (trip is None or trip.arrived)):
+            return RobotMode.HELD
+        if trip is not None and not trip.arrived:
+            return RobotMode.RETURNING
+        if self.done:
+            return RobotMode.DONE
+        return RobotMode.RETURNED if trip is not None else _MODES[self.state.phase]
+
+    def _problem(self) -> str | None:
+        if self._fault is not None:
+            return f"{self._fault.what}: {self._fault}"[:500]
+        if self._way_back is not None and self._way_back.lost:
+            return "no known way back to the start round the rubble mapped: standing where it is"
+        return None
 
     def _battery(self) -> float:
         """The simulated body has no battery model; a backend that knows its charge says so. A

@@ -1,4 +1,5 @@
-"""The command post's standing order to this robot: hold (stand still where it is) or go on.
+"""The command post's standing order to this robot: hold (stand still where it is), go back to
+where it started, or search.
 
 The hub sends the order when it changes and again after each of this robot's statuses, so a robot
 that missed a change learns it within a status period; the newest revision wins, so an old order
@@ -39,12 +40,11 @@ class StandingOrders:
         with self._lock:
             if self._order is not None and order.revision <= self._order.revision:
                 return False
-            changed = self._order is None or self._order.hold != order.hold
+            before = self._order
             self._order = order
-        if changed:
+        if before is None or (before.hold, before.return_to_start) != (order.hold, order.return_to_start):
             why = f": {order.reason}" if order.reason else ""
-            verb = "hold where it is" if order.hold else "go on"
-            log.info("robot %s ordered to %s by %s%s", self._ids[1], verb, order.ordered_by, why)
+            log.info("robot %s ordered to %s by %s%s", self._ids[1], _verb(order), order.ordered_by, why)
         return True
 
     @property
@@ -52,5 +52,17 @@ class StandingOrders:
         with self._lock:
             return self._order is not None and self._order.hold
 
+    @property
+    def returning(self) -> bool:
+        """Ordered back to where it started (a hold, when also ordered, is obeyed first)."""
+        with self._lock:
+            return self._order is not None and self._order.return_to_start
+
     def close(self) -> None:
         self._sub.undeclare()
+
+
+def _verb(order: RobotOrder) -> str:
+    if order.hold:
+        return "hold where it is" + (" (then go back to its start)" if order.return_to_start else "")
+    return "go back to its start" if order.return_to_start else "go on"

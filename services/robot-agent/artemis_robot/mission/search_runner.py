@@ -14,6 +14,7 @@ from artemis_robot.localisation.dead_reckoning import Pose
 from artemis_robot.mission.agent import AgentConfig, SearchMission
 from artemis_robot.mission.assessment import Assessment, build_assessment
 from artemis_robot.mission.orders import StandingOrders
+from artemis_robot.navigation.homing import ReturnConfig
 from artemis_robot.perception.detector import PersonDetector
 from artemis_robot.reporting.connection import Reporting, open_reporting
 from artemis_robot.search.coverage import CoverageMap
@@ -144,7 +145,9 @@ def _run_mission(
     """The search on ``body`` (the caller opens and closes it), with coverage shared with peers."""
     detector = PersonDetector()
     coverage = CoverageMap(site.width_m, site.height_m)
-    config = AgentConfig()
+    config = AgentConfig(
+        homing=ReturnConfig(battery_pct=settings.return_battery_pct, when_done=settings.return_when_done)
+    )
     share = CoverageShare(
         reporting.session,
         settings.incident_id,
