@@ -1,5 +1,6 @@
-"""The command post holds and releases a robot through the hub: stored, audited, sent on Zenoh at
-once and again after each status of that robot. Real hub app, real Zenoh on 127.0.0.1."""
+"""The command post holds and releases a robot, or calls it back to its start, through the hub:
+stored, audited, sent on Zenoh at once and again after each status of that robot. Real hub app,
+real Zenoh on 127.0.0.1."""
 
 import itertools
 import threading
@@ -131,3 +132,50 @@ def test_the_whole_fleet_is_held_and_released_at_once(site: tuple[TestClient, Ro
     released = client.post("/api/v1/robots/release", headers=bearer(RESPONDER)).json()
     assert [r["hold"] for r in released] == [False]
     assert client.post("/api/v1/robots/hold", headers=bearer(EMS)).status_code == 403
+
+
+def _order(client: TestClient, path: str) -> dict[str, Any]:
+    answer = client.post(f"/api/v1/robots/{path}", headers=bearer(RESPONDER))
+    assert answer.status_code == 200, answer.text
+    body: dict[str, Any] = answer.json()
+    return body
+
+
+def test_a_robot_called_back_hears_it_and_a_hold_on_the_way_leaves_it_called_back(
+    site: tuple[TestClient, Robot],
+) -> None:
+    client, robot = site
+    back = client.post("/api/v1/robots/r1/return", json={"reason": "battery swap"}, headers=bearer(RESPONDER))
+    assert (back.json()["return_to_start"], back.json()["hold"], back.json()["order_reason"]) == (
+        True,
+        False,
+        "battery swap",
+    )
+    wait_until(lambda: any(o.return_to_start for o in robot.heard()), 10, "the robot to hear the call back")
+    held = _order(client, "r1/hold")  # a hazard on its way: it stands, still called back
+    assert (held["hold"], held["return_to_start"]) == (True, True)
+    released = _order(client, "r1/release")
+    assert (released["hold"], released["return_to_start"]) == (False, True)
+    searching = _order(client, "r1/search")
+    assert (searching["hold"], searching["return_to_start"]) == (False, False)
+    wait_until(lambda: robot.heard()[-1].revision == 4, 10, "the robot to hear it may search again")
+    assert not robot.heard()[-1].return_to_start and not robot.heard()[-1].hold
+
+
+def test_a_call_back_ends_a_hold_and_the_fleet_is_called_back_at_once(site: tuple[TestClient, Robot]) -> None:
+    client, robot = site
+    _order(client, "r1/hold")
+    back = _order(client, "r1/return")
+    assert (back["hold"], back["return_to_start"]) == (False, True)  # called back means moving
+    _order(client, "r1/search")
+    fleet = client.post("/api/v1/robots/return", json={"reason": "search over"}, headers=bearer(RESPONDER))
+    assert [(r["robot_id"], r["return_to_start"], r["order_reason"]) for r in fleet.json()] == [
+        ("r1", True, "search over")
+    ]
+    wait_until(
+        lambda: robot.heard() and robot.heard()[-1].revision == 4, 10, "the robot to hear the fleet call"
+    )
+    assert robot.heard()[-1].return_to_start
+    assert client.post("/api/v1/robots/return", headers=bearer(EMS)).status_code == 403
+    assert client.post("/api/v1/robots/nobody/return", headers=bearer(RESPONDER)).status_code == 404
+    assert client.post("/api/v1/robots/nobody/search", headers=bearer(RESPONDER)).status_code == 404

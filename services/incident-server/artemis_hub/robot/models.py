@@ -1,6 +1,7 @@
 """Robots of the fleet, as the hub last heard from them, and the raw message log."""
 
 from datetime import datetime
+from enum import StrEnum
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -25,8 +26,10 @@ class Robot(Base):
     mode: Mapped[str | None] = mapped_column(String(32))
     last_error: Mapped[str | None] = mapped_column(String(500))
     status_seq: Mapped[int] = mapped_column(BigInteger, default=-1)
-    # The command post's standing order (artemis_shared.messages.RobotOrder): hold, or not.
+    # The command post's standing order (artemis_shared.messages.RobotOrder): hold where it is,
+    # go back to where it started, both (held on the way back), or neither (search).
     hold: Mapped[bool] = mapped_column(default=False)
+    return_to_start: Mapped[bool] = mapped_column(default=False)
     order_revision: Mapped[int] = mapped_column(BigInteger, default=0)  # 0: never ordered
     order_by: Mapped[str | None] = mapped_column(String(100))
     order_reason: Mapped[str | None] = mapped_column(String(200))
@@ -88,11 +91,29 @@ class RobotRead(BaseModel):
     mode: str | None
     last_error: str | None
     hold: bool  # ordered to hold; ``mode`` "held" once the robot has stopped for it
+    return_to_start: bool  # ordered back to its start; ``mode`` "returning", then "returned" there
     order_by: str | None
     order_reason: str | None
     order_at: datetime | None
     status_age_s: float | None = None
 
 
-class HoldRequest(BaseModel):
+class OrderRequest(BaseModel):
     reason: str | None = Field(default=None, max_length=200, description="why (kept with the order)")
+
+
+class OrderChange(StrEnum):
+    """What one tap on the command post changes in a robot's standing order."""
+
+    HOLD = "hold"  # stand where it is (a robot on its way back stays ordered back)
+    RELEASE = "release"  # the hold ends: it goes on with its search, or on its way back
+    RETURN = "return"  # go back to where it started (ends a hold: the operator wants it moving)
+    SEARCH = "search"  # neither held nor ordered back: search again
+
+    def applied(self, hold: bool, return_to_start: bool) -> tuple[bool, bool]:
+        """The order (hold, return_to_start) after this change."""
+        if self is OrderChange.HOLD:
+            return True, return_to_start
+        if self is OrderChange.RELEASE:
+            return False, return_to_start
+        return False, self is OrderChange.RETURN

@@ -5,7 +5,7 @@ from datetime import datetime
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from artemis_hub.robot.models import Robot, RobotRead, TrackPoint
+from artemis_hub.robot.models import OrderChange, Robot, RobotRead, TrackPoint
 from artemis_shared.messages import RobotOrder, RobotStatus
 from artemis_shared.timeutil import utc_now
 
@@ -46,17 +46,24 @@ def apply_status(robot: Robot, status: RobotStatus) -> bool:
 
 
 def order(
-    session: Session, incident_id: str, robot_id: str | None, *, hold: bool, actor: str, reason: str | None
+    session: Session,
+    incident_id: str,
+    robot_id: str | None,
+    *,
+    change: OrderChange,
+    actor: str,
+    reason: str | None,
 ) -> list[Robot]:
     """Change the standing order of one robot, or of every robot the hub knows (``robot_id`` None: a
-    hazard, stop the fleet). The rows are locked so two hubs ordering at once still give each change
-    its own revision; an unknown robot gives an empty list."""
+    hazard, stop the fleet; the end of the search, call it back). The rows are locked so two hubs
+    ordering at once still give each change its own revision; an unknown robot gives an empty list."""
     query = select(Robot).where(Robot.incident_id == incident_id)
     if robot_id is not None:
         query = query.where(Robot.robot_id == robot_id)
     robots = list(session.scalars(query.order_by(Robot.robot_id).with_for_update()))
     for robot in robots:
-        robot.hold, robot.order_by = hold, actor
+        robot.hold, robot.return_to_start = change.applied(robot.hold, robot.return_to_start)
+        robot.order_by = actor
         robot.order_reason = (reason or "").strip() or None
         robot.order_at = utc_now()
         robot.order_revision += 1
@@ -68,6 +75,7 @@ def standing_order(robot: Robot) -> RobotOrder:
         incident_id=robot.incident_id,
         robot_id=robot.robot_id,
         hold=robot.hold,
+        return_to_start=robot.return_to_start,
         revision=robot.order_revision,
         ordered_by=robot.order_by,
         reason=robot.order_reason,

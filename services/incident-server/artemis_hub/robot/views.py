@@ -9,10 +9,11 @@ from artemis_hub.database.core import transaction
 from artemis_hub.deps import Actor, FactoryDep, OrdersDep, Reader, SessionDep, SettingsDep
 from artemis_hub.event.models import EventKind
 from artemis_hub.event.service import emit, lock_event_order
-from artemis_hub.robot.models import HoldRequest, RobotRead, TrackPointRead
+from artemis_hub.robot.models import OrderChange, OrderRequest, RobotRead, TrackPointRead
 from artemis_hub.robot.service import find, list_robots, order, read, standing_order, track
 
 router = APIRouter(prefix="/robots", tags=["robots"])
+OrderBody = Annotated[OrderRequest | None, Body()]
 
 
 @router.get("", response_model=list[RobotRead])
@@ -46,22 +47,26 @@ def read_track(
 
 @router.post("/hold", response_model=list[RobotRead])
 def hold_fleet(
-    factory: FactoryDep,
-    settings: SettingsDep,
-    orders: OrdersDep,
-    who: Actor,
-    body: Annotated[HoldRequest | None, Body()] = None,
+    factory: FactoryDep, settings: SettingsDep, orders: OrdersDep, who: Actor, body: OrderBody = None
 ) -> list[RobotRead]:
     """Hold every robot the hub knows (a hazard: stop the fleet). Over the radio: not an emergency stop."""
-    return _order(factory, settings, orders, None, who.name, hold=True, reason=(body or HoldRequest()).reason)
+    return _order(factory, settings, orders, None, who.name, OrderChange.HOLD, body)
 
 
 @router.post("/release", response_model=list[RobotRead])
 def release_fleet(
     factory: FactoryDep, settings: SettingsDep, orders: OrdersDep, who: Actor
 ) -> list[RobotRead]:
-    """Release every robot the hub knows."""
-    return _order(factory, settings, orders, None, who.name, hold=False, reason=None)
+    """End every robot's hold: each goes on with its search, or on its way back if it was ordered back."""
+    return _order(factory, settings, orders, None, who.name, OrderChange.RELEASE, None)
+
+
+@router.post("/return", response_model=list[RobotRead])
+def return_fleet(
+    factory: FactoryDep, settings: SettingsDep, orders: OrdersDep, who: Actor, body: OrderBody = None
+) -> list[RobotRead]:
+    """Call every robot back to where it started (the search is over, or the site must be cleared)."""
+    return _order(factory, settings, orders, None, who.name, OrderChange.RETURN, body)
 
 
 @router.post("/{robot_id}/hold", response_model=RobotRead)
@@ -71,20 +76,46 @@ def hold_robot(
     settings: SettingsDep,
     orders: OrdersDep,
     who: Actor,
-    body: Annotated[HoldRequest | None, Body()] = None,
+    body: OrderBody = None,
 ) -> RobotRead:
     """Order the robot to stand still where it is until released (its status then says "held").
     Over the radio: not an emergency stop."""
-    reason = (body or HoldRequest()).reason
-    return _one(robot_id, _order(factory, settings, orders, robot_id, who.name, hold=True, reason=reason))
+    return _one(robot_id, _order(factory, settings, orders, robot_id, who.name, OrderChange.HOLD, body))
 
 
 @router.post("/{robot_id}/release", response_model=RobotRead)
 def release_robot(
     robot_id: str, factory: FactoryDep, settings: SettingsDep, orders: OrdersDep, who: Actor
 ) -> RobotRead:
-    """Let a held robot go on with its mission."""
-    return _one(robot_id, _order(factory, settings, orders, robot_id, who.name, hold=False, reason=None))
+    """End the robot's hold: it goes on with its search, or on its way back if it was ordered back."""
+    return _one(robot_id, _order(factory, settings, orders, robot_id, who.name, OrderChange.RELEASE, None))
+
+
+@router.post("/{robot_id}/return", response_model=RobotRead)
+def return_robot(
+    robot_id: str,
+    factory: FactoryDep,
+    settings: SettingsDep,
+    orders: OrdersDep,
+    who: Actor,
+    body: OrderBody = None,
+) -> RobotRead:
+    """Order the robot back to where it started, to stand by there ("returning", then "returned");
+    this ends a hold. It goes back on its own, too, when its battery runs low or its search is done."""
+    return _one(robot_id, _order(factory, settings, orders, robot_id, who.name, OrderChange.RETURN, body))
+
+
+@router.post("/{robot_id}/search", response_model=RobotRead)
+def search_robot(
+    robot_id: str,
+    factory: FactoryDep,
+    settings: SettingsDep,
+    orders: OrdersDep,
+    who: Actor,
+    body: OrderBody = None,
+) -> RobotRead:
+    """Take back an order to return (and any hold): the robot searches again."""
+    return _one(robot_id, _order(factory, settings, orders, robot_id, who.name, OrderChange.SEARCH, body))
 
 
 def _one(robot_id: str, views: list[RobotRead]) -> RobotRead:
@@ -99,13 +130,13 @@ def _order(
     orders: OrdersDep,
     robot_id: str | None,
     actor: str,
-    *,
-    hold: bool,
-    reason: str | None,
+    change: OrderChange,
+    body: OrderRequest | None,
 ) -> list[RobotRead]:
+    reason = body.reason if body is not None else None
     with transaction(factory) as session:
         lock_event_order(session)
-        robots = order(session, settings.incident_id, robot_id, hold=hold, actor=actor, reason=reason)
+        robots = order(session, settings.incident_id, robot_id, change=change, actor=actor, reason=reason)
         views = [read(r) for r in robots]
         for view in views:
             emit(session, settings.incident_id, EventKind.ROBOT, view.model_dump(mode="json"))
