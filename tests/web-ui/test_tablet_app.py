@@ -432,3 +432,35 @@ def test_the_command_post_holds_a_robot_and_sees_it_obey_then_releases_it(
     page.click("[data-testid=release-all]")
     page.locator("[data-testid=hold-all]").wait_for()
     assert site.robot("r1")["hold"] is False and site.robot("r2")["hold"] is False
+
+
+def test_the_command_post_calls_a_robot_back_sees_it_return_and_calls_the_fleet_back_on_a_second_tap(
+    site: Any, seeded: Seeded, new_page: Any, shoot: Any
+) -> None:
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    site.status("r1", 24, 8, 0.6)
+    chip = page.locator('.robot-chip[data-robot-id="r1"]')
+    back = page.locator("[data-testid=return-r1]")
+    back.wait_for()
+    assert back.inner_text() == "Return"
+    back.click()
+    chip.locator(".robot-order", has_text="return sent by medic-1, waiting for the robot").wait_for()
+    assert site.robot("r1")["return_to_start"] is True
+    site.status("r1", 20, 8, 3.1, mode=RobotMode.RETURNING)
+    chip.locator(".robot-order", has_text="RETURNING by medic-1").wait_for()
+    assert "RETURNING" in page.locator('.robot[data-robot-id="r1"] .robot-label').text_content()
+    site.status("r1", 3, 4, 3.1, mode=RobotMode.RETURNED)
+    chip.locator(".robot-order", has_text="BACK AT START by medic-1").wait_for()
+    shoot(page, "14-robot-returned-1280x800")
+    page.locator("[data-testid=return-r1]", has_text="Search again").click()
+    page.locator("[data-testid=return-r1]", has_text="Return").wait_for()
+    assert site.robot("r1")["return_to_start"] is False
+
+    # The end of the search: the whole fleet, but only on a second tap.
+    page.click("[data-testid=return-all]")
+    page.locator("[data-testid=return-all]", has_text="Tap again: all robots back").wait_for()
+    assert site.robot("r1")["return_to_start"] is False and site.robot("r2")["return_to_start"] is False
+    page.click("[data-testid=return-all]")
+    page.locator("[data-testid=return-all]").wait_for(state="hidden")  # nobody left to call back
+    assert site.robot("r1")["return_to_start"] is True and site.robot("r2")["return_to_start"] is True

@@ -12,6 +12,8 @@ import { hubNow } from "./api.js";
 export const SILENT_AFTER_S = 10; // a robot reports every second; ten missed reports is "silent"
 const TRACK_COLOURS = ["#0047b3", "#6a1b9a", "#006d77", "#5d4037"]; // none of them a START colour
 const TAP_SLOP_PX = 8;
+// What the map says beside a robot's name when it is not searching on its own account.
+const MAP_MODE_LABEL = { held: "HELD · ", returning: "RETURNING · ", returned: "AT START · " };
 const MIN_PPM = 0.2;
 const MAX_PPM = 400;
 
@@ -321,7 +323,7 @@ export class SiteMap {
             "g",
             { class: `robot${silent ? " silent" : ""}`, "data-robot-id": robot.robot_id },
             s("g", { transform: `rotate(${heading})` }, s("path", { d: "M 30 0 L -14 -18 L -6 0 L -14 18 Z" })),
-            s("text", { class: "robot-label", y: 40 }, `${robot.robot_id} · ${robot.mode === "held" ? "HELD · " : ""}${silent ? "silent " : ""}${duration(age)}`),
+            s("text", { class: "robot-label", y: 40 }, `${robot.robot_id} · ${MAP_MODE_LABEL[robot.mode] ?? ""}${silent ? "silent " : ""}${duration(age)}`),
           ),
         ),
       );
