@@ -158,6 +158,7 @@ def test_driver_skips_cut_off_goals_and_finishes_when_the_planner_does() -> None
     config = DriverConfig(rubble_resets=0)
     driver = SearchDriver(FarthestPointPlanner(stop_fraction=0.99), PathFollower(), config)
     assert driver.command(0.0, Pose(2.0, 3.0, 0.0), None, cov) is None  # nothing reachable is left
+    assert driver.cut_off == cov.fraction_seen()  # ended with ground left, not covered: it says so
     cov.seen[:, :] = False
     cmd = driver.command(1.0, Pose(2.0, 3.0, 0.0), None, cov)
     assert cmd is not None and driver.goal is not None and driver.goal[0] < 5.0

@@ -18,6 +18,7 @@ from artemis_robot.mission.orders import StandingOrders
 from artemis_robot.navigation.follow import PathFollower
 from artemis_robot.navigation.homing import ReturnConfig, ReturnReason, WayBack, return_reason
 from artemis_robot.search.coverage import CoverageMap
+from artemis_robot.search.driver import DriverConfig
 from artemis_robot.search.planners import FarthestPointPlanner
 from artemis_shared.messages import RobotMode, RobotOrder
 
@@ -143,6 +144,24 @@ def test_a_search_that_is_done_ends_back_at_the_start() -> None:
     assert agent.done and agent.t < 600.0
     modes = [s.mode for s in statuses(body.events)]
     assert RobotMode.RETURNING in modes and modes[-1] is RobotMode.DONE
+    pose = agent.reckoner.pose
+    assert math.dist((pose.x_m, pose.y_m), HOME) <= PathFollower().config.reached_m
+    assert statuses(body.events)[-1].last_error is None  # covered: nothing to explain
+
+
+def test_a_search_cut_off_by_rubble_says_so_rather_than_done_alone_and_comes_back() -> None:
+    body = BlinkingBody(turns=True)
+    agent = _mission(body, PersonAhead(), None, max_duration_s=600.0, driver=DriverConfig(rubble_resets=0))
+    agent.coverage = CoverageMap(8.0, 8.0)
+    agent.coverage.blocked[:, 8:10] = True  # rubble from wall to wall at x = 4-5 m: the east cut off
+    agent.run(threading.Event())
+    last = statuses(body.events)[-1]
+    assert agent.done and last.mode is RobotMode.DONE
+    assert (
+        last.last_error is not None
+        and "cut off" in last.last_error
+        and "% of the site seen" in last.last_error
+    )
     pose = agent.reckoner.pose
     assert math.dist((pose.x_m, pose.y_m), HOME) <= PathFollower().config.reached_m
 

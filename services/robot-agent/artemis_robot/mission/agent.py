@@ -608,6 +608,9 @@ class SearchMission:
             return f"{self._fault.what}: {self._fault}"[:500]
         if self._way_back is not None and self._way_back.lost:
             return "no known way back to the start round the rubble mapped: standing where it is"
+        if self.done and self._driver.cut_off is not None:
+            seen = f"{100 * self._driver.cut_off:.0f}%"
+            return f"search ended at {seen} of the site seen: the rest is cut off by the rubble mapped"
         return None
 
     def _battery(self) -> float:

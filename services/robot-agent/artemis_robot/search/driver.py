@@ -11,7 +11,10 @@ When the planner finds no open ground it can reach while the site is not yet cov
 rubble is forgotten (``rubble_resets`` times) and the search goes on: the rubble on the map is only
 what the ranger hit and where goals timed out, placed by drifting dead reckoning, and in practice
 such marks close phantom walls around the robot far more often than the site is really cut off.
-A robot that stopped at 15% coverage because of them would leave victims unfound.
+A robot that stopped at 15% coverage because of them would leave victims unfound. When the resets
+are spent and still nothing open is reachable, the search ends ``cut_off``, with the share seen then:
+the robot must not say its search is done as if the site were covered (a demo robot boxed into a
+corridor by the west wall ended so at 20%, and said "done").
 """
 
 import logging
@@ -46,6 +49,7 @@ class SearchDriver:
         self.goal: Point | None = None
         self._goal_since = 0.0
         self._resets_left = self.config.rubble_resets
+        self.cut_off: float | None = None  # the share seen when the search ended with ground unreachable
 
     def drop_goal(self) -> None:
         self.goal = None
@@ -84,6 +88,12 @@ class SearchDriver:
             )
             coverage.blocked[:] = False
             goal = self.planner.next_goal(here, coverage)
+        if goal is None and coverage.fraction_seen() < self.planner.stop_fraction:
+            self.cut_off = coverage.fraction_seen()
+            log.warning(
+                "search ended at %.0f%% coverage: no open ground reachable round the rubble mapped",
+                100 * self.cut_off,
+            )
         return goal
 
     def _finish_goal(self, t: float, pose: Pose, coverage: CoverageMap) -> None:
