@@ -179,6 +179,22 @@ def test_driver_forgets_rubble_that_walls_it_in_before_the_site_is_covered() -> 
     assert driver.command(1.0, Pose(2.0, 3.0, 0.0), None, cov) is None
 
 
+def test_a_reset_that_led_to_new_ground_earns_a_fresh_count_and_fruitless_ones_end_the_search() -> None:
+    cov = CoverageMap(10, 10)
+    driver = SearchDriver(
+        FarthestPointPlanner(stop_fraction=0.99), PathFollower(), DriverConfig(rubble_resets=1)
+    )
+    here = Pose(2.0, 3.0, 0.0)
+    for column in range(10, 14):  # walled in again and again, but each time after seeing more
+        cov.seen[:, :column] = True
+        cov.blocked[:, column] = True
+        driver.drop_goal()
+        assert driver.command(float(column), here, None, cov) is not None and not cov.blocked.any()
+    cov.blocked[:, 14] = True  # walled in once more, and nothing new seen since the last reset
+    driver.drop_goal()
+    assert driver.command(20.0, here, None, cov) is None and driver.cut_off == cov.fraction_seen()
+
+
 def test_follower_held_by_the_site_wall_gives_up_the_waypoint_behind_it() -> None:
     """Robot-2's last eight minutes in a scenario run, as its track and the scene show them: rubble
     mapped east of x = 18.5 m from y = 1 m up, so every path west runs along the grid's edge row,

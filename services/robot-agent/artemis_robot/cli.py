@@ -15,6 +15,7 @@ from pydantic import ValidationError
 from pydantic_core import ErrorDetails
 
 from artemis_robot.config import RobotSettings
+from artemis_robot.mission.orders import StandingOrders
 from artemis_robot.mission.scripted import ScriptedMission
 from artemis_robot.reporting.connection import open_reporting
 from artemis_sim.scene import Scene
@@ -125,6 +126,7 @@ def run(settings: RobotSettings, stop: threading.Event, exit_when_done: bool) ->
     assert settings.scene is not None
     scene = Scene.load(settings.scene)
     with open_reporting(settings) as reporting:
+        orders = StandingOrders(reporting.session, settings.incident_id, settings.robot_id)
         mission = ScriptedMission(
             scene,
             settings.incident_id,
@@ -134,12 +136,17 @@ def run(settings: RobotSettings, stop: threading.Event, exit_when_done: bool) ->
             speed_m_s=settings.speed_m_s,
             time_scale=settings.time_scale,
             status_period_s=settings.status_period_s,
+            start=(settings.start_x_m, settings.start_y_m),
+            orders=orders,
         )
         log.info(
             "robot %s starting a scripted mission through %d victims", settings.robot_id, len(scene.victims)
         )
-        mission.run(stop)
-        reporting.wait_for_acks(stop, exit_when_done)
+        try:
+            mission.run(stop)
+            reporting.wait_for_acks(stop, exit_when_done)
+        finally:
+            orders.close()
 
 
 class Go1StartError(SystemExit):

@@ -2,7 +2,10 @@
 
 It stands in for search, perception and interview (issues #6 and #7) while publishing the real
 contract messages through the real outbox, so every seam downstream is exercised. Its detections
-and vitals say ``scripted`` so no one can mistake them for sensed values.
+and vitals say ``scripted`` so no one can mistake them for sensed values. It obeys the command
+post's standing orders as the search does (mission/orders.py): held, it stands; called back, it
+walks straight back to its start and stands there; released, it goes on with the next victim.
+It does not go back on its own when its replay is done.
 """
 
 import math
@@ -11,6 +14,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from artemis_robot.mission.orders import StandingOrders
 from artemis_robot.mission.route import leg, nearest_neighbour_order, standoff
 from artemis_shared.messages import (
     InterviewStatus,
@@ -53,11 +57,13 @@ class ScriptedMission:
         time_scale: float,
         status_period_s: float,
         start: tuple[float, float] = (1.0, 1.0),
+        orders: StandingOrders | None = None,
     ) -> None:
         self._scene, self._publish, self._next_seq = scene, publish, next_seq
         self._ids = {"incident_id": incident_id, "robot_id": robot_id}
         self._speed, self._scale, self._status_period = speed_m_s, time_scale, status_period_s
         self._pose = Pose2D(x_m=start[0], y_m=start[1], yaw_rad=0.0)
+        self._start, self._orders = start, orders
         self._track: list[PoseSample] = []
         self._mode = RobotMode.SEARCHING
         self._last_status = 0.0
@@ -77,17 +83,53 @@ class ScriptedMission:
         self._send_status()
 
     def _visit(self, victim: SceneVictim, stop: threading.Event) -> None:
-        self._mode = RobotMode.APPROACHING
-        here = (self._pose.x_m, self._pose.y_m)
-        goal = standoff(here, (victim.x_m, victim.y_m), STANDOFF_M)
-        dt = 0.2
-        for x, y, yaw in leg(here, goal, self._speed, dt):
-            if stop.wait(dt / self._scale):
+        while not self._walk_to(victim, stop):  # interrupted by an order: obey, then walk on
+            self._obey(stop)
+            if stop.is_set():
                 return
-            self._move(x, y, yaw)
         self._mode = RobotMode.INTERVIEWING
         self._flush_track()
         self._report(victim)
+
+    def _walk_to(self, victim: SceneVictim, stop: threading.Event) -> bool:
+        """Walk up to the victim; False when stopped or an order came first."""
+        self._mode = RobotMode.APPROACHING
+        here = (self._pose.x_m, self._pose.y_m)
+        goal = standoff(here, (victim.x_m, victim.y_m), STANDOFF_M)
+        return self._walk(here, goal, stop, lambda: not self._ordered())
+
+    def _walk(
+        self,
+        here: tuple[float, float],
+        goal: tuple[float, float],
+        stop: threading.Event,
+        go_on: Callable[[], bool],
+    ) -> bool:
+        dt = 0.2
+        for x, y, yaw in leg(here, goal, self._speed, dt):
+            if stop.wait(dt / self._scale) or not go_on():
+                return False
+            self._move(x, y, yaw)
+        return True
+
+    def _ordered(self) -> bool:
+        return self._orders is not None and (self._orders.held or self._orders.returning)
+
+    def _obey(self, stop: threading.Event) -> None:
+        """Held: stand. Called back: walk back to the start, then stand there. Until neither."""
+        assert self._orders is not None
+        orders = self._orders
+        while self._ordered() and not stop.is_set():
+            here = (self._pose.x_m, self._pose.y_m)
+            if orders.held or math.dist(here, self._start) < 0.1:
+                self._mode = RobotMode.HELD if orders.held else RobotMode.RETURNED
+                self._send_status()
+                stop.wait(self._status_period / self._scale)
+                continue
+            self._mode = RobotMode.RETURNING
+            self._send_status()
+            self._walk(here, self._start, stop, lambda: orders.returning and not orders.held)
+            self._flush_track()
 
     def _move(self, x: float, y: float, yaw: float) -> None:
         self._pose = Pose2D(x_m=x, y_m=y, yaw_rad=math.remainder(yaw, math.tau))

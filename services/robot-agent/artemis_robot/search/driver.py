@@ -8,9 +8,10 @@ after ``goal_timeout_s`` (then it is marked blocked so it is not chosen again). 
 known path around the rubble is skipped at once.
 
 When the planner finds no open ground it can reach while the site is not yet covered, the map's
-rubble is forgotten (``rubble_resets`` times) and the search goes on: the rubble on the map is only
-what the ranger hit and where goals timed out, placed by drifting dead reckoning, and in practice
-such marks close phantom walls around the robot far more often than the site is really cut off.
+rubble is forgotten (``rubble_resets`` times in a row; a reset after which the camera saw
+``reset_earned_by`` more of the site starts the count again) and the search goes on: the rubble on
+the map is only what the ranger hit and where goals timed out, placed by drifting dead reckoning, and
+in practice such marks close phantom walls around the robot far more often than the site is cut off.
 A robot that stopped at 15% coverage because of them would leave victims unfound. When the resets
 are spent and still nothing open is reachable, the search ends ``cut_off``, with the share seen then:
 the robot must not say its search is done as if the site were covered (a demo robot boxed into a
@@ -36,7 +37,10 @@ TURN_ON_THE_SPOT = VelocityCommand(0.0, 0.0, 0.5)
 class DriverConfig:
     goal_timeout_s: float = 45.0
     goals_per_tick: int = 20  # goals with no known path tried in one tick before turning on the spot
-    rubble_resets: int = 3  # times the rubble on the map is forgotten when nothing open is reachable
+    rubble_resets: int = 3  # times in a row the rubble on the map is forgotten when nothing open is reachable
+    # A reset that led to this much more of the site seen earns a fresh count: a robot still finding
+    # new ground is not boxed in. Bounded: at most 1 / reset_earned_by fresh counts in a search.
+    reset_earned_by: float = 0.02
     # An FPS goal is done when the ground this near it is seen: about the walk (0.6 m/s) that a half
     # turn on the spot (1 rad/s) costs, so every goal chosen is worth at least its turn.
     goal_region_m: float = 2.0
@@ -50,6 +54,7 @@ class SearchDriver:
         self._goal_since = 0.0
         self._resets_left = self.config.rubble_resets
         self.cut_off: float | None = None  # the share seen when the search ended with ground unreachable
+        self._seen_at_reset = 0.0
 
     def drop_goal(self) -> None:
         self.goal = None
@@ -77,8 +82,11 @@ class SearchDriver:
     def _next_goal(self, here: Point, coverage: CoverageMap) -> Point | None:
         goal = self.planner.next_goal(here, coverage)
         while (
-            goal is None and self._resets_left > 0 and coverage.fraction_seen() < self.planner.stop_fraction
+            goal is None
+            and coverage.fraction_seen() < self.planner.stop_fraction
+            and self._may_reset(coverage)
         ):
+            self._seen_at_reset = coverage.fraction_seen()
             self._resets_left -= 1
             log.info(
                 "no open ground reachable at %.0f%% coverage: forgetting %d rubble cells (%d resets left)",
@@ -88,13 +96,21 @@ class SearchDriver:
             )
             coverage.blocked[:] = False
             goal = self.planner.next_goal(here, coverage)
-        if goal is None and coverage.fraction_seen() < self.planner.stop_fraction:
+        # Farthest-point sampling gives up only on ground it cannot reach; sweep and random walk
+        # also end when their own pattern is done, which is no sign of rubble.
+        cut_off = self.planner.name == "fps" and coverage.fraction_seen() < self.planner.stop_fraction
+        if goal is None and cut_off:
             self.cut_off = coverage.fraction_seen()
             log.warning(
                 "search ended at %.0f%% coverage: no open ground reachable round the rubble mapped",
                 100 * self.cut_off,
             )
         return goal
+
+    def _may_reset(self, coverage: CoverageMap) -> bool:
+        if coverage.fraction_seen() - self._seen_at_reset >= self.config.reset_earned_by:
+            self._resets_left = self.config.rubble_resets  # the last reset led somewhere new
+        return self._resets_left > 0
 
     def _finish_goal(self, t: float, pose: Pose, coverage: CoverageMap) -> None:
         if self.goal is None:
