@@ -50,6 +50,13 @@ def test_a_held_robot_stands_and_searches_on_when_released_and_one_called_back_w
 
     wait_until(lambda: math.dist((robot()["x_m"], robot()["y_m"]), START) > 1.5, 120, "r1 to walk off")
     _post(f"{robot_url}/return", {"reason": "test"})
-    wait_until(lambda: robot()["mode"] == "returning", 30, "r1 to say it is returning")
-    back = wait_until(lambda: (r := robot())["mode"] == "returned" and r, 120, "r1 to be back at its start")
+    modes: list[str] = []
+
+    def back_at_start() -> Any:
+        modes.append((r := robot())["mode"])
+        return r["mode"] == "returned" and r
+
+    # An interview under way is finished first (about a minute), as a hold is.
+    back = wait_until(back_at_start, 180, "r1 to walk back to its start")
+    assert "returning" in modes and back["return_to_start"]
     assert math.dist((back["x_m"], back["y_m"]), START) < 1.0  # its own reckoning: within reach of it

@@ -144,39 +144,27 @@ def _run_mission(
 ) -> None:
     """The search on ``body`` (the caller opens and closes it), with coverage shared with peers."""
     detector = PersonDetector()
-    coverage = CoverageMap(site.width_m, site.height_m)
     config = AgentConfig(
         homing=ReturnConfig(battery_pct=settings.return_battery_pct, when_done=settings.return_when_done)
     )
-    share = CoverageShare(
-        reporting.session,
-        settings.incident_id,
-        settings.robot_id,
-        coverage,
-        site.camera_fov_rad,
-        config.see_range_m,
-    )
-    peers = PeerFinds(reporting.session, settings.incident_id, settings.robot_id)
-    orders = StandingOrders(reporting.session, settings.incident_id, settings.robot_id)
+    links = _FleetLinks.open(settings, reporting, site, CoverageMap(site.width_m, site.height_m), config)
     planner = make_planner(
         settings.planner, site.width_m, site.height_m, settings.stop_fraction, hash(settings.robot_id) % 1000
     )
-    ids = (settings.incident_id, settings.robot_id)
-    start = Pose(settings.start_x_m, settings.start_y_m, settings.start_yaw_rad)
     mission = SearchMission(
         body,
         planner,
         detector,
         assessment(detector),
-        coverage,
-        ids,
+        links.coverage,
+        (settings.incident_id, settings.robot_id),
         reporting.publish,
         reporting.next_seq,
-        start=start,
+        start=Pose(settings.start_x_m, settings.start_y_m, settings.start_yaw_rad),
         config=config,
-        share=share,
-        peers=peers,
-        orders=orders,
+        share=links.share,
+        peers=links.peers,
+        orders=links.orders,
     )
     log.info(
         "robot %s searching a %.0f x %.0f m site %s (%s)",
@@ -188,20 +176,54 @@ def _run_mission(
     )
     try:
         mission.run(stop)
-        gap = mission.frame_rate.gap_s
-        log.info(
-            "robot %s done: %d people reached, %.0f%% covered; last %.1f frames/s processed, "
-            "search slowed for it on %d of %d ticks",
-            settings.robot_id,
-            len(mission.found),
-            100 * coverage.fraction_seen(),
-            0.0 if gap is None else 1.0 / gap,
-            mission.paced_ticks,
-            mission.search_ticks,
-        )
+        _log_end(settings.robot_id, mission)
         reporting.wait_for_acks(stop, exit_when_done)
     finally:
-        orders.close()
-        peers.close()
-        share.close()
+        links.close()
         detector.close()
+
+
+@dataclass(frozen=True)
+class _FleetLinks:
+    """What the mission hears from and tells the rest of the site over Zenoh."""
+
+    coverage: CoverageMap
+    share: CoverageShare  # the coverage map, shared with peers
+    peers: PeerFinds  # the people peers have reached
+    orders: StandingOrders  # the command post's
+
+    @classmethod
+    def open(
+        cls,
+        settings: RobotSettings,
+        reporting: Reporting,
+        site: _Site,
+        coverage: CoverageMap,
+        config: AgentConfig,
+    ) -> "_FleetLinks":
+        ids = (reporting.session, settings.incident_id, settings.robot_id)
+        return cls(
+            coverage,
+            CoverageShare(*ids, coverage, site.camera_fov_rad, config.see_range_m),
+            PeerFinds(*ids),
+            StandingOrders(*ids),
+        )
+
+    def close(self) -> None:
+        self.orders.close()
+        self.peers.close()
+        self.share.close()
+
+
+def _log_end(robot_id: str, mission: SearchMission) -> None:
+    gap = mission.frame_rate.gap_s
+    log.info(
+        "robot %s done: %d people reached, %.0f%% covered; last %.1f frames/s processed, "
+        "search slowed for it on %d of %d ticks",
+        robot_id,
+        len(mission.found),
+        100 * mission.coverage.fraction_seen(),
+        0.0 if gap is None else 1.0 / gap,
+        mission.paced_ticks,
+        mission.search_ticks,
+    )
