@@ -450,8 +450,12 @@ def test_the_command_post_calls_a_robot_back_sees_it_return_and_calls_the_fleet_
     site.status("r1", 20, 8, 3.1, mode=RobotMode.RETURNING)
     chip.locator(".robot-order", has_text="RETURNING by medic-1").wait_for()
     assert "RETURNING" in page.locator('.robot[data-robot-id="r1"] .robot-label').text_content()
-    site.status("r1", 3, 4, 3.1, mode=RobotMode.RETURNED)
+    site.status("r1", 1, 1, 3.1, mode=RobotMode.RETURNED)  # its start, in the site's corner
     chip.locator(".robot-order", has_text="BACK AT START by medic-1").wait_for()
+    page.click("text=Fit")
+    label = page.locator('.robot[data-robot-id="r1"] .robot-label', has_text="AT START")
+    label.wait_for()
+    assert not _overlap(label.bounding_box(), page.locator(".scale-bar").bounding_box())
     shoot(page, "14-robot-returned-1280x800")
     page.locator("[data-testid=return-r1]", has_text="Search again").click()
     page.locator("[data-testid=return-r1]", has_text="Return").wait_for()
@@ -464,3 +468,13 @@ def test_the_command_post_calls_a_robot_back_sees_it_return_and_calls_the_fleet_
     page.click("[data-testid=return-all]")
     page.locator("[data-testid=return-all]").wait_for(state="hidden")  # nobody left to call back
     assert site.robot("r1")["return_to_start"] is True and site.robot("r2")["return_to_start"] is True
+
+
+def _overlap(a: dict[str, float] | None, b: dict[str, float] | None) -> bool:
+    assert a is not None and b is not None
+    return not (
+        a["x"] + a["width"] <= b["x"]
+        or b["x"] + b["width"] <= a["x"]
+        or a["y"] + a["height"] <= b["y"]
+        or b["y"] + b["height"] <= a["y"]
+    )

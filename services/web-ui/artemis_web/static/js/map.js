@@ -113,9 +113,12 @@ export class SiteMap {
     if (byUser) this.userMoved = false;
     const { x0, y0, x1, y1 } = this.bounds();
     const { w, h: hgt } = this.size();
-    // Leave room for the markers' radius, and 80 px on the right for the toolbar.
-    const ppm = clamp(Math.min((w - 150) / Math.max(x1 - x0, 4), (hgt - 100) / Math.max(y1 - y0, 4)), MIN_PPM, MAX_PPM);
-    this.view = { cx: (x0 + x1) / 2 + 35 / ppm, cy: (y0 + y1) / 2, ppm };
+    // Leave room for the markers' radius, 80 px on the right for the toolbar, and 90 px at the
+    // bottom for the scale bar and legend: robots stand by at their start, often a site corner,
+    // and one there was hidden under the scale bar, label and all.
+    const [top, bottom] = [50, 90];
+    const ppm = clamp(Math.min((w - 150) / Math.max(x1 - x0, 4), (hgt - top - bottom) / Math.max(y1 - y0, 4)), MIN_PPM, MAX_PPM);
+    this.view = { cx: (x0 + x1) / 2 + 35 / ppm, cy: (y0 + y1) / 2 - (bottom - top) / 2 / ppm, ppm };
     this.applyView();
   }
 
