@@ -447,6 +447,8 @@ def test_the_command_post_calls_a_robot_back_sees_it_return_and_calls_the_fleet_
     back.click()
     chip.locator(".robot-order", has_text="return sent by medic-1, waiting for the robot").wait_for()
     assert site.robot("r1")["return_to_start"] is True
+    site.status("r1", 24, 8, 0.6, mode=RobotMode.INTERVIEWING)  # it obeys once the interview is over
+    chip.locator(".robot-order", has_text="waiting for the robot to finish the interview").wait_for()
     site.status("r1", 20, 8, 3.1, mode=RobotMode.RETURNING)
     chip.locator(".robot-order", has_text="RETURNING by medic-1").wait_for()
     assert "RETURNING" in page.locator('.robot[data-robot-id="r1"] .robot-label').text_content()

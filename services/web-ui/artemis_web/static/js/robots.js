@@ -113,15 +113,17 @@ export class RobotStrip {
 
 // Ordered, and whether the robot has said it obeys (its own status): an order travels by radio.
 // A robot may also go back on its own (its battery low, its search done): its mode says so.
+// A robot finishes an interview before it obeys (it stands still meanwhile), which takes a minute.
 function orderText(r) {
   const by = r.order_by ? ` by ${r.order_by}` : "";
+  const waiting = r.mode === "interviewing" ? "waiting for the robot to finish the interview" : "waiting for the robot";
   if (r.hold) {
     const then = r.return_to_start ? ", then back to its start" : "";
-    return r.mode === "held" ? ` · HELD${by}${then}` : ` · hold sent${by}, waiting for the robot${then}`;
+    return r.mode === "held" ? ` · HELD${by}${then}` : ` · hold sent${by}, ${waiting}${then}`;
   }
   if (r.return_to_start) {
     if (r.mode === "returned") return ` · BACK AT START${by}`;
-    return r.mode === "returning" ? ` · RETURNING${by}` : ` · return sent${by}, waiting for the robot`;
+    return r.mode === "returning" ? ` · RETURNING${by}` : ` · return sent${by}, ${waiting}`;
   }
   if (r.mode === "returning") return " · going back on its own (battery low or search done)";
   return r.mode === "returned" ? " · back at its start (battery low)" : "";
