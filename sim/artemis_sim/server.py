@@ -11,6 +11,7 @@ from typing import Any
 
 import cv2
 
+from artemis_sim.battery import DEFAULT_ENDURANCE_S, charge_pct
 from artemis_sim.transport import dumps, loads, pack, sim_key
 from artemis_sim.world import World
 
@@ -27,8 +28,10 @@ class WorldServer:
         sensor_hz: float = 50.0,
         time_scale: float = 1.0,
         jpeg_quality: int = 90,
+        battery_endurance_s: float = DEFAULT_ENDURANCE_S,
     ) -> None:
         self.world = world
+        self._endurance_s = battery_endurance_s
         self._zenoh = session
         self._camera_period = 1.0 / camera_hz
         self._sensor_period = 1.0 / sensor_hz
@@ -100,6 +103,9 @@ class WorldServer:
                         "gyro": list(imu.gyro_rad_s),
                         "accel": list(imu.accel_m_s2),
                         "velocity": list(imu.body_velocity_m_s),
+                        "battery_pct": charge_pct(
+                            t, self._endurance_s
+                        ),  # as a Go1's state carries its pack's
                     }
                 )
             )

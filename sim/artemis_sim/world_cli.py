@@ -39,6 +39,9 @@ def main(argv: list[str]) -> int:
         "--time-scale", type=float, default=1.0, help=">1 runs the world faster than real time"
     )
     parser.add_argument("--seed", type=int, default=0, help="sensor noise seed")
+    parser.add_argument(
+        "--battery-minutes", type=float, default=90.0, help="how long a robot's simulated battery lasts"
+    )
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s world %(levelname)s %(message)s")
     stop = threading.Event()
@@ -53,7 +56,14 @@ def main(argv: list[str]) -> int:
     session = open_session(ZenohSettings(listen=[args.listen]))
     try:
         logging.info("world %s: %d robots on %s", args.scene, len(args.robot), args.listen)
-        WorldServer(world, session, camera_hz=args.camera_hz, time_scale=args.time_scale).run(stop)
+        server = WorldServer(
+            world,
+            session,
+            camera_hz=args.camera_hz,
+            time_scale=args.time_scale,
+            battery_endurance_s=60.0 * args.battery_minutes,
+        )
+        server.run(stop)
     finally:
         close_session(session)
         world.close()

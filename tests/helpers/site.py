@@ -16,6 +16,7 @@ def start_site(
     starts: dict[str, tuple[float, float, float]] = TWO_ROBOTS,
     *,
     with_triage: bool = True,
+    world_args: tuple[str, ...] = (),
 ) -> tuple[int, int | None]:
     """Start everything; (hub HTTP port, triage-api HTTP port or None)."""
     hub, zenoh, world = free_port(), free_port(), free_port()
@@ -39,14 +40,18 @@ def start_site(
             lambda: get_json(f"http://127.0.0.1:{triage}/readyz")["ready"], 60, "triage-api with its model"
         )
     wait_until(lambda: get_json(f"http://127.0.0.1:{hub}/healthz"), 60, "the hub")
-    _start_world(processes, scene, world, starts)
+    _start_world(processes, scene, world, starts, world_args)
     for robot_id, pose in starts.items():
         _start_robot(processes, tmp_path, scene, robot_id, pose, zenoh, world)
     return hub, triage
 
 
 def _start_world(
-    processes: Processes, scene: Path, port: int, starts: dict[str, tuple[float, float, float]]
+    processes: Processes,
+    scene: Path,
+    port: int,
+    starts: dict[str, tuple[float, float, float]],
+    extra: tuple[str, ...],
 ) -> None:
     processes.start(
         "world",
@@ -58,6 +63,7 @@ def _start_world(
             "--listen",
             f"tcp/127.0.0.1:{port}",
             *[a for rid, (x, y, yaw) in starts.items() for a in ("--robot", f"{rid}:{x},{y},{yaw}")],
+            *extra,
         ],
         {"MUJOCO_GL": "egl"},
     )

@@ -24,7 +24,17 @@ def test_world_process_serves_a_robots_hardware_over_zenoh(tmp_path: Path) -> No
     procs.start(
         "world",
         "artemis-sim",
-        ["world", "--scene", str(scene_path), "--robot", "r1:1.0,1.0,0.0", "--listen", endpoint],
+        [
+            "world",
+            "--scene",
+            str(scene_path),
+            "--robot",
+            "r1:1.0,1.0,0.0",
+            "--listen",
+            endpoint,
+            "--battery-minutes",
+            "0.5",
+        ],
         {},
     )
     session = None
@@ -40,6 +50,8 @@ def test_world_process_serves_a_robots_hardware_over_zenoh(tmp_path: Path) -> No
         while backend.camera().t - first.t < 2.0 and time.monotonic() < deadline:
             pass
         backend.command(VelocityCommand(0.0, 0.0, 0.0))
+        charge = backend.battery_pct()  # a 30 s pack, 2 s or more into the world's time
+        assert charge is not None and charge < 95.0
         assert backend.speak("Can you hear me?") > 0
         answer = backend.listen(0.5).samples
         assert len(answer) > 0 and int(abs(answer.astype(int)).max()) > 0  # the victim in front answers

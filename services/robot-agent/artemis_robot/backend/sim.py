@@ -94,6 +94,7 @@ class ZenohSimBackend:
         self._returned = 0
         self._range: RangeReading | None = None
         self._imu: ImuReading | None = None
+        self._battery_pct: float | None = None  # the world's simulated pack, with each IMU sample
         self._cmd = session.declare_publisher(sim_key(robot_id, "cmd_vel"))
         self._subs = [
             session.declare_subscriber(sim_key(robot_id, "camera"), self._on_camera),
@@ -127,8 +128,10 @@ class ZenohSimBackend:
         g, a, v = value["gyro"], value["accel"], value.get("velocity")
         legs = (float(v[0]), float(v[1])) if v else None  # an older world sends none
         reading = ImuReading(float(value["t"]), (g[0], g[1], g[2]), (a[0], a[1], a[2]), legs)
+        battery = value.get("battery_pct")  # an older world sends none
         with self._cond:
             self._imu = reading
+            self._battery_pct = None if battery is None else float(battery)
             self._cond.notify_all()
 
     def camera(self) -> CameraFrame:
@@ -157,6 +160,11 @@ class ZenohSimBackend:
 
     def controller_silence(self) -> ControllerSilentError | None:
         return None  # a world that stops sends no frames either: that shows as the camera lost
+
+    def battery_pct(self) -> float | None:
+        """The charge the world last told (None: not yet told, or a world without a battery)."""
+        with self._cond:
+            return self._battery_pct
 
     def command(self, cmd: VelocityCommand) -> None:
         self._cmd.put(dumps({"vx": cmd.vx_m_s, "vy": cmd.vy_m_s, "yaw_rate": cmd.yaw_rate_rad_s}))

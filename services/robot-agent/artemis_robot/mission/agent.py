@@ -614,10 +614,11 @@ class SearchMission:
         return None
 
     def _battery(self) -> float:
-        """The simulated body has no battery model; a backend that knows its charge says so. A
+        """The charge a backend that knows it tells (a Go1's pack, the world's simulated one). A
         status must carry a figure, so a body that cannot tell now keeps the last one told."""
         battery = getattr(self.backend, "battery_pct", None)
         if callable(battery):
             with contextlib.suppress(SensorLostError):
-                self._battery_pct = float(battery())
+                if (charge := battery()) is not None:
+                    self._battery_pct = float(charge)
         return self._battery_pct
