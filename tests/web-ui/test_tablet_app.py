@@ -463,7 +463,10 @@ def test_the_command_post_calls_a_robot_back_sees_it_return_and_calls_the_fleet_
     page.locator("[data-testid=return-r1]", has_text="Return").wait_for()
     assert site.robot("r1")["return_to_start"] is False
 
-    # The end of the search: the whole fleet, but only on a second tap.
+    # The end of the search: the whole fleet, but only on a second tap, within 5 s of the first.
+    page.click("[data-testid=return-all]")
+    page.locator("[data-testid=return-all]", has_text="Tap again: all robots back").wait_for()
+    page.locator("[data-testid=return-all]", has_text="Return all").wait_for(timeout=8000)  # lapsed
     page.click("[data-testid=return-all]")
     page.locator("[data-testid=return-all]", has_text="Tap again: all robots back").wait_for()
     assert site.robot("r1")["return_to_start"] is False and site.robot("r2")["return_to_start"] is False

@@ -7,6 +7,8 @@ import { duration } from "./format.js";
 import { ApiError, hubNow, postJson } from "./api.js";
 import { SILENT_AFTER_S } from "./map.js";
 
+const RETURN_ALL_CONFIRM_MS = 5000;
+
 export class RobotStrip {
   constructor(root, store, { onUnauthorised } = {}) {
     this.root = root;
@@ -85,9 +87,13 @@ export class RobotStrip {
     return this.order(`/robots/${encodeURIComponent(robotId)}/${robot?.return_to_start ? "search" : "return"}`, robotId);
   }
 
+  // The second tap must follow the first within 5 s: a first tap left standing would make any
+  // later tap on that spot call the whole fleet back.
   confirmReturnAll() {
+    clearTimeout(this.returnAllTimer);
     if (!this.returnAllPending) {
       this.returnAllPending = true;
+      this.returnAllTimer = setTimeout(() => ((this.returnAllPending = false), this.render()), RETURN_ALL_CONFIRM_MS);
       return this.render();
     }
     this.returnAllPending = false;
