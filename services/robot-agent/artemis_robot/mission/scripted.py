@@ -83,10 +83,10 @@ class ScriptedMission:
         self._send_status()
 
     def _visit(self, victim: SceneVictim, stop: threading.Event) -> None:
-        while not self._walk_to(victim, stop):  # interrupted by an order: obey, then walk on
-            self._obey(stop)
+        while not self._walk_to(victim, stop):  # stopped, or interrupted by an order: obey, walk on
             if stop.is_set():
                 return
+            self._obey(stop)
         self._mode = RobotMode.INTERVIEWING
         self._flush_track()
         self._report(victim)
