@@ -285,6 +285,20 @@ def test_an_automatic_merge_undone_by_a_responder_is_not_redone(client: TestClie
     assert client.get("/api/v1/victims", headers=headers).json()["total"] == 4
 
 
+def test_a_victims_position_carries_the_robots_own_uncertainty_combined_over_robots(
+    client: TestClient,
+) -> None:
+    headers = bearer(RESPONDER)
+    ingest(client, detection("r1", "a", 1, 5.0, 5.0))
+    summary = client.get("/api/v1/victims/1", headers=headers).json()
+    assert summary["location_uncertainty_m"] is None  # a sighting's position: no guess given
+    ingest(client, report("r1", "a", 2, 5.0, 5.0, location_uncertainty_m=1.2))
+    assert client.get("/api/v1/victims/1", headers=headers).json()["location_uncertainty_m"] == 1.2
+    ingest(client, report("r2", "b", 1, 5.5, 5.2, location_uncertainty_m=1.6))  # merged: the mean of two
+    listed = client.get("/api/v1/victims", headers=headers).json()["items"]
+    assert [v["location_uncertainty_m"] for v in listed] == [1.0]  # sqrt(1.2**2 + 1.6**2) / 2
+
+
 def test_reads_and_writes_are_audited(client: TestClient) -> None:
     seed(client)
     client.get("/api/v1/victims/1", headers=bearer(EMS))

@@ -212,6 +212,7 @@ class Site:
         heart_rate: float | None = None,
         snapshot: bool = False,
         interview: InterviewStatus | None = None,
+        uncertainty_m: float | None = None,
     ) -> int:
         """A robot's report of one person (detection, vitals, interview); returns the hub's victim id."""
         at = utc_now() - timedelta(seconds=ago_s)
@@ -265,6 +266,7 @@ class Site:
             **base,
             seq=self.next_seq(robot_id),
             location=SitePoint(x_m=x, y_m=y),
+            location_uncertainty_m=uncertainty_m,
             complaint=ChiefComplaint(text=complaint) if complaint else None,
             vitals=vitals,
             transcripts=transcripts,

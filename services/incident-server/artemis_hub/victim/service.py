@@ -54,6 +54,23 @@ def refresh_position(victim: Victim) -> None:
         victim.y_m = sum(o.y_m for o in placed if o.y_m is not None) / len(placed)
 
 
+def location_uncertainty_m(victim: Victim) -> float | None:
+    """The uncertainty of the mean of its observations' positions (refresh_position), from each
+    report's own guess, taken as independent: sqrt(sum of squares) / n. None if any lacks one."""
+    placed = [o for o in victim.observations if o.x_m is not None and o.y_m is not None]
+    guesses = [_report_guess(o) for o in placed]
+    known = [g for g in guesses if g is not None]
+    if not known or len(known) < len(guesses):
+        return None
+    return round(math.sqrt(sum(g * g for g in known)) / len(known), 2)
+
+
+def _report_guess(observation: Observation) -> float | None:
+    """A report's guess, when the observation's position is the report's (not a sighting's)."""
+    guess = (observation.report or {}).get("location_uncertainty_m")
+    return float(guess) if observation.position_source == "report" and guess is not None else None
+
+
 def inputs_changed(victim: Victim) -> None:
     victim.needs_triage = True
     victim.inputs_version += 1
@@ -133,6 +150,7 @@ def summarise(victim: Victim, snapshot_url: str | None) -> VictimSummary:
         updated_at=victim.updated_at,
         x_m=victim.x_m,
         y_m=victim.y_m,
+        location_uncertainty_m=location_uncertainty_m(victim),
         acuity=victim.acuity,
         mci_category=victim.mci_category,
         acuity_source=victim.acuity_source,

@@ -75,8 +75,9 @@ function startApp(token) {
       map.select(null);
     },
     onShowOnMap: (v) => {
-      // Portrait: the detail is a full-screen sheet over the map; hide it, keep the selection.
-      if (matchMedia("(orientation: portrait)").matches) $("#detail").hidden = true;
+      // The detail covers the map (a sheet in portrait, the map's pane in landscape): hide it,
+      // keep the selection, which the map rings (and circles with the robot's uncertainty).
+      $("#detail").hidden = true;
       map.centreOn(v.x_m, v.y_m);
     },
     onUnauthorised: unauthorised,

@@ -56,7 +56,8 @@ export function metres(value, digits = 1) {
 
 export function place(victim) {
   if (victim.x_m === null || victim.x_m === undefined) return "position unknown";
-  return `x ${victim.x_m.toFixed(1)} m, y ${victim.y_m.toFixed(1)} m`;
+  const within = victim.location_uncertainty_m ? ` ±${victim.location_uncertainty_m.toFixed(1)} m` : "";
+  return `x ${victim.x_m.toFixed(1)} m, y ${victim.y_m.toFixed(1)} m${within}`;
 }
 
 export function clockTime(iso) {

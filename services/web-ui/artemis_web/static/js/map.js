@@ -59,7 +59,7 @@ export class SiteMap {
     this.bindGestures();
     new ResizeObserver(() => this.layout()).observe(root);
     store.subscribe((change) => {
-      if (change.site || change.tracks) this.drawWorld();
+      if (change.site || change.tracks || (change.victims && this.selectedId != null)) this.drawWorld();
       if (change.victims || change.robots || change.site) this.drawMarkers();
       if (!this.userMoved && (change.site || change.victims || change.robots)) this.fit(false);
     });
@@ -144,6 +144,7 @@ export class SiteMap {
 
   select(victimId) {
     this.selectedId = victimId;
+    this.drawWorld();
     this.drawMarkers();
   }
 
@@ -303,6 +304,12 @@ export class SiteMap {
     if (this.route && this.route.stops.length) {
       const pts = [[this.route.start_x_m, this.route.start_y_m], ...this.route.stops.map((st) => [st.x_m, st.y_m])];
       parts.push(s("polyline", { class: "route", points: pts.map(([x, y]) => `${x},${y}`).join(" "), "vector-effect": "non-scaling-stroke" }));
+    }
+    const chosen = this.store.victims.get(this.selectedId);
+    if (chosen?.x_m != null && chosen.location_uncertainty_m) {
+      // Where the person may be: the robot's own guess of its drift, drawn in metres round the marker.
+      const where = { class: "uncertainty", cx: chosen.x_m, cy: chosen.y_m, "vector-effect": "non-scaling-stroke" };
+      parts.push(s("circle", { ...where, r: chosen.location_uncertainty_m, "data-victim-id": chosen.id }));
     }
     this.world.replaceChildren(...parts);
   }
