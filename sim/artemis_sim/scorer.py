@@ -2,8 +2,9 @@
 
 Reports are matched to the scene's ground truth by distance, nearest pairs first, each true victim
 and each report used at most once, within ``max_match_m``. Then, per matched victim: time to find,
-location error, vitals within tolerance (heart rate ±5 bpm, respiratory rate ±3/min), acuity exact /
-under- / over-triage against the record's true label, and whether the complaint category matches.
+location error (and whether it lies within the uncertainty the robots stated, and within twice it),
+vitals within tolerance (heart rate ±5 bpm, respiratory rate ±3/min), acuity exact / under- /
+over-triage against the record's true label, and whether the complaint category matches.
 """
 
 import math
@@ -33,6 +34,7 @@ class ReportedVictim:
     heart_rate_bpm: float | None
     resp_rate_per_min: float | None
     complaint_category: str | None
+    location_uncertainty_m: float | None = None  # the robots' own guess, as the hub combines it
 
 
 class VictimScore(BaseModel):
@@ -42,6 +44,7 @@ class VictimScore(BaseModel):
     reported_acuity: int | None
     found_after_s: float | None
     location_error_m: float | None
+    stated_uncertainty_m: float | None = None
     heart_rate_ok: bool | None  # None: no reading or no true value to compare
     resp_rate_ok: bool | None
     complaint_ok: bool | None
@@ -56,6 +59,8 @@ class RunScore(BaseModel):
     seconds_to_each_level_1_2: dict[str, float | None]
     location_error_median_m: float | None
     location_error_max_m: float | None
+    within_stated_uncertainty: str  # is the robots' "±N m" honest? judged where one was stated
+    within_twice_stated_uncertainty: str
     heart_rate_within_5: str
     resp_rate_within_3: str
     acuity_exact: str
@@ -113,6 +118,7 @@ def score_victim(victim: SceneVictim, report: ReportedVictim | None, started_at:
         reported_acuity=report.acuity,
         found_after_s=round((report.found_at - started_at).total_seconds(), 1),
         location_error_m=round(math.dist((victim.x_m, victim.y_m), (report.x_m, report.y_m)), 2),
+        stated_uncertainty_m=report.location_uncertainty_m,
         heart_rate_ok=_within(
             report.heart_rate_bpm, record.heart_rate_bpm if record else None, HR_TOLERANCE_BPM
         ),
@@ -157,6 +163,8 @@ def score_run(
         seconds_to_each_level_1_2={s.truth_id: s.found_after_s for s in scores if s.true_acuity in (1, 2)},
         location_error_median_m=round(statistics.median(errors), 2) if errors else None,
         location_error_max_m=max(errors) if errors else None,
+        within_stated_uncertainty=_share([_inside(s, 1.0) for s in found]),
+        within_twice_stated_uncertainty=_share([_inside(s, 2.0) for s in found]),
         heart_rate_within_5=_share([s.heart_rate_ok for s in found]),
         resp_rate_within_3=_share([s.resp_rate_ok for s in found]),
         acuity_exact=_share(exact),
@@ -165,6 +173,12 @@ def score_run(
         complaints_recognised=_share([s.complaint_ok for s in found]),
         per_victim=scores,
     )
+
+
+def _inside(score: VictimScore, times: float) -> bool | None:
+    if score.location_error_m is None or score.stated_uncertainty_m is None:
+        return None
+    return score.location_error_m <= times * score.stated_uncertainty_m
 
 
 def reported_from_hub(detail: dict[str, Any]) -> ReportedVictim:
@@ -181,6 +195,7 @@ def reported_from_hub(detail: dict[str, Any]) -> ReportedVictim:
         heart_rate_bpm=latest.get("heart_rate_bpm"),
         resp_rate_per_min=latest.get("resp_rate_per_min"),
         complaint_category=detail.get("complaint_category"),
+        location_uncertainty_m=detail.get("location_uncertainty_m"),
     )
 
 
@@ -194,6 +209,8 @@ def markdown(run: RunScore, title: str) -> str:
         "seconds_to_all_found",
         "location_error_median_m",
         "location_error_max_m",
+        "within_stated_uncertainty",
+        "within_twice_stated_uncertainty",
         "heart_rate_within_5",
         "resp_rate_within_3",
         "acuity_exact",

@@ -26,6 +26,7 @@ def _report(
     hr: float | None = None,
     rr: float | None = None,
     category: str | None = None,
+    uncertainty: float | None = None,
 ) -> ReportedVictim:
     return ReportedVictim(
         victim_id=ident,
@@ -36,6 +37,7 @@ def _report(
         heart_rate_bpm=hr,
         resp_rate_per_min=rr,
         complaint_category=category,
+        location_uncertainty_m=uncertainty,
     )
 
 
@@ -63,7 +65,9 @@ def test_a_run_is_scored_with_darpa_tolerances_and_triage_direction() -> None:
         _report(
             1, 1.5, 1.0, 40, acuity=2, hr=126, rr=34, category="chest_pain"
         ),  # HR ok, RR off, under-triaged
-        _report(2, 10, 11, 90, acuity=2, hr=107, category="abdominal_pain"),  # HR off by 7, over-triaged
+        _report(
+            2, 10, 11, 90, acuity=2, hr=107, category="abdominal_pain", uncertainty=0.8
+        ),  # HR off by 7, over-triaged, 1 m off
         _report(3, 25, 1, 100, acuity=5),  # nobody there: a false report
     ]
     run = score_run(scene, reports, T0)
@@ -71,6 +75,7 @@ def test_a_run_is_scored_with_darpa_tolerances_and_triage_direction() -> None:
     assert run.seconds_to_all_found is None
     assert run.seconds_to_each_level_1_2 == {"a": 40.0}
     assert run.location_error_median_m == 0.75
+    assert (run.within_stated_uncertainty, run.within_twice_stated_uncertainty) == ("0/1 (0%)", "1/1 (100%)")
     assert (run.heart_rate_within_5, run.resp_rate_within_3) == ("1/2 (50%)", "0/1 (0%)")
     assert (run.acuity_exact, run.under_triage, run.over_triage) == ("0/2 (0%)", "1/2 (50%)", "1/2 (50%)")
     assert run.complaints_recognised == "1/2 (50%)"
