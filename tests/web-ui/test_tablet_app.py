@@ -356,10 +356,12 @@ def test_an_interview_cut_short_is_flagged_in_the_list_and_the_detail(
 def test_a_victims_place_says_how_far_off_the_robot_may_be_and_the_map_draws_it(
     site: Any, seeded: Seeded, new_page: Any, shoot: Any
 ) -> None:
-    guessed = site.victim("r1", "ivy", 14, 6, complaint="my back hurts", uncertainty_m=2.0)
+    guessed = site.victim("r1", "ivy", 14, 6, complaint="my back hurts", uncertainty_m=1.5)
     page = new_page(*LANDSCAPE)
     open_app(page, site)
-    row = page.locator(f'.victim-row[data-victim-id="{guessed}"]', has_text="x 14.0 m, y 6.0 m ±2.0 m")
+    row = page.locator(
+        f'.victim-row[data-victim-id="{guessed}"]', has_text="x 14.0 m, y 6.0 m ±3.0 m"
+    )  # twice the 1-sigma
     row.wait_for()
     assert (
         page.locator(f'.victim-row[data-victim-id="{seeded.a}"]', has_text="±").count() == 0
@@ -368,7 +370,7 @@ def test_a_victims_place_says_how_far_off_the_robot_may_be_and_the_map_draws_it(
     row.click()
     ring = page.locator(f'.uncertainty[data-victim-id="{guessed}"]')
     ring.wait_for(state="attached")
-    assert (ring.get_attribute("r"), ring.get_attribute("cx"), ring.get_attribute("cy")) == ("2", "14", "6")
+    assert (ring.get_attribute("r"), ring.get_attribute("cx"), ring.get_attribute("cy")) == ("3", "14", "6")
     page.click("text=Show on map")
     page.locator("#detail").wait_for(state="hidden")  # it covered the map, in landscape too
     ring.wait_for(state="visible")

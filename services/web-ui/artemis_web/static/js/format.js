@@ -54,9 +54,16 @@ export function metres(value, digits = 1) {
   return value === null || value === undefined ? "—" : `${Number(value).toFixed(digits)} m`;
 }
 
+// Where to look: the robots state a 1-sigma guess per axis; a circle of twice it holds 86% of such
+// errors (in the one scenario run measured, 4 of 6: their guess is optimistic; README "Measured").
+export function searchRadius(victim) {
+  return victim.location_uncertainty_m ? 2 * victim.location_uncertainty_m : null;
+}
+
 export function place(victim) {
   if (victim.x_m === null || victim.x_m === undefined) return "position unknown";
-  const within = victim.location_uncertainty_m ? ` ±${victim.location_uncertainty_m.toFixed(1)} m` : "";
+  const radius = searchRadius(victim);
+  const within = radius ? ` ±${radius.toFixed(1)} m` : "";
   return `x ${victim.x_m.toFixed(1)} m, y ${victim.y_m.toFixed(1)} m${within}`;
 }
 

@@ -6,7 +6,7 @@
 // and with the big +/− buttons, because pinching in gloves is unreliable.
 
 import { h, s } from "./dom.js";
-import { tagOf, duration, RESPONDER_STATES } from "./format.js";
+import { tagOf, duration, searchRadius, RESPONDER_STATES } from "./format.js";
 import { hubNow } from "./api.js";
 
 export const SILENT_AFTER_S = 10; // a robot reports every second; ten missed reports is "silent"
@@ -306,10 +306,10 @@ export class SiteMap {
       parts.push(s("polyline", { class: "route", points: pts.map(([x, y]) => `${x},${y}`).join(" "), "vector-effect": "non-scaling-stroke" }));
     }
     const chosen = this.store.victims.get(this.selectedId);
-    if (chosen?.x_m != null && chosen.location_uncertainty_m) {
-      // Where the person may be: the robot's own guess of its drift, drawn in metres round the marker.
+    if (chosen?.x_m != null && searchRadius(chosen)) {
+      // Where the person may be, from the robots' own guess of their drift, in metres round the marker.
       const where = { class: "uncertainty", cx: chosen.x_m, cy: chosen.y_m, "vector-effect": "non-scaling-stroke" };
-      parts.push(s("circle", { ...where, r: chosen.location_uncertainty_m, "data-victim-id": chosen.id }));
+      parts.push(s("circle", { ...where, r: searchRadius(chosen), "data-victim-id": chosen.id }));
     }
     this.world.replaceChildren(...parts);
   }
