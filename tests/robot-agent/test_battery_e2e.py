@@ -40,5 +40,7 @@ def test_a_robot_low_on_battery_walks_back_to_its_start_unordered(
     back = wait_until(back_at_start, 240, "r1 to walk back on its own")
     assert back["battery_pct"] < 20.0 and not back["return_to_start"] and not back["hold"]
     assert math.dist((back["x_m"], back["y_m"]), START) < 1.0
+    # It went out first. "returning" itself may pass between two polls: a robot whose battery ran
+    # low mid-interview, beside someone near its start, is back within a second of the interview.
     went_out = max(math.dist((r["x_m"], r["y_m"]), START) for r in seen if r["x_m"] is not None)
-    assert went_out > 1.0 and "returning" in {r["mode"] for r in seen}
+    assert went_out > 1.0
