@@ -425,13 +425,18 @@ def test_a_place_where_no_one_is_found_is_marked_so_after_a_second_tap(
     shoot(page, "12-status-history-1280x800")
 
 
-def test_the_command_post_holds_a_robot_and_sees_it_obey_then_releases_it(
-    site: Any, seeded: Seeded, new_page: Any, shoot: Any
-) -> None:
+def _robot_on_the_strip(new_page: Any, site: Any) -> tuple[Any, Any]:
+    """The app open in landscape with robot r1 searching; (the page, r1's chip on the fleet strip)."""
     page = new_page(*LANDSCAPE)
     open_app(page, site)
     site.status("r1", 24, 8, 0.6)
-    chip = page.locator('.robot-chip[data-robot-id="r1"]')
+    return page, page.locator('.robot-chip[data-robot-id="r1"]')
+
+
+def test_the_command_post_holds_a_robot_and_sees_it_obey_then_releases_it(
+    site: Any, seeded: Seeded, new_page: Any, shoot: Any
+) -> None:
+    page, chip = _robot_on_the_strip(new_page, site)
     button = page.locator("[data-testid=hold-r1]")
     button.wait_for()
     assert button.inner_text() == "Hold"
@@ -461,10 +466,7 @@ def test_the_command_post_holds_a_robot_and_sees_it_obey_then_releases_it(
 def test_the_command_post_calls_a_robot_back_sees_it_return_and_calls_the_fleet_back_on_a_second_tap(
     site: Any, seeded: Seeded, new_page: Any, shoot: Any
 ) -> None:
-    page = new_page(*LANDSCAPE)
-    open_app(page, site)
-    site.status("r1", 24, 8, 0.6)
-    chip = page.locator('.robot-chip[data-robot-id="r1"]')
+    page, chip = _robot_on_the_strip(new_page, site)
     back = page.locator("[data-testid=return-r1]")
     back.wait_for()
     assert back.inner_text() == "Return"
