@@ -131,7 +131,9 @@ def mission(
     events: list[tuple[str, object]],
     handler: ArrivalHandler | None = None,
     orders: StandingOrders | None = None,
+    config: AgentConfig = CONFIG,
 ) -> SearchMission:
+    """A search mission on ``body`` from (1, 1) in a 10 x 10 m site; what it publishes goes to events."""
     seq = itertools.count()
     return SearchMission(
         body,
@@ -143,7 +145,7 @@ def mission(
         lambda message: events.append(("published", message)),
         lambda: next(seq),
         start=Pose(1.0, 1.0, 0.0),
-        config=CONFIG,
+        config=config,
         orders=orders,
     )
 

@@ -4,22 +4,21 @@ The pure parts (``navigation/homing.py``) first, then the mission on the scripte
 helpers/scripted_body.py, here one whose gyro feels the turns it is commanded.
 """
 
-import itertools
 import math
 import threading
+from dataclasses import replace
+from typing import Any
 
-from helpers.scripted_body import CONFIG, PERIOD_S, BlinkingBody, NoZenoh, PersonAhead, statuses
+from helpers.scripted_body import CONFIG, PERIOD_S, BlinkingBody, NoZenoh, PersonAhead, mission, statuses
 
 from artemis_robot.control.approach import STOP, Phase
 from artemis_robot.localisation.dead_reckoning import Pose
-from artemis_robot.mission.agent import AgentConfig, SearchMission
-from artemis_robot.mission.location_report import LocationOnlyHandler
+from artemis_robot.mission.agent import SearchMission
 from artemis_robot.mission.orders import StandingOrders
 from artemis_robot.navigation.follow import PathFollower
 from artemis_robot.navigation.homing import ReturnConfig, ReturnReason, WayBack, return_reason
 from artemis_robot.search.coverage import CoverageMap
 from artemis_robot.search.driver import DriverConfig
-from artemis_robot.search.planners import FarthestPointPlanner
 from artemis_shared.messages import RobotMode, RobotOrder
 
 HOME = (1.0, 1.0)
@@ -55,22 +54,10 @@ def test_the_way_back_forgets_phantom_rubble_and_with_no_resets_left_stands_and_
 
 
 def _mission(
-    body: BlinkingBody, detector: PersonAhead, orders: StandingOrders | None, **config: object
+    body: BlinkingBody, detector: PersonAhead, orders: StandingOrders | None, **config: Any
 ) -> SearchMission:
-    seq = itertools.count()
-    return SearchMission(
-        body,
-        FarthestPointPlanner(),
-        detector,  # type: ignore[arg-type]
-        LocationOnlyHandler("demo", "r1"),
-        CoverageMap(10.0, 10.0),
-        ("demo", "r1"),
-        lambda message: body.events.append(("published", message)),
-        lambda: next(seq),
-        start=Pose(*HOME, 0.0),
-        config=AgentConfig(calibrate_s=CONFIG.calibrate_s, camera_retry_s=CONFIG.camera_retry_s, **config),  # type: ignore[arg-type]
-        orders=orders,
-    )
+    """helpers.scripted_body's mission (from HOME), its config changed by ``config``."""
+    return mission(body, detector, body.events, orders=orders, config=replace(CONFIG, **config))
 
 
 def _walked_out(
