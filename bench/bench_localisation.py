@@ -15,6 +15,12 @@ point planner, the path follower and the dead reckoner, i.e. ``SearchMission.tic
   true pose (``World.pose``) every second, per 100 m of commanded travel (the true path length,
   summed from the true pose every second, is reported beside it). The distance driven is
   reported beside it: the figure is scaled up from that drive, not measured over 100 m.
+* Stated uncertainty: does the sigma the robot states (``localisation.drift``, its pose covariance)
+  hold its true error as often as a calibrated sigma would? Each arrival's stated sigma is set
+  beside its error; and, without the camera (so cheaply, many times), seeded robots wander an
+  empty site on the same body, gyro and legs, calibrating at the start, and their true pose error
+  is compared with the stated pose sigma every ``CHECK_EVERY_S``. A worst-direction sigma is
+  calibrated when a circle of it holds 39-68% of the errors and one of twice it 86-95%.
 
 The simulated gyro and base are models (artemis_sim.noise, MuJoCo velocity actuators), so the drift
 is the sim's, not a Go1's on rubble. ``ARTEMIS_BENCH_QUICK=1`` uses two scenes and shorter runs.
@@ -24,15 +30,16 @@ import itertools
 import json
 import math
 import os
+import random
 import statistics
 import time
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from typing import Any
 
-from artemis_robot.backend.base import RobotBackend
+from artemis_robot.backend.base import RobotBackend, VelocityCommand
 from artemis_robot.backend.sim import LockstepSimBackend
-from artemis_robot.localisation.dead_reckoning import Pose
+from artemis_robot.localisation.dead_reckoning import DeadReckoner, Pose
 from artemis_robot.mission.agent import AgentConfig, SearchMission
 from artemis_robot.mission.encounter import Encounter, NextSeq, Publish
 from artemis_robot.mission.location_report import LocationOnlyHandler
@@ -49,6 +56,8 @@ SCENE_M, VICTIMS, RUBBLE = 10.0, 3, 2
 MATCH_M = 5.0  # artemis_sim.scorer's default
 CAMERA_HZ = 15.0
 DRIFT_SITE_M = 20.0  # LockstepSimBackend's default: one tick = one frame = 1/15 s of sim time
+WANDER_SITE_M, WANDER_SPEED_M_S = 80.0, 0.5  # room to wander 600 s from the centre without walls
+CHECK_EVERY_S = (30.0, 60.0, 120.0, 240.0, 480.0)
 
 
 @dataclass
@@ -56,6 +65,7 @@ class Arrival:
     reported: tuple[float, float]
     reckoned: tuple[float, float]
     true_pose: tuple[float, float, float]
+    stated_sd_m: float | None
 
 
 @dataclass
@@ -72,7 +82,12 @@ class RecordingHandler:
     ) -> None:
         where, pose = encounter.victim_position, encounter.robot_pose
         self.arrivals.append(
-            Arrival((where.x_m, where.y_m), (pose.x_m, pose.y_m), self.world.pose(self.robot_id))
+            Arrival(
+                (where.x_m, where.y_m),
+                (pose.x_m, pose.y_m),
+                self.world.pose(self.robot_id),
+                encounter.location_uncertainty_m,
+            )
         )
         self.inner.handle(backend, encounter, publish, next_seq)
 
@@ -118,11 +133,12 @@ def victims_run(detector: PersonDetector, seed: int, ticks: int) -> dict[str, An
         ]
         matched = match(scene.victims, reports, MATCH_M)
         truth = {v.victim_id: v for v in scene.victims}
-        errors, pose_errors = [], []
+        errors, pose_errors, stated = [], [], []
         for truth_id, report_id in matched.items():
             arrival, person = handler.arrivals[report_id], truth[truth_id]
             errors.append(math.dist(arrival.reported, (person.x_m, person.y_m)))
             pose_errors.append(math.dist(arrival.reckoned, arrival.true_pose[:2]))
+            stated.append(arrival.stated_sd_m)
         return {
             "scene": f"seed-{seed} {SCENE_M:g}x{SCENE_M:g} m, {len(scene.victims)} people, {RUBBLE} rubble",
             "ticks": used,
@@ -131,6 +147,7 @@ def victims_run(detector: PersonDetector, seed: int, ticks: int) -> dict[str, An
             "false_reports": len(reports) - len(matched),
             "location_errors_m": [round(e, 2) for e in errors],
             "pose_error_at_arrival_m": [round(e, 2) for e in pose_errors],
+            "stated_sd_m": stated,
             "distance_m": round(mission.reckoner.distance_m, 1),
             "final_track_drift_m": round(_drift_m(world, mission), 2),
         }
@@ -172,6 +189,73 @@ def drift_run(detector: PersonDetector, ticks: int) -> dict[str, Any]:
         world.close()
 
 
+def _calibrated_reckoner(world: World, start: Pose, dt: float) -> DeadReckoner:
+    """Stand still as the agent does at the start (``AgentConfig.calibrate_s``), learning the bias."""
+    rates = []
+    for _ in range(round(AgentConfig().calibrate_s / dt)):
+        world.step(dt)
+        rates.append(world.imu("r1").gyro_rad_s[2])
+    reckoner = DeadReckoner(start, drift=AgentConfig().drift)
+    reckoner.calibrate(rates)
+    reckoner.hold(world.time_s)
+    return reckoner
+
+
+def wander_run(seed: int, seconds: float) -> list[tuple[float, float, float]]:
+    """One robot wandering an empty site without its camera: (time, true error, stated sigma)."""
+    rng, dt = random.Random(seed), 1 / CAMERA_HZ
+    start = Pose(WANDER_SITE_M / 2, WANDER_SITE_M / 2, rng.uniform(-math.pi, math.pi))
+    scene = generate_scene(seed, 0, width_m=WANDER_SITE_M, height_m=WANDER_SITE_M, rubble=0)
+    world = World(scene, [RobotStart("r1", start.x_m, start.y_m, start.yaw_rad)], seed=seed)
+    checks, samples = list(CHECK_EVERY_S), []
+    try:
+        reckoner = _calibrated_reckoner(world, start, dt)
+        t0, turn, k = world.time_s, 0.0, 0
+        while world.time_s - t0 < seconds + dt:  # sim time: a step is a whole number of physics steps
+            k += 1
+            if k % round(2 * CAMERA_HZ) == 1:
+                turn = rng.uniform(-0.6, 0.6)
+            cmd = VelocityCommand(WANDER_SPEED_M_S, 0.0, turn)
+            world.set_command("r1", cmd.vx_m_s, cmd.vy_m_s, cmd.yaw_rate_rad_s)
+            world.step(dt)
+            imu = world.imu("r1")
+            reckoner.update(imu.t, imu.gyro_rad_s[2], cmd, imu.body_velocity_m_s)
+            if checks and world.time_s - t0 >= checks[0] - dt / 2:
+                error = math.dist(world.pose("r1")[:2], (reckoner.pose.x_m, reckoner.pose.y_m))
+                samples.append((checks.pop(0), error, reckoner.uncertainty.position_sd_m()))
+    finally:
+        world.close()
+    return samples
+
+
+def stated_sigma_summary(pairs: list[tuple[float, float]]) -> dict[str, Any]:
+    """How often the true error lies within the stated sigma, and within twice it."""
+    if not pairs:
+        return {"samples": 0}
+    return {
+        "samples": len(pairs),
+        "within_stated_sd": round(sum(e <= sd for e, sd in pairs) / len(pairs), 2),
+        "within_twice_stated_sd": round(sum(e <= 2 * sd for e, sd in pairs) / len(pairs), 2),
+        "error_median_m": round(statistics.median(e for e, _ in pairs), 2),
+        "stated_sd_median_m": round(statistics.median(sd for _, sd in pairs), 2),
+    }
+
+
+def wander_calibration(seeds: range, seconds: float) -> dict[str, Any]:
+    runs = [wander_run(seed, seconds) for seed in seeds]
+    by_time = {
+        f"{t:g}s": stated_sigma_summary([(e, sd) for run in runs for tt, e, sd in run if tt == t])
+        for t in CHECK_EVERY_S
+        if t <= seconds
+    }
+    return {
+        "robots": len(runs),
+        "site": f"{WANDER_SITE_M:g}x{WANDER_SITE_M:g} m, empty; {WANDER_SPEED_M_S} m/s, a new turn every 2 s",
+        "all": stated_sigma_summary([(e, sd) for run in runs for _, e, sd in run]),
+        "by_time": by_time,
+    }
+
+
 def run() -> dict[str, Any]:
     quick = os.environ.get("ARTEMIS_BENCH_QUICK") == "1"
     seeds = SCENE_SEEDS[:2] if quick else SCENE_SEEDS
@@ -183,7 +267,16 @@ def run() -> dict[str, Any]:
         drift = drift_run(detector, 450 if quick else 1500)
     finally:
         detector.close()
+    wander_began = time.perf_counter()
+    wander = wander_calibration(range(4 if quick else 20), 120.0 if quick else max(CHECK_EVERY_S))
+    wander["wall_s"] = round(time.perf_counter() - wander_began, 1)
     errors = [e for s in scenes for e in s["location_errors_m"]]
+    stated = [
+        (e, sd)
+        for s in scenes
+        for e, sd in zip(s["location_errors_m"], s["stated_sd_m"], strict=True)
+        if sd is not None
+    ]
     total_ticks = sum(s["ticks"] for s in scenes) + drift["ticks"]
     return {
         "people_reached": f"{sum(s['reached'] for s in scenes)}/{VICTIMS * len(scenes)}",
@@ -191,8 +284,10 @@ def run() -> dict[str, Any]:
         "location_error_median_m": round(statistics.median(errors), 2) if errors else None,
         "location_error_max_m": round(max(errors), 2) if errors else None,
         "location_error_samples": len(errors),
+        "arrivals_stated_sigma": stated_sigma_summary(stated),
         "scenes": scenes,
         "drift": drift,
+        "stated_sigma_without_camera": wander,
         "victim_runs_wall_s": round(victims_s, 1),
         "wall_s": round(time.perf_counter() - began, 1),
         "agent_loop_fps": round(total_ticks / (time.perf_counter() - began), 1),

@@ -6,7 +6,8 @@ simulated body's noisy equivalent): a robot pushing against rubble it has not se
 not to move. Without one, the velocity command held over the interval is integrated, and every
 push against rubble becomes drift. The gyro's turn-on bias is estimated while the robot stands
 still at the start (``calibrate``); what is left of it, and leg slip, is the drift that
-bench/bench_localisation.py measures.
+bench/bench_localisation.py measures. Each step also grows the pose's error covariance
+(``localisation.drift``), so the robot can say how far off it may be.
 """
 
 import math
@@ -14,6 +15,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from artemis_robot.backend.base import VelocityCommand
+from artemis_robot.localisation.drift import DriftModel, PoseCovariance
 
 
 @dataclass(frozen=True)
@@ -31,9 +33,10 @@ def gyro_bias(still_yaw_rates: Sequence[float]) -> float:
 
 
 class DeadReckoner:
-    def __init__(self, start: Pose, gyro_bias_rad_s: float = 0.0) -> None:
+    def __init__(self, start: Pose, gyro_bias_rad_s: float = 0.0, drift: DriftModel | None = None) -> None:
         self.pose = start
         self.bias = gyro_bias_rad_s
+        self.uncertainty = PoseCovariance(drift or DriftModel())
         self.distance_m = 0.0
         self._t: float | None = None
         self._cmd = VelocityCommand(0.0, 0.0, 0.0)
@@ -59,6 +62,7 @@ class DeadReckoner:
                 yaw_rad=math.remainder(self.pose.yaw_rad + (yaw_rate_rad_s - self.bias) * dt, math.tau),
             )
             self.distance_m += math.hypot(vx, vy) * dt
+            self.uncertainty.predict(dt, yaw_mid, (vx, vy))
         self._t = t
         self._cmd, self._legs = command, body_velocity_m_s
         return self.pose
@@ -66,8 +70,15 @@ class DeadReckoner:
     def hold(self, t: float) -> None:
         """The body stood still until t (beside a victim): nothing to integrate, whatever the
         gyro's noise would add over a long gap."""
+        if self._t is not None:
+            self.uncertainty.stand(t - self._t)
         self._t = t
         self._cmd, self._legs = VelocityCommand(0.0, 0.0, 0.0), None
+
+    def calibrate(self, still_yaw_rates: Sequence[float]) -> None:
+        """Learn the bias from readings taken standing still, and how well it is now known."""
+        self.bias = gyro_bias(still_yaw_rates)
+        self.uncertainty.calibrated(len(still_yaw_rates))
 
     def _velocity_over_interval(self, measured: tuple[float, float] | None) -> tuple[float, float]:
         if measured is None:

@@ -3,9 +3,14 @@
 import math
 
 from artemis_robot.localisation.dead_reckoning import Pose
+from artemis_robot.localisation.drift import PoseCovariance
 
 RANGER_AHEAD_OF_CENTRE_M = 0.33  # the ranger sits at the front of the body
 BODY_DEPTH_M = 0.05  # the echo comes from the near surface; the person's centre is a little beyond
+# The echo is off whichever part of the person is nearest, and the robot may stand at a head, a
+# side or the feet: the person's centre lies within about half a body length of where it points.
+PERSON_EXTENT_SD_M = 0.3
+RANGER_SD_M, RANGER_SD_PER_M = 0.01, 0.01  # an HC-SR04-class ranger
 
 
 def victim_position(pose: Pose, range_m: float, bearing_rad: float = 0.0) -> tuple[float, float]:
@@ -14,6 +19,12 @@ def victim_position(pose: Pose, range_m: float, bearing_rad: float = 0.0) -> tup
     return pose.x_m + reach * math.cos(heading), pose.y_m + reach * math.sin(heading)
 
 
-def location_uncertainty_m(distance_travelled_m: float, range_m: float) -> float:
-    """A 1-sigma guess: dead-reckoning drift grows with distance, plus the ranger's and body's size."""
-    return round(0.3 + 0.02 * distance_travelled_m + 0.02 * range_m, 2)
+def location_uncertainty_m(
+    uncertainty: PoseCovariance, pose: Pose, range_m: float, bearing_rad: float = 0.0
+) -> float:
+    """A 1-sigma, worst direction: the pose's drift carried out to the person, the ranger's
+    noise, and the person's own extent."""
+    reach = RANGER_AHEAD_OF_CENTRE_M + range_m + BODY_DEPTH_M
+    along = math.hypot(RANGER_SD_M + RANGER_SD_PER_M * range_m, PERSON_EXTENT_SD_M)
+    sd = uncertainty.point_ahead_sd_m(reach, pose.yaw_rad + bearing_rad, along, PERSON_EXTENT_SD_M)
+    return round(sd, 2)

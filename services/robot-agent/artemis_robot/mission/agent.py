@@ -48,7 +48,8 @@ from artemis_robot.control.approach import (
     step,
 )
 from artemis_robot.control.pace import FrameRate, PaceConfig, paced
-from artemis_robot.localisation.dead_reckoning import DeadReckoner, Pose, gyro_bias
+from artemis_robot.localisation.dead_reckoning import DeadReckoner, Pose
+from artemis_robot.localisation.drift import DriftModel
 from artemis_robot.localisation.victim import location_uncertainty_m, victim_position
 from artemis_robot.mission.clock import MissionClock
 from artemis_robot.mission.confirm import (
@@ -111,6 +112,7 @@ class AgentConfig:
     # on a stale one was off by a radian after ten minutes in the simulator's gyro; 3 s of samples
     # leave a third of the error 1 s did (white noise averages as 1/sqrt(n)).
     calibrate_s: float = 3.0
+    drift: DriftModel = field(default_factory=DriftModel)  # the sensors' errors, for the stated uncertainty
     driver: DriverConfig = field(default_factory=DriverConfig)
     pace: PaceConfig = field(default_factory=PaceConfig)  # search no faster than the camera is watched
     revisit_radius_m: float = 1.5  # a line of sight this near a reported person is that person
@@ -165,7 +167,7 @@ class SearchMission:
         self.coverage, self._publish, self._next_seq = coverage, publish, next_seq
         self._incident_id, self._robot_id = ids
         self.config = config or AgentConfig()
-        self.reckoner = DeadReckoner(start)
+        self.reckoner = DeadReckoner(start, drift=self.config.drift)
         self._start = (start.x_m, start.y_m)
         self._way_back: WayBack | None = None  # going back to the start, or back there
         self._battery_low = False  # once low, low for the rest of the mission
@@ -204,7 +206,7 @@ class SearchMission:
             rates.append(senses.imu.gyro_rad_s[2])
             t0 = senses.frame.t if t0 is None else t0
             if senses.frame.t - t0 >= self.config.calibrate_s:
-                self.reckoner.bias = gyro_bias(rates)
+                self.reckoner.calibrate(rates)
                 self.reckoner.hold(senses.frame.t)
                 return
         # Asked to stop before the end: keep the bias learnt before.
@@ -461,7 +463,7 @@ class SearchMission:
             detection=detection,
             robot_pose=self._pose2d(pose),
             victim_position=SitePoint(x_m=x, y_m=y),
-            location_uncertainty_m=location_uncertainty_m(self.reckoner.distance_m, reach),
+            location_uncertainty_m=location_uncertainty_m(self.reckoner.uncertainty, pose, reach),
             landmarks_at_arrival=detection.landmarks,
         )
         log.info(

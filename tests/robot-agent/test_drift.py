@@ -1,0 +1,108 @@
+"""The reckoned pose's error covariance: closed-form cases, and a Monte Carlo of the noise it models."""
+
+import math
+import random
+
+import pytest
+
+from artemis_robot.backend.base import VelocityCommand
+from artemis_robot.localisation.dead_reckoning import DeadReckoner, Pose
+from artemis_robot.localisation.drift import BIAS, THETA, DriftModel, PoseCovariance
+from artemis_robot.localisation.victim import PERSON_EXTENT_SD_M, location_uncertainty_m
+
+NO_NOISE = DriftModel(0.0, 0.0, 0.0, 0.0, 0.0)
+DT = 1 / 15
+
+
+def _drive(cov: PoseCovariance, seconds: float, yaw: float, velocity: tuple[float, float]) -> None:
+    for _ in range(round(seconds / DT)):
+        cov.predict(DT, yaw, velocity)
+
+
+def test_standing_still_only_the_legs_noise_moves_the_position_while_the_heading_drifts() -> None:
+    model = DriftModel()
+    cov = PoseCovariance(model)
+    _drive(cov, 100.0, 0.3, (0.0, 0.0))
+    steps = round(100.0 / DT)  # a heading error swings nothing when nothing is driven
+    assert cov.position_sd_m() == pytest.approx(model.odometry_white_m_s * DT * math.sqrt(steps))
+    assert cov.heading_sd_rad > 0.1  # the uncalibrated bias alone: 0.003 rad/s x 100 s = 0.3 rad
+
+
+def test_a_bias_left_after_calibration_bends_a_straight_drive_quadratically() -> None:
+    bias_sd, speed, seconds = 0.001, 0.5, 60.0
+    cov = PoseCovariance(NO_NOISE)
+    cov.p[BIAS, BIAS] = bias_sd**2
+    _drive(cov, seconds, 0.0, (speed, 0.0))
+    # heading error b t, so the lateral error is the integral of v b t: v b T^2 / 2
+    assert cov.position_sd_m() == pytest.approx(speed * bias_sd * seconds**2 / 2, rel=0.01)
+    assert cov.heading_sd_rad == pytest.approx(bias_sd * seconds, rel=0.01)
+
+
+def test_an_odometry_scale_error_stretches_the_distance_driven() -> None:
+    cov = PoseCovariance(DriftModel(0.0, 0.0, 0.0, odometry_scale_sd=0.03, odometry_white_m_s=0.0))
+    _drive(cov, 20.0, math.pi / 4, (0.5, 0.0))
+    assert cov.position_sd_m() == pytest.approx(0.03 * 10.0, rel=0.01)
+
+
+def test_driving_out_and_back_undoes_the_scale_error_but_not_the_heading_error() -> None:
+    cov = PoseCovariance(DriftModel(0.0, 0.0, 0.0, odometry_scale_sd=0.03, odometry_white_m_s=0.0))
+    _drive(cov, 20.0, 0.0, (0.5, 0.0))
+    _drive(cov, 20.0, 0.0, (-0.5, 0.0))  # the same axis both ways: its scale error cancels
+    assert cov.position_sd_m() == pytest.approx(0.0, abs=1e-9)
+
+
+def test_calibration_leaves_only_the_averaged_white_noise_of_the_bias() -> None:
+    model = DriftModel()
+    cov = PoseCovariance(model)
+    _drive(cov, 30.0, 0.0, (0.5, 0.0))
+    heading_before = cov.heading_sd_rad
+    cov.calibrated(45)
+    assert cov.p[BIAS, BIAS] == pytest.approx(model.gyro_white_rad_s**2 / 45)
+    assert cov.p[BIAS, THETA] == 0.0  # the new estimate owes nothing to the old one
+    assert cov.heading_sd_rad == heading_before  # the heading already lost stays lost
+
+
+def test_a_person_ahead_carries_the_heading_error_out_along_the_reach() -> None:
+    cov = PoseCovariance(NO_NOISE)
+    cov.p[THETA, THETA] = 0.1**2
+    near = location_uncertainty_m(cov, Pose(0.0, 0.0, 0.0), 0.2)
+    far = location_uncertainty_m(cov, Pose(0.0, 0.0, 0.0), 3.0)
+    assert far > near > PERSON_EXTENT_SD_M
+    assert location_uncertainty_m(PoseCovariance(NO_NOISE), Pose(0.0, 0.0, 0.0), 0.5) == pytest.approx(
+        PERSON_EXTENT_SD_M, abs=0.01
+    )
+
+
+def _wander(rng: random.Random, model: DriftModel, seconds: float) -> tuple[float, float]:
+    """One robot: the true body under the model's noise, and its reckoner. Returns (error, stated)."""
+    bias = rng.gauss(0, model.gyro_initial_bias_rad_s)
+    scale = (1 + rng.gauss(0, model.odometry_scale_sd), 1 + rng.gauss(0, model.odometry_scale_sd))
+    still = [bias + rng.gauss(0, model.gyro_white_rad_s) for _ in range(45)]
+    dr = DeadReckoner(Pose(0.0, 0.0, 0.0), drift=model)
+    dr.calibrate(still)
+    x = y = yaw = 0.0
+    turn = 0.0
+    for k in range(round(seconds / DT) + 1):
+        if k % 30 == 0:
+            turn = rng.uniform(-0.6, 0.6)
+        bias += rng.gauss(0, model.gyro_bias_walk_rad_s_sqrt_s * math.sqrt(DT))
+        legs = (
+            0.5 * scale[0] + rng.gauss(0, model.odometry_white_m_s),
+            rng.gauss(0, model.odometry_white_m_s),
+        )
+        dr.update(
+            k * DT, turn + bias + rng.gauss(0, model.gyro_white_rad_s), VelocityCommand(0.5, 0, turn), legs
+        )
+        x, y = x + 0.5 * math.cos(yaw) * DT, y + 0.5 * math.sin(yaw) * DT
+        yaw += turn * DT
+    return math.dist((x, y), (dr.pose.x_m, dr.pose.y_m)), dr.uncertainty.position_sd_m()
+
+
+def test_the_stated_sigma_holds_the_errors_the_modelled_noise_makes() -> None:
+    rng = random.Random(7)
+    runs = [_wander(rng, DriftModel(), 90.0) for _ in range(150)]
+    within = sum(error <= sd for error, sd in runs) / len(runs)
+    within_twice = sum(error <= 2 * sd for error, sd in runs) / len(runs)
+    # A circle of 1 / 2 worst-direction sigmas holds 39-68% / 86-95% of Gaussian errors (round to flat).
+    assert 0.3 <= within <= 0.8
+    assert 0.8 <= within_twice <= 0.99
