@@ -36,6 +36,7 @@ Metres = Annotated[float, Field(allow_inf_nan=False, ge=-100_000, le=100_000)]
 Radians = Annotated[float, Field(allow_inf_nan=False, ge=-math.pi, le=math.pi)]
 Fraction = Annotated[float, Field(ge=0.0, le=1.0)]
 MAX_SNAPSHOT_BYTES = 512 * 1024
+MAX_LOCATION_UNCERTAINTY_M = 1000.0  # beyond any site: "anywhere"
 
 
 def message_id_for(robot_id: str, seq: int) -> str:
@@ -293,7 +294,8 @@ class VictimReport(RobotMessage):
     kind: Literal["report"] = "report"
     encounter_id: Identifier
     location: SitePoint
-    location_uncertainty_m: Annotated[float, Field(ge=0, le=1000)] | None = None
+    # 1-sigma in the worst direction, from the robot's pose covariance and the person's extent
+    location_uncertainty_m: Annotated[float, Field(ge=0, le=MAX_LOCATION_UNCERTAINTY_M)] | None = None
     detection: PersonDetection | None = None
     vitals: list[VitalsReading] = Field(default_factory=list, max_length=50)
     transcripts: list[Transcript] = Field(default_factory=list, max_length=50)

@@ -9,6 +9,7 @@ from artemis_robot.backend.base import VelocityCommand
 from artemis_robot.localisation.dead_reckoning import DeadReckoner, Pose
 from artemis_robot.localisation.drift import BIAS, THETA, DriftModel, PoseCovariance
 from artemis_robot.localisation.victim import PERSON_EXTENT_SD_M, location_uncertainty_m
+from artemis_shared.messages import MAX_LOCATION_UNCERTAINTY_M
 
 NO_NOISE = DriftModel(0.0, 0.0, 0.0, 0.0, 0.0)
 DT = 1 / 15
@@ -65,12 +66,21 @@ def test_calibration_leaves_only_the_averaged_white_noise_of_the_bias() -> None:
 def test_a_person_ahead_carries_the_heading_error_out_along_the_reach() -> None:
     cov = PoseCovariance(NO_NOISE)
     cov.p[THETA, THETA] = 0.1**2
-    near = location_uncertainty_m(cov, Pose(0.0, 0.0, 0.0), 0.2)
-    far = location_uncertainty_m(cov, Pose(0.0, 0.0, 0.0), 3.0)
+    near = location_uncertainty_m(cov, Pose(0.0, 0.0, 0.0), 0.2, driven_m=10.0)
+    far = location_uncertainty_m(cov, Pose(0.0, 0.0, 0.0), 3.0, driven_m=10.0)
     assert far > near > PERSON_EXTENT_SD_M
-    assert location_uncertainty_m(PoseCovariance(NO_NOISE), Pose(0.0, 0.0, 0.0), 0.5) == pytest.approx(
-        PERSON_EXTENT_SD_M, abs=0.01
-    )
+    still = location_uncertainty_m(PoseCovariance(NO_NOISE), Pose(0.0, 0.0, 0.0), 0.5, driven_m=10.0)
+    assert still == pytest.approx(PERSON_EXTENT_SD_M, abs=0.01)
+
+
+def test_a_heading_lost_altogether_states_no_more_than_the_drive_allows() -> None:
+    cov = PoseCovariance(DriftModel())
+    _drive(cov, 3600.0, 0.0, (1.0, 0.0))  # an hour without calibrating: linearised, it explodes
+    assert cov.position_sd_m() > 10_000
+    stated = location_uncertainty_m(cov, Pose(0.0, 0.0, 0.0), 0.5, driven_m=300.0)
+    assert stated <= 2 * 300.0 + 0.88 + PERSON_EXTENT_SD_M
+    huge = location_uncertainty_m(cov, Pose(0.0, 0.0, 0.0), 0.5, driven_m=3600.0)
+    assert huge == MAX_LOCATION_UNCERTAINTY_M
 
 
 def _wander(rng: random.Random, model: DriftModel, seconds: float) -> tuple[float, float]:

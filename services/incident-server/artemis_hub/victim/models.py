@@ -186,8 +186,9 @@ class VictimSummary(BaseModel):
     updated_at: datetime
     x_m: float | None
     y_m: float | None
-    # The robots' own 1-sigma guess of how far off x_m, y_m may be (dead-reckoning drift grows with
-    # the distance walked); None when a position has no such guess (a sighting's, an older robot's).
+    # The robots' own 1-sigma, worst direction, of how far off x_m, y_m may be (their pose covariance;
+    # it grows with time and distance since the start); None when a position has no such guess (a
+    # sighting's, an older robot's).
     location_uncertainty_m: float | None
     acuity: int | None
     mci_category: MciCategory | None

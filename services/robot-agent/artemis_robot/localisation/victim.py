@@ -4,6 +4,7 @@ import math
 
 from artemis_robot.localisation.dead_reckoning import Pose
 from artemis_robot.localisation.drift import PoseCovariance
+from artemis_shared.messages import MAX_LOCATION_UNCERTAINTY_M
 
 RANGER_AHEAD_OF_CENTRE_M = 0.33  # the ranger sits at the front of the body
 BODY_DEPTH_M = 0.05  # the echo comes from the near surface; the person's centre is a little beyond
@@ -20,11 +21,13 @@ def victim_position(pose: Pose, range_m: float, bearing_rad: float = 0.0) -> tup
 
 
 def location_uncertainty_m(
-    uncertainty: PoseCovariance, pose: Pose, range_m: float, bearing_rad: float = 0.0
+    uncertainty: PoseCovariance, pose: Pose, range_m: float, driven_m: float, bearing_rad: float = 0.0
 ) -> float:
     """A 1-sigma, worst direction: the pose's drift carried out to the person, the ranger's
     noise, and the person's own extent."""
     reach = RANGER_AHEAD_OF_CENTRE_M + range_m + BODY_DEPTH_M
     along = math.hypot(RANGER_SD_M + RANGER_SD_PER_M * range_m, PERSON_EXTENT_SD_M)
     sd = uncertainty.point_ahead_sd_m(reach, pose.yaw_rad + bearing_rad, along, PERSON_EXTENT_SD_M)
-    return round(sd, 2)
+    # Linearised, a heading lost altogether grows without bound; but the reckoned and the true body
+    # both left the same start and went about as far, so they are at most twice that apart.
+    return round(min(sd, 2 * driven_m + reach + PERSON_EXTENT_SD_M, MAX_LOCATION_UNCERTAINTY_M), 2)

@@ -463,7 +463,9 @@ class SearchMission:
             detection=detection,
             robot_pose=self._pose2d(pose),
             victim_position=SitePoint(x_m=x, y_m=y),
-            location_uncertainty_m=location_uncertainty_m(self.reckoner.uncertainty, pose, reach),
+            location_uncertainty_m=location_uncertainty_m(
+                self.reckoner.uncertainty, pose, reach, self.reckoner.distance_m
+            ),
             landmarks_at_arrival=detection.landmarks,
         )
         log.info(
