@@ -129,6 +129,9 @@ class RobotStatus(RobotMessage):
     battery_pct: Annotated[float, Field(ge=0, le=100)]
     mode: RobotMode
     last_error: Annotated[str, StringConstraints(max_length=500)] | None = None
+    # How far off the pose (and so the track just walked) may be: 1-sigma, worst direction, from
+    # the robot's pose covariance; None from a body that keeps none (the scripted replay's).
+    pose_uncertainty_m: Annotated[float, Field(ge=0, le=MAX_LOCATION_UNCERTAINTY_M)] | None = None
 
 
 class PoseSample(Contract):

@@ -47,6 +47,17 @@ def test_a_late_status_never_rolls_the_robot_back(
     assert _count(session_factory, RobotMessageRecord) == 2  # the late one is still logged
 
 
+def test_a_status_tells_how_far_off_the_robot_may_be_and_an_older_robot_says_nothing(
+    session_factory: sessionmaker[Session], status_factory: Callable[..., RobotStatus]
+) -> None:
+    _store(session_factory, [status_factory(1, pose_uncertainty_m=1.25)])
+    with session_factory() as session:
+        assert session.scalars(select(Robot)).one().pose_uncertainty_m == 1.25
+    _store(session_factory, [status_factory(2)])  # a robot that keeps no covariance
+    with session_factory() as session:
+        assert session.scalars(select(Robot)).one().pose_uncertainty_m is None
+
+
 def test_messages_for_another_incident_are_not_stored(
     session_factory: sessionmaker[Session], status_factory: Callable[..., RobotStatus]
 ) -> None:

@@ -4,12 +4,13 @@ import math
 import random
 
 import pytest
+from helpers.scripted_body import approaching, statuses
 
 from artemis_robot.backend.base import VelocityCommand
 from artemis_robot.localisation.dead_reckoning import DeadReckoner, Pose
 from artemis_robot.localisation.drift import BIAS, THETA, DriftModel, PoseCovariance
-from artemis_robot.localisation.victim import PERSON_EXTENT_SD_M, location_uncertainty_m
-from artemis_shared.messages import MAX_LOCATION_UNCERTAINTY_M
+from artemis_robot.localisation.victim import PERSON_EXTENT_SD_M, location_uncertainty_m, pose_uncertainty_m
+from artemis_shared.messages import MAX_LOCATION_UNCERTAINTY_M, VictimReport
 
 NO_NOISE = DriftModel(0.0, 0.0, 0.0, 0.0, 0.0)
 DT = 1 / 15
@@ -116,3 +117,20 @@ def test_the_stated_sigma_holds_the_errors_the_modelled_noise_makes() -> None:
     # A circle of 1 / 2 worst-direction sigmas holds 39-68% / 86-95% of Gaussian errors (round to flat).
     assert 0.3 <= within <= 0.8
     assert 0.8 <= within_twice <= 0.99
+
+
+def test_the_robot_states_its_own_drift_as_it_drives_and_more_for_the_person_it_reaches() -> None:
+    body, detector, agent = approaching()
+    detector.sees = False
+    for _ in range(300):  # 30 s of searching on the scripted body
+        agent.tick()
+    told = [s.pose_uncertainty_m for s in statuses(body.events)]
+    assert all(sd is not None for sd in told)
+    assert told[-1] > told[len(told) // 2] > told[0]  # it drove on, so it may be further off
+    assert told[-1] == pose_uncertainty_m(agent.reckoner.uncertainty, agent.reckoner.distance_m)
+
+    detector.sees, detector.range_m, body.echo_m = True, 1.5, 0.8  # a person close ahead: arrive now
+    agent.tick()
+    (report,) = [m for kind, m in body.events if kind == "published" and isinstance(m, VictimReport)]
+    assert report.location_uncertainty_m is not None
+    assert report.location_uncertainty_m > told[-1]  # the reach and the person's extent add to it

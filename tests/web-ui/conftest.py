@@ -166,6 +166,7 @@ class Site:
         yaw: float,
         ago_s: float = 0,
         mode: RobotMode = RobotMode.SEARCHING,
+        uncertainty_m: float | None = None,
     ) -> None:
         self.ingest(
             RobotStatus(
@@ -176,6 +177,7 @@ class Site:
                 pose=Pose2D(x_m=x, y_m=y, yaw_rad=yaw),
                 battery_pct=76,
                 mode=mode,
+                pose_uncertainty_m=uncertainty_m,
             )
         )
 

@@ -376,6 +376,13 @@ def test_a_victims_place_says_how_far_off_the_robot_may_be_and_the_map_draws_it(
     ring.wait_for(state="visible")
     shoot(page, "15-location-uncertainty-1280x800")
 
+    # The robots say how far off their own position, and so the path they walked, may be.
+    chip = page.locator('.robot-chip[data-robot-id="r1"]')
+    site.status("r1", 24, 8, 0.6, uncertainty_m=0.8)
+    chip.locator(".robot-text", has_text="76% · ±1.6 m · seen").wait_for()
+    site.status("r1", 24, 8, 0.6)  # a body that keeps no covariance states nothing
+    wait_until(lambda: "±" not in chip.locator(".robot-text").inner_text(), 5, "no ± without a guess")
+
 
 def test_a_place_where_no_one_is_found_is_marked_so_after_a_second_tap(
     site: Any, seeded: Seeded, new_page: Any, shoot: Any

@@ -25,6 +25,7 @@ class Robot(Base):
     battery_pct: Mapped[float | None] = mapped_column(Float)
     mode: Mapped[str | None] = mapped_column(String(32))
     last_error: Mapped[str | None] = mapped_column(String(500))
+    pose_uncertainty_m: Mapped[float | None] = mapped_column(Float)  # the robot's own 1-sigma
     status_seq: Mapped[int] = mapped_column(BigInteger, default=-1)
     # The command post's standing order (artemis_shared.messages.RobotOrder): hold where it is,
     # go back to where it started, both (held on the way back), or neither (search).
@@ -90,6 +91,7 @@ class RobotRead(BaseModel):
     battery_pct: float | None
     mode: str | None
     last_error: str | None
+    pose_uncertainty_m: float | None = None  # 1-sigma, worst direction: how far off x_m, y_m may be
     hold: bool  # ordered to hold; ``mode`` "held" once the robot has stopped for it
     return_to_start: bool  # ordered back to its start; ``mode`` "returning", then "returned" there
     order_by: str | None

@@ -42,6 +42,7 @@ def apply_status(robot: Robot, status: RobotStatus) -> bool:
     robot.battery_pct = status.battery_pct
     robot.mode = status.mode
     robot.last_error = status.last_error
+    robot.pose_uncertainty_m = status.pose_uncertainty_m
     return True
 
 

@@ -20,6 +20,11 @@ def victim_position(pose: Pose, range_m: float, bearing_rad: float = 0.0) -> tup
     return pose.x_m + reach * math.cos(heading), pose.y_m + reach * math.sin(heading)
 
 
+def pose_uncertainty_m(uncertainty: PoseCovariance, driven_m: float) -> float:
+    """The robot's own 1-sigma, worst direction, bounded as below."""
+    return round(min(uncertainty.position_sd_m(), 2 * driven_m, MAX_LOCATION_UNCERTAINTY_M), 2)
+
+
 def location_uncertainty_m(
     uncertainty: PoseCovariance, pose: Pose, range_m: float, driven_m: float, bearing_rad: float = 0.0
 ) -> float:

@@ -50,7 +50,7 @@ from artemis_robot.control.approach import (
 from artemis_robot.control.pace import FrameRate, PaceConfig, paced
 from artemis_robot.localisation.dead_reckoning import DeadReckoner, Pose
 from artemis_robot.localisation.drift import DriftModel
-from artemis_robot.localisation.victim import location_uncertainty_m, victim_position
+from artemis_robot.localisation.victim import location_uncertainty_m, pose_uncertainty_m, victim_position
 from artemis_robot.mission.clock import MissionClock
 from artemis_robot.mission.confirm import (
     ConfirmConfig,
@@ -592,6 +592,7 @@ class SearchMission:
                 battery_pct=battery,
                 mode=self._mode(),
                 last_error=self._problem(),
+                pose_uncertainty_m=pose_uncertainty_m(self.reckoner.uncertainty, self.reckoner.distance_m),
             )
         )
 

@@ -54,10 +54,19 @@ export function metres(value, digits = 1) {
   return value === null || value === undefined ? "—" : `${Number(value).toFixed(digits)} m`;
 }
 
-// Where to look: the robots state a 1-sigma guess per axis; a circle of twice it holds 86% of such
-// errors (in the one scenario run measured, 4 of 6: their guess is optimistic; README "Measured").
+// Where to look: the robots state a 1-sigma in the worst direction, from their pose covariance; a
+// circle of twice it holds 86-95% of such errors when the sigma is right (README "Measured").
 export function searchRadius(victim) {
-  return victim.location_uncertainty_m ? 2 * victim.location_uncertainty_m : null;
+  return twoSigma(victim.location_uncertainty_m);
+}
+
+// How far off a robot's own position (and so the path it just walked) may be, the same way.
+export function robotRadius(robot) {
+  return twoSigma(robot.pose_uncertainty_m);
+}
+
+function twoSigma(sigma) {
+  return sigma ? 2 * sigma : null;
 }
 
 export function place(victim) {

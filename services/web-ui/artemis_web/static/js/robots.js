@@ -1,9 +1,10 @@
-// The fleet strip: each robot's mode, battery and "last seen", grey once it falls silent, and the
-// command post's orders: hold (stand still where you are: medics working there, a hazard) until
-// released, and return (go back to where you started: a battery swap, the search is over).
+// The fleet strip: each robot's mode, battery, how far off its position may be (twice its own
+// 1-sigma) and "last seen", grey once it falls silent, and the command post's orders: hold (stand
+// still where you are: medics working there, a hazard) until released, and return (go back to
+// where you started: a battery swap, the search is over).
 
 import { h } from "./dom.js";
-import { duration } from "./format.js";
+import { duration, robotRadius } from "./format.js";
 import { ApiError, hubNow, postJson } from "./api.js";
 import { SILENT_AFTER_S } from "./map.js";
 
@@ -50,7 +51,7 @@ export class RobotStrip {
 
   create(robotId) {
     const view = {
-      text: h("span", {}),
+      text: h("span", { class: "robot-text" }),
       order: h("span", { class: "robot-order" }),
       error: h("span", { class: "robot-error" }),
       button: h("button", { type: "button", class: "btn robot-hold", "data-testid": `hold-${robotId}` }),
@@ -68,7 +69,9 @@ export class RobotStrip {
     const silent = age > SILENT_AFTER_S;
     view.chip.className = `robot-chip${silent ? " silent" : ""}${r.hold ? " held" : ""}`;
     view.chip.dataset.silent = String(silent);
-    setText(view.text, ` ${r.mode ?? "?"} · ${r.battery_pct === null ? "—" : `${Math.round(r.battery_pct)}%`} · ${silent ? "SILENT, " : ""}seen ${duration(age)} ago`);
+    const radius = robotRadius(r);
+    const where = radius ? ` · ±${radius.toFixed(1)} m` : "";
+    setText(view.text, ` ${r.mode ?? "?"} · ${r.battery_pct === null ? "—" : `${Math.round(r.battery_pct)}%`}${where} · ${silent ? "SILENT, " : ""}seen ${duration(age)} ago`);
     setText(view.order, orderText(r));
     setText(view.error, [r.last_error, this.errors.get(r.robot_id)].filter(Boolean).map((e) => ` · ${e}`).join(""));
     setText(view.button, r.hold ? "Release" : "Hold");
