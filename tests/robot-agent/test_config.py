@@ -3,7 +3,7 @@ is given whole or not at all."""
 
 import pytest
 
-from artemis_robot.config import RobotSettings
+from artemis_robot.config import HAND_PLACED_SD_M, HAND_POINTED_SD_RAD, RobotSettings
 
 
 def test_setting_connect_alone_keeps_the_listen_endpoint(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -33,3 +33,15 @@ def test_half_a_search_area_is_refused_naming_both_fields(given: dict[str, float
 def test_a_whole_search_area_is_taken() -> None:
     settings = RobotSettings(robot_id="robot-1", site_width_m=30.0, site_height_m=20.0)
     assert (settings.site_width_m, settings.site_height_m) == (30.0, 20.0)
+
+
+def test_a_start_set_down_by_hand_is_uncertain_unless_told_otherwise_and_the_simulators_is_exact() -> None:
+    assert RobotSettings().start_sd() == (0.0, 0.0)
+    go1 = RobotSettings(backend="go1", mission="search")
+    assert go1.start_sd() == (HAND_PLACED_SD_M, HAND_POINTED_SD_RAD)
+    surveyed = RobotSettings(
+        backend="go1", mission="search", start_uncertainty_m=0.05, start_heading_uncertainty_rad=0
+    )
+    assert surveyed.start_sd() == (0.05, 0.0)
+    with pytest.raises(ValueError, match="start_uncertainty_m"):
+        RobotSettings.model_validate({"start_uncertainty_m": -1})

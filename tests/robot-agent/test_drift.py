@@ -2,6 +2,7 @@
 
 import math
 import random
+from dataclasses import replace
 
 import pytest
 from helpers.scripted_body import approaching, statuses
@@ -134,3 +135,10 @@ def test_the_robot_states_its_own_drift_as_it_drives_and_more_for_the_person_it_
     (report,) = [m for kind, m in body.events if kind == "published" and isinstance(m, VictimReport)]
     assert report.location_uncertainty_m is not None
     assert report.location_uncertainty_m > told[-1]  # the reach and the person's extent add to it
+
+
+def test_an_uncertain_start_is_inherited_and_its_heading_swings_every_metre_driven() -> None:
+    cov = PoseCovariance(replace(NO_NOISE, start_position_sd_m=0.25, start_heading_sd_rad=math.radians(5)))
+    assert cov.position_sd_m() == pytest.approx(0.25)
+    _drive(cov, 40.0, 0.0, (0.5, 0.0))
+    assert cov.position_sd_m() == pytest.approx(math.hypot(0.25, 20.0 * math.radians(5)), rel=0.01)

@@ -1,6 +1,7 @@
 """Robot agent settings, read from ARTEMIS_ROBOT_* environment variables (and .env)."""
 
 import ipaddress
+import math
 from pathlib import Path
 from typing import Literal, Self
 
@@ -10,6 +11,7 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 from artemis_shared.zenoh_session import ZenohSettings, given_fields
 
 _ID = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"
+HAND_PLACED_SD_M, HAND_POINTED_SD_RAD = 0.25, math.radians(5)  # a body set down at a marked spot
 
 
 class RobotZenohSettings(ZenohSettings):
@@ -65,6 +67,14 @@ class RobotSettings(BaseSettings):
     start_x_m: float = 1.0
     start_y_m: float = 1.0
     start_yaw_rad: float = Field(default=0.785, ge=-3.1416, le=3.1416)
+    # How well the start is known, 1-sigma: every later position inherits it. None: exact in the
+    # simulator; for a real body set down by hand and pointed by eye, HAND_PLACED_SD_M and _RAD.
+    start_uncertainty_m: float | None = Field(
+        default=None, ge=0, le=100, description="start position, 1-sigma"
+    )
+    start_heading_uncertainty_rad: float | None = Field(
+        default=None, ge=0, le=3.1416, description="start heading, 1-sigma"
+    )
     site_width_m: float | None = Field(default=None, gt=0, description="search area; default: the scene's")
     site_height_m: float | None = Field(default=None, gt=0)
     # The body: the MuJoCo world (`artemis-sim world`, over Zenoh at sim_endpoint) or a real Unitree
@@ -117,6 +127,15 @@ class RobotSettings(BaseSettings):
                 "a path and drives no body"
             )
         return self
+
+    def start_sd(self) -> tuple[float, float]:
+        """(position m, heading rad) 1-sigma of the start, as given or as the body's default."""
+        by_hand = self.backend == "go1"
+        position = (
+            self.start_uncertainty_m if self.start_uncertainty_m is not None else (0.25 if by_hand else 0.0)
+        )
+        heading = self.start_heading_uncertainty_rad
+        return position, heading if heading is not None else (math.radians(5) if by_hand else 0.0)
 
     def outbox_path(self) -> Path:
         return self.state_dir / f"{self.robot_id}.outbox.sqlite"

@@ -39,6 +39,8 @@ class DriftModel:
     gyro_bias_walk_rad_s_sqrt_s: float = 2e-4
     odometry_scale_sd: float = 0.03  # per body axis, fixed per robot
     odometry_white_m_s: float = 0.02  # per sample
+    start_position_sd_m: float = 0.0  # where it was set down (exact in the simulator)
+    start_heading_sd_rad: float = 0.0  # which way it was pointed
 
 
 Matrix = npt.NDArray[np.float64]
@@ -50,6 +52,8 @@ class PoseCovariance:
     def __init__(self, model: DriftModel) -> None:
         self.model = model
         self.p: Matrix = np.zeros((6, 6))
+        self.p[X, X] = self.p[Y, Y] = model.start_position_sd_m**2
+        self.p[THETA, THETA] = model.start_heading_sd_rad**2
         self.p[BIAS, BIAS] = model.gyro_initial_bias_rad_s**2
         self.p[SCALE_X, SCALE_X] = self.p[SCALE_Y, SCALE_Y] = model.odometry_scale_sd**2
 

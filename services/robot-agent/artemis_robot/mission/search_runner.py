@@ -11,6 +11,7 @@ from artemis_robot.backend.base import RobotBackend
 from artemis_robot.backend.sim import ZenohSimBackend
 from artemis_robot.config import RobotSettings
 from artemis_robot.localisation.dead_reckoning import Pose
+from artemis_robot.localisation.drift import DriftModel
 from artemis_robot.mission.agent import AgentConfig, SearchMission
 from artemis_robot.mission.assessment import Assessment, build_assessment
 from artemis_robot.mission.orders import StandingOrders
@@ -144,8 +145,10 @@ def _run_mission(
 ) -> None:
     """The search on ``body`` (the caller opens and closes it), with coverage shared with peers."""
     detector = PersonDetector()
+    position_sd, heading_sd = settings.start_sd()
     config = AgentConfig(
-        homing=ReturnConfig(battery_pct=settings.return_battery_pct, when_done=settings.return_when_done)
+        homing=ReturnConfig(battery_pct=settings.return_battery_pct, when_done=settings.return_when_done),
+        drift=DriftModel(start_position_sd_m=position_sd, start_heading_sd_rad=heading_sd),
     )
     links = _FleetLinks.open(settings, reporting, site, CoverageMap(site.width_m, site.height_m), config)
     planner = make_planner(
