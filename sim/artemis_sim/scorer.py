@@ -221,13 +221,14 @@ def markdown(run: RunScore, title: str) -> str:
         lines.append(f"| {name.replace('_', ' ')} | {getattr(run, name)} |")
     lines += [
         "",
-        "| victim | true ESI | reported ESI | found after (s) | location error (m) | HR ok | RR ok |"
-        " complaint ok |",
-        "|---|---|---|---|---|---|---|---|",
+        "| victim | true ESI | reported ESI | found after (s) | location error (m) | stated 1-sigma (m) |"
+        " HR ok | RR ok | complaint ok |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for s in run.per_victim:
         lines.append(
             f"| {s.truth_id} | {s.true_acuity} | {s.reported_acuity} | {s.found_after_s} |"
-            f" {s.location_error_m} | {s.heart_rate_ok} | {s.resp_rate_ok} | {s.complaint_ok} |"
+            f" {s.location_error_m} | {s.stated_uncertainty_m} | {s.heart_rate_ok} | {s.resp_rate_ok} |"
+            f" {s.complaint_ok} |"
         )
     return "\n".join(lines) + "\n"

@@ -448,6 +448,9 @@ class SearchMission:
         return slowed
 
     def _arrive(self, pose: Pose, range_m: float | None) -> None:
+        # Stand now: a body keeps its last command (the Go1's link re-sends it), and the interview
+        # would otherwise walk the robot into the person and turn it, unreckoned, throughout.
+        self.backend.command(STOP)
         reach = range_m if range_m is not None else self.config.approach.arrive_range_m
         x, y = victim_position(pose, reach)
         self._arrivals += 1
