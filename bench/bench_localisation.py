@@ -10,7 +10,9 @@ point planner, the path follower and the dead reckoner, i.e. ``SearchMission.tic
   ``MATCH_M`` (artemis_sim.scorer.match, as ``artemis-sim score`` does); reports beyond that are
   false reports. Figures: median and max location error, and how much of each error is the
   dead-reckoned pose's own error at the moment of arrival (the rest is range, heading and the
-  person's extent).
+  person's extent). After each arrival, ``INTERVIEW_S`` of world time passes with the body on
+  whatever it was last told, as during an interview, and how far it moved is reported: 0 when
+  it stands as it should.
 * Drift: one longer search of an empty 20 x 20 m site; the dead-reckoned pose against the world's
   true pose (``World.pose``) every second, per 100 m of commanded travel (the true path length,
   summed from the true pose every second, is reported beside it). The distance driven is
@@ -58,6 +60,7 @@ CAMERA_HZ = 15.0
 DRIFT_SITE_M = 20.0  # LockstepSimBackend's default: one tick = one frame = 1/15 s of sim time
 WANDER_SITE_M, WANDER_SPEED_M_S = 80.0, 0.5  # room to wander 600 s from the centre without walls
 CHECK_EVERY_S = (30.0, 60.0, 120.0, 240.0, 480.0)
+INTERVIEW_S = 35.0  # arrival to the last answer heard, in the whole scenario's robot logs: 28-58 s
 
 
 @dataclass
@@ -70,12 +73,15 @@ class Arrival:
 
 @dataclass
 class RecordingHandler:
-    """The location-only handler, noting the world's true pose at each arrival."""
+    """The location-only handler, noting the world's true pose at each arrival, then letting world
+    time pass as an interview would (the body doing what it was last told), so that motion during
+    the interview, which the agent does not reckon, shows in the next arrivals' errors."""
 
     world: World
     robot_id: str
     inner: LocationOnlyHandler
     arrivals: list[Arrival] = field(default_factory=list)
+    moved_during_interview_m: list[float] = field(default_factory=list)
 
     def handle(
         self, backend: RobotBackend, encounter: Encounter, publish: Publish, next_seq: NextSeq
@@ -90,6 +96,11 @@ class RecordingHandler:
             )
         )
         self.inner.handle(backend, encounter, publish, next_seq)
+        before = self.world.pose(self.robot_id)
+        self.world.step(INTERVIEW_S)
+        self.moved_during_interview_m.append(
+            round(math.dist(before[:2], self.world.pose(self.robot_id)[:2]), 2)
+        )
 
 
 def _mission(
@@ -148,6 +159,7 @@ def victims_run(detector: PersonDetector, seed: int, ticks: int) -> dict[str, An
             "location_errors_m": [round(e, 2) for e in errors],
             "pose_error_at_arrival_m": [round(e, 2) for e in pose_errors],
             "stated_sd_m": stated,
+            "moved_during_interview_m": handler.moved_during_interview_m,
             "distance_m": round(mission.reckoner.distance_m, 1),
             "final_track_drift_m": round(_drift_m(world, mission), 2),
         }
@@ -196,8 +208,8 @@ def _calibrated_reckoner(world: World, start: Pose, dt: float) -> DeadReckoner:
         world.step(dt)
         rates.append(world.imu("r1").gyro_rad_s[2])
     reckoner = DeadReckoner(start, drift=AgentConfig().drift)
-    reckoner.calibrate(rates)
     reckoner.hold(world.time_s)
+    reckoner.calibrate(rates)
     return reckoner
 
 

@@ -2,15 +2,16 @@
 
 import math
 import random
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import pytest
-from helpers.scripted_body import approaching, statuses
+from helpers.scripted_body import CONFIG, PERIOD_S, BlinkingBody, approaching, statuses
 
-from artemis_robot.backend.base import VelocityCommand
+from artemis_robot.backend.base import RobotBackend, VelocityCommand
 from artemis_robot.localisation.dead_reckoning import DeadReckoner, Pose
 from artemis_robot.localisation.drift import BIAS, THETA, DriftModel, PoseCovariance
 from artemis_robot.localisation.victim import PERSON_EXTENT_SD_M, location_uncertainty_m, pose_uncertainty_m
+from artemis_robot.mission.encounter import Encounter, NextSeq, Publish
 from artemis_shared.messages import MAX_LOCATION_UNCERTAINTY_M, VictimReport
 
 NO_NOISE = DriftModel(0.0, 0.0, 0.0, 0.0, 0.0)
@@ -142,3 +143,28 @@ def test_an_uncertain_start_is_inherited_and_its_heading_swings_every_metre_driv
     assert cov.position_sd_m() == pytest.approx(0.25)
     _drive(cov, 40.0, 0.0, (0.5, 0.0))
     assert cov.position_sd_m() == pytest.approx(math.hypot(0.25, 20.0 * math.radians(5)), rel=0.01)
+
+
+@dataclass
+class LongInterview:
+    """An arrival handler whose interview takes a minute of the body's clock."""
+
+    body: BlinkingBody | None = None
+
+    def handle(
+        self, backend: RobotBackend, encounter: Encounter, publish: Publish, next_seq: NextSeq
+    ) -> None:
+        assert self.body is not None
+        self.body.t += 60.0
+
+
+def test_the_bias_learnt_after_an_interview_owes_nothing_to_the_minute_stood_before_it() -> None:
+    handler = LongInterview()
+    body, detector, agent = approaching(handler)
+    handler.body = body
+    detector.range_m, body.echo_m = 1.5, 0.8
+    agent.tick()  # arrives, interviews for a minute, then calibrates standing
+    samples = round(CONFIG.calibrate_s / PERIOD_S) + 1
+    assert agent.reckoner.uncertainty.p[BIAS, BIAS] == pytest.approx(
+        DriftModel().gyro_white_rad_s ** 2 / samples
+    )
