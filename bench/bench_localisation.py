@@ -208,8 +208,7 @@ def _calibrated_reckoner(world: World, start: Pose, dt: float) -> DeadReckoner:
         world.step(dt)
         rates.append(world.imu("r1").gyro_rad_s[2])
     reckoner = DeadReckoner(start, drift=AgentConfig().drift)
-    reckoner.hold(world.time_s)
-    reckoner.calibrate(rates)
+    reckoner.calibrate(world.time_s, rates)
     return reckoner
 
 

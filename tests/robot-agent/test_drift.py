@@ -92,7 +92,7 @@ def _wander(rng: random.Random, model: DriftModel, seconds: float) -> tuple[floa
     scale = (1 + rng.gauss(0, model.odometry_scale_sd), 1 + rng.gauss(0, model.odometry_scale_sd))
     still = [bias + rng.gauss(0, model.gyro_white_rad_s) for _ in range(45)]
     dr = DeadReckoner(Pose(0.0, 0.0, 0.0), drift=model)
-    dr.calibrate(still)
+    dr.calibrate(0.0, still)
     x = y = yaw = 0.0
     turn = 0.0
     for k in range(round(seconds / DT) + 1):

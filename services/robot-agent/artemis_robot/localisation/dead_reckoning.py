@@ -75,8 +75,10 @@ class DeadReckoner:
         self._t = t
         self._cmd, self._legs = VelocityCommand(0.0, 0.0, 0.0), None
 
-    def calibrate(self, still_yaw_rates: Sequence[float]) -> None:
-        """Learn the bias from readings taken standing still, and how well it is now known."""
+    def calibrate(self, t: float, still_yaw_rates: Sequence[float]) -> None:
+        """The body stood still until t, these readings taken meanwhile: learn the bias afresh, and
+        how well it is now known (after the old one wandered over the stand, not before)."""
+        self.hold(t)
         self.bias = gyro_bias(still_yaw_rates)
         self.uncertainty.calibrated(len(still_yaw_rates))
 

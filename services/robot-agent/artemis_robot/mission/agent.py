@@ -206,8 +206,7 @@ class SearchMission:
             rates.append(senses.imu.gyro_rad_s[2])
             t0 = senses.frame.t if t0 is None else t0
             if senses.frame.t - t0 >= self.config.calibrate_s:
-                self.reckoner.hold(senses.frame.t)  # first: the bias wandered while it stood
-                self.reckoner.calibrate(rates)  # then it is learnt afresh
+                self.reckoner.calibrate(senses.frame.t, rates)
                 return
         # Asked to stop before the end: keep the bias learnt before.
 
