@@ -131,11 +131,12 @@ class RobotSettings(BaseSettings):
     def start_sd(self) -> tuple[float, float]:
         """(position m, heading rad) 1-sigma of the start, as given or as the body's default."""
         by_hand = self.backend == "go1"
-        position = (
-            self.start_uncertainty_m if self.start_uncertainty_m is not None else (0.25 if by_hand else 0.0)
-        )
-        heading = self.start_heading_uncertainty_rad
-        return position, heading if heading is not None else (math.radians(5) if by_hand else 0.0)
+        position, heading = self.start_uncertainty_m, self.start_heading_uncertainty_rad
+        if position is None:
+            position = HAND_PLACED_SD_M if by_hand else 0.0
+        if heading is None:
+            heading = HAND_POINTED_SD_RAD if by_hand else 0.0
+        return position, heading
 
     def outbox_path(self) -> Path:
         return self.state_dir / f"{self.robot_id}.outbox.sqlite"
