@@ -1,4 +1,7 @@
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -63,3 +66,20 @@ def test_random_walk_is_seeded_and_stays_inside() -> None:
     assert a[0] == b.next_goal((5, 5), cov)
     for goal in a:
         assert goal is not None and 0 < goal[0] < 10 and 0 < goal[1] < 10
+
+
+def test_a_robots_random_walk_seed_is_the_same_in_every_process() -> None:
+    # str hashes are salted per process; run the seed under two different salts.
+    code = "from artemis_robot.mission.search_runner import planner_seed; print(planner_seed('robot-2'))"
+    seeds = {
+        subprocess.run(
+            [sys.executable, "-c", code],
+            env={**os.environ, "PYTHONHASHSEED": salt},
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=60,
+        ).stdout.strip()
+        for salt in ("1", "2")
+    }
+    assert len(seeds) == 1

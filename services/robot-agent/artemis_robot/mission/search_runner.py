@@ -3,6 +3,7 @@ cli.open_go1 connected), outbox, hub link."""
 
 import logging
 import threading
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -49,6 +50,11 @@ def make_planner(name: str, width: float, height: float, stop_fraction: float, s
     if name == "random":
         return RandomWalkPlanner(width, height, seed=seed, stop_fraction=stop_fraction)
     return FarthestPointPlanner(stop_fraction=stop_fraction)
+
+
+def planner_seed(robot_id: str) -> int:
+    """The same robot walks the same way on every run: ``hash`` of a str is salted per process."""
+    return zlib.crc32(robot_id.encode()) % 1000
 
 
 def _assessment(
@@ -152,7 +158,7 @@ def _run_mission(
     )
     links = _FleetLinks.open(settings, reporting, site, CoverageMap(site.width_m, site.height_m), config)
     planner = make_planner(
-        settings.planner, site.width_m, site.height_m, settings.stop_fraction, hash(settings.robot_id) % 1000
+        settings.planner, site.width_m, site.height_m, settings.stop_fraction, planner_seed(settings.robot_id)
     )
     mission = SearchMission(
         body,
