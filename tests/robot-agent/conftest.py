@@ -113,10 +113,12 @@ class CountingEngine:
 
     def __init__(self, engine: SpeechRecognizer) -> None:
         self.engine, self.calls, self.name = engine, 0, engine.name
+        self.contexts: list[str | None] = []
 
-    def recognise(self, clip: AudioClip) -> Recognition:
+    def recognise(self, clip: AudioClip, context: str | None = None) -> Recognition:
         self.calls += 1
-        return self.engine.recognise(clip)
+        self.contexts.append(context)
+        return self.engine.recognise(clip, context)
 
 
 class GatedWhisper(VoiceGate):

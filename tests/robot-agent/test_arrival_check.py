@@ -120,7 +120,7 @@ class Eyes:
 class Silence:
     name = "silence"
 
-    def recognise(self, clip: AudioClip) -> Recognition:
+    def recognise(self, clip: AudioClip, context: str | None = None) -> Recognition:
         return Recognition(None, None, self.name)
 
 

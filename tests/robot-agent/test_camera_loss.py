@@ -115,7 +115,7 @@ def test_mission_time_skips_an_outage_and_never_goes_back() -> None:
 
 def test_a_camera_lost_during_the_command_leaves_it_unjudged_and_the_interview_goes_on() -> None:
     class Deaf:
-        def recognise(self, _clip: AudioClip) -> Recognition:
+        def recognise(self, _clip: AudioClip, context: str | None = None) -> Recognition:
             return Recognition("okay", 0.9, "test")
 
     body = BlinkingBody(lost_after_script=True)
@@ -130,7 +130,7 @@ def test_a_camera_lost_during_the_command_leaves_it_unjudged_and_the_interview_g
 
 
 class Deaf:
-    def recognise(self, _clip: AudioClip) -> Recognition:
+    def recognise(self, _clip: AudioClip, context: str | None = None) -> Recognition:
         return Recognition("okay", 0.9, "test")
 
 

@@ -110,7 +110,7 @@ def test_the_engine_is_chosen_by_environment(monkeypatch: pytest.MonkeyPatch) ->
 class BrokenEngine:
     name = "broken"
 
-    def recognise(self, clip: AudioClip) -> Any:
+    def recognise(self, clip: AudioClip, context: str | None = None) -> Any:
         raise RuntimeError("engine unavailable")
 
 
@@ -120,3 +120,26 @@ def test_a_failing_engine_is_reported_as_a_voice_not_as_silence() -> None:
     assert heard.text is None and heard.spoke and "engine unavailable" in (heard.error or "")
     quiet = gate.recognise(silence(3.0))
     assert not quiet.spoke and quiet.error is None  # silence never reached the broken engine
+
+
+class SpyOnWhisper:
+    """Whisper's front end, recording the options each transcription was given."""
+
+    def __init__(self, inner: Any) -> None:
+        self.inner, self.options = inner, list[dict[str, Any]]()
+
+    def recognize(self, audio: Any, **options: Any) -> Any:
+        self.options.append(options)
+        return self.inner.recognize(audio, **options)
+
+
+def test_the_question_reaches_whisper_as_its_prompt(
+    whisper_engine: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    spy = SpyOnWhisper(whisper_engine._whisper)
+    monkeypatch.setattr(whisper_engine, "_whisper", spy)
+    answer = padded(synthesize("Six out of ten."), 3.0)
+    whisper_engine.recognise(answer, context="How bad is the pain, from 0 to 10?")
+    whisper_engine.recognise(answer)
+    assert spy.options[0]["initial_prompt"] == "How bad is the pain, from 0 to 10?"
+    assert "initial_prompt" not in spy.options[1]

@@ -59,7 +59,7 @@ def run_interview(
         command = prompt.question.kind is AnswerKind.COMMAND
         before = _look(backend, pose_probe) if command else None
         _say(backend, prompt.wording, pacing)
-        heard = recognizer.recognise(backend.listen(prompt.question.listen_s))
+        heard = recognizer.recognise(backend.listen(prompt.question.listen_s), context=prompt.question.text)
         interview.hear(heard)
         on_exchange(interview.outcome.exchanges[-1])
         if command:

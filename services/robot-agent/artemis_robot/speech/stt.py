@@ -51,7 +51,9 @@ class SttSettings(BaseSettings):
 class SpeechRecognizer(Protocol):
     name: str
 
-    def recognise(self, clip: AudioClip) -> Recognition: ...
+    def recognise(self, clip: AudioClip, context: str | None = None) -> Recognition:
+        """What was said in ``clip``; ``context`` is what was said just before it (the question)."""
+        ...
 
 
 class OnlineEngineRefusedError(ValueError):
@@ -79,10 +81,14 @@ class WhisperRecognizer:
         self._lock = threading.Lock()  # one CTranslate2 model, one transcription at a time
         self.name = f"faster-whisper:{folder.name}"
 
-    def recognise(self, clip: AudioClip) -> Recognition:
+    def recognise(self, clip: AudioClip, context: str | None = None) -> Recognition:
+        # The question goes in as Whisper's prompt, the text its decoder takes as what came before:
+        # "How bad is the pain, from 0 to 10?" makes "six out of ten" likelier than "seek salt and
+        # thin". Only what the robot really said, never a vocabulary, which Whisper would copy.
+        prompt = {"initial_prompt": context} if context else {}
         with self._lock:
             result = self._whisper.recognize(
-                audio_data(clip), show_dict=True, condition_on_previous_text=False, **self._options
+                audio_data(clip), show_dict=True, condition_on_previous_text=False, **self._options, **prompt
             )
         spoken = [s for s in result["segments"] if not _is_non_speech(s)]
         text = " ".join(s.text.strip() for s in spoken).strip()
@@ -117,7 +123,7 @@ class SpeechRecognitionEngine:
         self._language = "en-US" if language == "en" else language
         self.name: str = engine
 
-    def recognise(self, clip: AudioClip) -> Recognition:
+    def recognise(self, clip: AudioClip, context: str | None = None) -> Recognition:
         method = getattr(self._recognizer, f"recognize_{self._engine}")
         try:
             text = method(audio_data(clip), language=self._language)
@@ -133,11 +139,11 @@ class VoiceGate:
         self._inner = inner
         self.name = inner.name
 
-    def recognise(self, clip: AudioClip) -> Recognition:
+    def recognise(self, clip: AudioClip, context: str | None = None) -> Recognition:
         if not voice_activity(clip).speech:
             return Recognition(None, None, self.name)
         try:
-            return self._inner.recognise(clip)
+            return self._inner.recognise(clip, context)
         except Exception as exc:  # a voice was there: never let a broken engine pass for silence
             log.exception("speech engine %s failed", self.name)
             return Recognition(None, None, self.name, error=f"{type(exc).__name__}: {exc}"[:300])
