@@ -4,8 +4,8 @@ import pytest
 
 from artemis_robot.interview.answers import Complaint
 from artemis_robot.interview.dialogue import Interview, Prompt
-from artemis_robot.interview.script import AGE, COMPLAINT, HEAR_ME, RAISE_ARM, SCRIPT, WALK
-from artemis_robot.speech.recognition import Recognition
+from artemis_robot.interview.script import AGE, COMPLAINT, HEAR_ME, PAIN, RAISE_ARM, SCRIPT, WALK
+from artemis_robot.speech.recognition import HeardWord, Recognition
 
 SILENCE = Recognition(None, None, "test")
 
@@ -136,3 +136,36 @@ def test_a_voice_the_engine_failed_on_is_a_response_not_silence() -> None:
     interview.hear(failed)
     assert current(interview).question is AGE  # not the silent path (the lone command)
     assert interview.outcome.spoke
+
+
+def heard_as(*words: tuple[str, float]) -> Recognition:
+    """What Whisper gives: the text and each word's probability."""
+    return Recognition(
+        " ".join(w for w, _ in words), 0.5, "test", words=tuple(HeardWord(w, p) for w, p in words)
+    )
+
+
+def test_a_number_the_engine_doubts_is_asked_again_and_never_kept() -> None:
+    interview = Interview((PAIN, AGE))
+    interview.hear(heard_as(("What", 0.4), ("I'll", 0.3), ("do", 0.5), ("10?", 0.195)))  # "one out of ten"
+    assert current(interview).attempt == 2 and "pain" not in interview.outcome.answers
+    interview.hear(heard_as(("What", 0.4), ("I'll", 0.3), ("do", 0.5), ("10?", 0.195)))
+    assert "pain" not in interview.outcome.answers and current(interview).question is AGE
+    interview.hear(heard_as(("I've", 0.5), ("been", 0.4), ("5", 0.033), ("years", 0.9), ("old", 0.9)))
+    interview.hear(heard_as(("I", 0.9), ("am", 0.9), ("85", 0.6), ("years", 0.9), ("old", 0.9)))
+    assert interview.outcome.answers["age"] == 85
+
+
+def test_a_sure_score_stands_beside_a_doubted_scale() -> None:
+    interview = Interview((PAIN,))
+    interview.hear(heard_as(("8", 0.64), ("out", 0.7), ("of", 0.8), ("10", 0.014)))
+    assert interview.outcome.answers["pain"] == 8
+    interview = Interview((AGE,))
+    interview.hear(heard_as(("sixty", 0.9), ("seven", 0.05)))  # a number half heard is not 60 either
+    assert "age" not in interview.outcome.answers
+
+
+def test_without_word_probabilities_the_text_alone_decides() -> None:
+    interview = Interview((PAIN,))
+    interview.hear(said("It's a 10"))
+    assert interview.outcome.answers["pain"] == 10

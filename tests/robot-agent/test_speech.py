@@ -143,3 +143,11 @@ def test_the_question_reaches_whisper_as_its_prompt(
     whisper_engine.recognise(answer)
     assert spy.options[0]["initial_prompt"] == "How bad is the pain, from 0 to 10?"
     assert "initial_prompt" not in spy.options[1]
+
+
+def test_whisper_gives_each_words_probability(whisper_engine: Any) -> None:
+    heard = whisper_engine.recognise(
+        padded(synthesize("I am 46 years old."), 3.0), context="How old are you?"
+    )
+    assert heard.words and all(0.0 <= w.probability <= 1.0 for w in heard.words)
+    assert " ".join(w.text for w in heard.words) == heard.text

@@ -6,8 +6,10 @@ the dialogue treats as "ask again", never as a guessed value.
 """
 
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 
+from artemis_robot.speech.recognition import HeardWord
 from artemis_shared import complaints
 
 _UNITS = {
@@ -23,6 +25,13 @@ _TENS = {
 _WORD = re.compile(r"[a-z]+|\d+(?:\.\d+)?")
 _NEGATIVE = re.compile(r"\b(no|nope|nah|not|never|cannot|can ?t|cant|couldn ?t|unable|don ?t)\b")
 _POSITIVE = re.compile(r"\b(yes|yeah|yep|yup|sure|okay|ok|alright|i can|i do|i will|correct|right)\b")
+
+
+# A number Whisper believes less than this is a guess. Its wrong pain scores and ages were mostly
+# such guesses ("What I'll do 10?" for "one out of ten", 0.195; "I've been 5" for 85, 0.033), its
+# right ones mostly not (session 18's exploration set; bench_speech's "answers" measures the rule on
+# another set).
+NUMBER_FLOOR = 0.2
 
 
 def _words(text: str) -> list[str]:
@@ -116,3 +125,13 @@ def complaint(text: str | None) -> Complaint | None:
     if text is None or category == complaints.UNKNOWN:
         return None
     return Complaint(text=text.strip(), category=category)
+
+
+def _is_number(word: str) -> bool:
+    return any(w[0].isdigit() or w in _UNITS or w in _TENS or w == "hundred" for w in _words(word))
+
+
+def without_unsure_numbers(words: Sequence[HeardWord], floor: float = NUMBER_FLOOR) -> str:
+    """The words again, with every number the engine believed less than ``floor`` blanked out:
+    an answer that reads the same without them did not rest on a guess."""
+    return " ".join("…" if _is_number(w.text) and w.probability < floor else w.text for w in words)

@@ -4,7 +4,8 @@ Pure logic, no audio: the runner speaks each ``Prompt``, listens, and feeds the 
 back with ``hear`` (and, for a command, what the camera saw with ``observe_command``).
 
 Rules:
-- a question is asked again when nothing was heard or the answer did not fit, up to its attempts;
+- a question is asked again when nothing was heard or the answer did not fit (a number the engine
+  doubts does not fit), up to its attempts;
   then the interview moves on with no value (never a guessed one);
 - a complaint the mapper cannot place ("other") is asked once more, and kept if it stays unplaced;
 - a victim silent through every greeting is given the raise-arm command once (a person who cannot
@@ -66,6 +67,15 @@ def parse(kind: AnswerKind, text: str | None) -> Answer | None:
     return parsers[kind](text)
 
 
+def answer_to(kind: AnswerKind, heard: Recognition) -> Answer | None:
+    """The answer heard, or None; a pain score or an age that rests on a number the engine itself
+    doubts is no answer (asked again), since a wrong one reaches triage looking as sure as a right one."""
+    answer = parse(kind, heard.text)
+    if answer is None or kind not in (AnswerKind.PAIN, AnswerKind.AGE) or not heard.words:
+        return answer
+    return answer if parse(kind, answers.without_unsure_numbers(heard.words)) == answer else None
+
+
 class Interview:
     def __init__(self, script: tuple[Question, ...] = SCRIPT, max_duration_s: float = 150.0) -> None:
         self._script = list(script)
@@ -110,7 +120,7 @@ class Interview:
         self._last = heard
         if question.kind is AnswerKind.COMMAND:
             return  # decided by observe_command
-        answer = parse(question.kind, heard.text)
+        answer = answer_to(question.kind, heard)
         if answer is not None and (self._settled(answer) or self._last_attempt(question)):
             self.outcome.answers[question.question_id] = answer
             self._advance()

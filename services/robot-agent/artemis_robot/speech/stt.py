@@ -24,7 +24,7 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 from artemis_robot.backend.base import AudioClip
 from artemis_robot.speech.audio import voice_activity
 from artemis_robot.speech.models import SPLIT_MODELS, model_dir
-from artemis_robot.speech.recognition import Recognition
+from artemis_robot.speech.recognition import HeardWord, Recognition
 
 log = logging.getLogger(__name__)
 
@@ -77,7 +77,13 @@ class WhisperRecognizer:
         folder = resolve_model_folder(settings.model)
         model = WhisperModel(str(folder), device="cpu", compute_type="int8", cpu_threads=settings.cpu_threads)
         self._whisper = WhisperCompatibleRecognizer(TranscribableAdapter(model))
-        self._options = {"language": settings.language, "beam_size": settings.beam_size}
+        # Word timestamps bring each word's probability, which the interview needs to tell a
+        # number Whisper heard from one it guessed (interview.answers.without_unsure_numbers).
+        self._options = {
+            "language": settings.language,
+            "beam_size": settings.beam_size,
+            "word_timestamps": True,
+        }
         self._lock = threading.Lock()  # one CTranslate2 model, one transcription at a time
         self.name = f"faster-whisper:{folder.name}"
 
@@ -95,7 +101,10 @@ class WhisperRecognizer:
         if not text:
             return Recognition(None, None, self.name)
         mean_logprob = sum(s.avg_logprob for s in spoken) / len(spoken)
-        return Recognition(text, round(math.exp(mean_logprob), 3), self.name)
+        words = tuple(
+            HeardWord(w.word.strip(), round(w.probability, 3)) for s in spoken for w in s.words or ()
+        )
+        return Recognition(text, round(math.exp(mean_logprob), 3), self.name, words=words)
 
 
 def _is_non_speech(segment: Any) -> bool:
