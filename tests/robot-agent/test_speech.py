@@ -1,6 +1,7 @@
 """Speech plumbing: WAV, voice activity, espeak-ng synthesis, model assembly, engine choice, Whisper."""
 
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -151,3 +152,21 @@ def test_whisper_gives_each_words_probability(whisper_engine: Any) -> None:
     )
     assert heard.words and all(0.0 <= w.probability <= 1.0 for w in heard.words)
     assert " ".join(w.text for w in heard.words) == heard.text
+
+
+class EchoingWhisper:
+    """Whisper's front end writing the prompt back, as it does over babble."""
+
+    def recognize(self, audio: Any, **options: Any) -> Any:
+        words = [SimpleNamespace(word=f" {w}", probability=0.9) for w in options["initial_prompt"].split()]
+        return {"segments": [SimpleNamespace(no_speech_prob=0.1, avg_logprob=-0.3, words=words)]}
+
+
+def test_a_question_written_back_is_not_an_answer(
+    whisper_engine: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(whisper_engine, "_whisper", EchoingWhisper())
+    heard = whisper_engine.recognise(
+        padded(synthesize("Help"), 2.0), context="What happened? Where does it hurt?"
+    )
+    assert heard.text is None and not heard.spoke

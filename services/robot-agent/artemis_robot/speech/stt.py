@@ -23,6 +23,7 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 
 from artemis_robot.backend.base import AudioClip
 from artemis_robot.speech.audio import voice_activity
+from artemis_robot.speech.echo import without_echo
 from artemis_robot.speech.models import SPLIT_MODELS, model_dir
 from artemis_robot.speech.recognition import HeardWord, Recognition
 
@@ -97,14 +98,15 @@ class WhisperRecognizer:
                 audio_data(clip), show_dict=True, condition_on_previous_text=False, **self._options, **prompt
             )
         spoken = [s for s in result["segments"] if not _is_non_speech(s)]
-        text = " ".join(s.text.strip() for s in spoken).strip()
-        if not text:
-            return Recognition(None, None, self.name)
-        mean_logprob = sum(s.avg_logprob for s in spoken) / len(spoken)
         words = tuple(
             HeardWord(w.word.strip(), round(w.probability, 3)) for s in spoken for w in s.words or ()
         )
-        return Recognition(text, round(math.exp(mean_logprob), 3), self.name, words=words)
+        kept = without_echo(words, context) if context else words
+        text = " ".join(w.text for w in kept).strip()
+        if not text:  # nothing, or only the question written back: no answer was understood
+            return Recognition(None, None, self.name)
+        mean_logprob = sum(s.avg_logprob for s in spoken) / len(spoken)
+        return Recognition(text, round(math.exp(mean_logprob), 3), self.name, words=kept)
 
 
 def _is_non_speech(segment: Any) -> bool:
