@@ -76,3 +76,8 @@ def test_complaint_uses_the_shared_mapper() -> None:
     assert complaint(None) is None
     other = complaint("the purple elephant")
     assert other is not None and other.category == "other"
+
+
+def test_a_cry_is_not_a_zero() -> None:
+    assert pain_score("I have the pain, my dog, or my... So much pain, oh, and hurt so much...") is None
+    assert pain_score("Oh, eight out of ten.") == 8

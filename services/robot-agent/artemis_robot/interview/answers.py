@@ -12,8 +12,9 @@ from dataclasses import dataclass
 from artemis_robot.speech.recognition import HeardWord
 from artemis_shared import complaints
 
+# Not "oh": in a pain score it is a cry ("oh, it hurts so much" was heard as pain 0 for "nine out of ten").
 _UNITS = {
-    "zero": 0, "oh": 0, "nil": 0, "none": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5,
+    "zero": 0, "nil": 0, "none": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5,
     "six": 6, "seven": 7, "eight": 8, "nine": 9, "ten": 10, "eleven": 11, "twelve": 12,
     "thirteen": 13, "fourteen": 14, "fifteen": 15, "sixteen": 16, "seventeen": 17, "eighteen": 18,
     "nineteen": 19,
