@@ -8,7 +8,15 @@
    behind its voice gate. Figures: word error rate (after light normalisation: case, punctuation,
    contractions, digits as words), complaint-category accuracy against hand labels, and the shared
    mapper's accuracy on the reference text (the ceiling the recogniser cannot beat).
-2. Whole interviews of three simulated victims through the real Assessment handler: time on site
+   Each clip follows the complaint question, which the robot gives Whisper as its prompt; the same
+   corpus without it is measured beside.
+2. Pain scores and ages as the simulator's victims say them ("Six out of ten.", "I am 52 years
+   old."), in the same conditions: how often the interview takes the right value, asks again (no
+   value), or takes a wrong one, the worst outcome, since a wrong value reaches triage looking as
+   sure as a right one. Measured with and without the question as prompt, and with and without the
+   rule that a number Whisper doubts is no answer (``NUMBER_FLOOR``, chosen on another set of
+   values and conditions than these).
+3. Whole interviews of three simulated victims through the real Assessment handler: time on site
    (robot speech + listening windows; the backend's listen() has a fixed window) and STT compute.
 """
 
@@ -28,7 +36,9 @@ from artemis_robot.backend.base import (
     RangeReading,
     VelocityCommand,
 )
+from artemis_robot.interview.dialogue import answer_to, parse
 from artemis_robot.interview.runner import Pacing
+from artemis_robot.interview.script import AGE, COMPLAINT, PAIN, AnswerKind
 from artemis_robot.mission.assessment import Assessment
 from artemis_robot.mission.encounter import Encounter
 from artemis_robot.speech.stt import SttSettings, make_recognizer
@@ -159,7 +169,7 @@ def _conditions(index: int) -> list[tuple[str, int, str]]:
     ]
 
 
-def _corpus(recognizer: Any) -> dict[str, Any]:
+def _corpus(recognizer: Any, with_question: bool = True) -> dict[str, Any]:
     rng = np.random.default_rng(2026)
     errors: dict[str, list[int]] = defaultdict(lambda: [0, 0])  # group -> [word errors, reference words]
     right: dict[str, list[int]] = defaultdict(lambda: [0, 0])  # group -> [category right, clips]
@@ -168,7 +178,7 @@ def _corpus(recognizer: Any) -> dict[str, Any]:
         for voice, wpm, noise in _conditions(index):
             clip = _mix(speak(sentence, voice, wpm), noise, rng)
             started = time.perf_counter()
-            heard = recognizer.recognise(clip).text or ""
+            heard = recognizer.recognise(clip, COMPLAINT.text if with_question else None).text or ""
             stt_s += time.perf_counter() - started
             reference = normalise_words(sentence)
             wrong = word_errors(reference, normalise_words(heard))
@@ -191,6 +201,38 @@ def _corpus(recognizer: Any) -> dict[str, Any]:
             if group != "all"
         },
     }
+
+
+# Not the values or conditions NUMBER_FLOOR was chosen on (ages 4-91 from the first condition).
+PAIN_SCORES = tuple(range(11))
+AGES = (6, 12, 19, 27, 33, 41, 52, 64, 78, 88, 95)
+CONDITION_OFFSET = 5
+
+
+def _answer_items() -> list[tuple[str, AnswerKind, int]]:
+    pains = [(f"{_ONES[p].capitalize()} out of ten.", AnswerKind.PAIN, p) for p in PAIN_SCORES]
+    return pains + [(f"I am {a} years old.", AnswerKind.AGE, a) for a in AGES]
+
+
+def _answers(recognizer: Any, with_question: bool) -> dict[str, Any]:
+    rng = np.random.default_rng(2027)
+    questions = {AnswerKind.PAIN: PAIN.text, AnswerKind.AGE: AGE.text}
+    tally = {rule: {"right": 0, "asked_again": 0, "wrong": 0} for rule in ("doubt_rule", "text_only")}
+    wrong: list[dict[str, Any]] = []
+    for index, (sentence, kind, value) in enumerate(_answer_items()):
+        for voice, wpm, noise in _conditions(index + CONDITION_OFFSET):
+            heard = recognizer.recognise(
+                _mix(speak(sentence, voice, wpm), noise, rng), questions[kind] if with_question else None
+            )
+            for rule, answer in (
+                ("doubt_rule", answer_to(kind, heard)),
+                ("text_only", parse(kind, heard.text)),
+            ):
+                outcome = "right" if answer == value else "asked_again" if answer is None else "wrong"
+                tally[rule][outcome] += 1
+                if rule == "doubt_rule" and outcome == "wrong":
+                    wrong.append({"said": sentence, "heard": heard.text, "taken": answer, "noise": noise})
+    return {"clips": sum(tally["text_only"].values()), **tally, "wrong_taken": wrong}
 
 
 class _BenchBackend:
@@ -291,6 +333,8 @@ def run() -> dict[str, Any]:
     recognizer = make_recognizer(settings)
     load_s = time.perf_counter() - started
     corpus = _corpus(recognizer)
+    corpus_plain = _corpus(recognizer, with_question=False)
+    answers = {"with_question": _answers(recognizer, True), "without_question": _answers(recognizer, False)}
     interviews = [_interview(recognizer, v) for v in _victims()]
     talking = [i for i in interviews if i["mental_status"] != "unresponsive"]
     return {
@@ -298,6 +342,10 @@ def run() -> dict[str, Any]:
         "beam_size": settings.beam_size,
         "model_load_s": round(load_s, 1),
         "corpus": corpus,
+        "corpus_without_question": {
+            k: corpus_plain[k] for k in ("word_error_rate", "complaint_category_accuracy")
+        },
+        "answers": answers,
         "interviews": interviews,
         "mean_on_site_s_talking_victim": round(
             sum(i["on_site_s"] for i in talking) / max(1, len(talking)), 1
