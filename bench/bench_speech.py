@@ -13,9 +13,9 @@
 2. Pain scores and ages as the simulator's victims say them ("Six out of ten.", "I am 52 years
    old."), in the same conditions: how often the interview takes the right value, asks again (no
    value), or takes a wrong one, the worst outcome, since a wrong value reaches triage looking as
-   sure as a right one. Measured with and without the question as prompt, and with and without the
-   rule that a number Whisper doubts is no answer (``NUMBER_FLOOR``, chosen on another set of
-   values and conditions than these).
+   sure as a right one. Measured without the question as prompt (as the robot asks these) and with
+   it (as it asks the complaint), each with and without the rule that a number Whisper doubts is no
+   answer (``NUMBER_FLOOR``, chosen on another set of values and conditions than these).
 3. Whole interviews of three simulated victims through the real Assessment handler: time on site
    (robot speech + listening windows; the backend's listen() has a fixed window) and STT compute.
 """

@@ -104,9 +104,9 @@ def test_a_talking_victim_is_interviewed_and_reported(
     assert [t.question_id for t in transcripts] == [q.question_id for q in SCRIPT]  # each asked once
     assert report.transcripts == transcripts and all(t.responded for t in transcripts)
     assert all(t.stt_engine.startswith("faster-whisper") for t in transcripts)
-    assert whisper.counter.contexts == [
-        t.question for t in transcripts
-    ]  # each answer heard after its question
+    # the complaint is heard with its question as context, the rest without (script.py says why)
+    expected = [t.question if t.question_id == "complaint" else None for t in transcripts]
+    assert whisper.counter.contexts == expected
     (vitals,) = sink.of(VitalsReading)
     assert report.vitals == [vitals] and vitals.heart_rate_bpm is not None
     assert sink.messages[-1] is report  # the report comes last, after every part it contains

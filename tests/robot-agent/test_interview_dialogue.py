@@ -147,9 +147,9 @@ def heard_as(*words: tuple[str, float]) -> Recognition:
 
 def test_a_number_the_engine_doubts_is_asked_again_and_never_kept() -> None:
     interview = Interview((PAIN, AGE))
-    interview.hear(heard_as(("What", 0.4), ("I'll", 0.3), ("do", 0.5), ("10?", 0.195)))  # "one out of ten"
+    interview.hear(heard_as(("To", 0.2), ("10?", 0.003)))  # said: "two out of ten"
     assert current(interview).attempt == 2 and "pain" not in interview.outcome.answers
-    interview.hear(heard_as(("What", 0.4), ("I'll", 0.3), ("do", 0.5), ("10?", 0.195)))
+    interview.hear(heard_as(("To", 0.2), ("10?", 0.003)))
     assert "pain" not in interview.outcome.answers and current(interview).question is AGE
     interview.hear(heard_as(("I've", 0.5), ("been", 0.4), ("5", 0.033), ("years", 0.9), ("old", 0.9)))
     interview.hear(heard_as(("I", 0.9), ("am", 0.9), ("85", 0.6), ("years", 0.9), ("old", 0.9)))
@@ -160,6 +160,9 @@ def test_a_sure_score_stands_beside_a_doubted_scale() -> None:
     interview = Interview((PAIN,))
     interview.hear(heard_as(("8", 0.64), ("out", 0.7), ("of", 0.8), ("10", 0.014)))
     assert interview.outcome.answers["pain"] == 8
+    interview = Interview((PAIN,))
+    interview.hear(heard_as(("4", 0.172), ("out", 0.696), ("of", 0.984), ("10.", 0.976)))  # a clean sim voice
+    assert interview.outcome.answers["pain"] == 4
     interview = Interview((AGE,))
     interview.hear(heard_as(("sixty", 0.9), ("seven", 0.05)))  # a number half heard is not 60 either
     assert "age" not in interview.outcome.answers

@@ -28,11 +28,12 @@ _NEGATIVE = re.compile(r"\b(no|nope|nah|not|never|cannot|can ?t|cant|couldn ?t|u
 _POSITIVE = re.compile(r"\b(yes|yeah|yep|yup|sure|okay|ok|alright|i can|i do|i will|correct|right)\b")
 
 
-# A number Whisper believes less than this is a guess. Its wrong pain scores and ages were mostly
-# such guesses ("What I'll do 10?" for "one out of ten", 0.195; "I've been 5" for 85, 0.033), its
-# right ones mostly not (session 18's exploration set; bench_speech's "answers" measures the rule on
-# another set).
-NUMBER_FLOOR = 0.2
+# A number Whisper believes less than this is a guess: "To 10?" for "two out of ten" (0.003),
+# "I've been 5" for 85 (0.033). Chosen on an exploration set of 96 answers (session 18), as the
+# floor that lost no right answer there. Not 0.2: a clean "4 out of 10" came with 0.17-0.18 in two
+# simulated voices. Word probabilities say little about short numbers (Whisper splits its belief
+# between "4", "Four" and "For"), so this catches only outright guesses.
+NUMBER_FLOOR = 0.1
 
 
 def _words(text: str) -> list[str]:

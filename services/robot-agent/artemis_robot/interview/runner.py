@@ -59,7 +59,8 @@ def run_interview(
         command = prompt.question.kind is AnswerKind.COMMAND
         before = _look(backend, pose_probe) if command else None
         _say(backend, prompt.wording, pacing)
-        heard = recognizer.recognise(backend.listen(prompt.question.listen_s), context=prompt.question.text)
+        context = prompt.question.text if prompt.question.context_for_engine else None
+        heard = recognizer.recognise(backend.listen(prompt.question.listen_s), context=context)
         interview.hear(heard)
         on_exchange(interview.outcome.exchanges[-1])
         if command:

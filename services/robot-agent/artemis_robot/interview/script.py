@@ -22,6 +22,10 @@ class Question:
     attempts: int = 2  # how often it is asked at most
     reask_silent: str = "I did not hear you."  # said before the question when nothing was heard
     reask_unclear: str = "Sorry, I did not understand."  # ... when the answer did not fit
+    # Give the recogniser the question as context. It helps free text (complaint categories right
+    # 0.54 -> 0.61 on the speech bench) but made Whisper write more wrong numbers (pain and age
+    # values wrong 8-9 -> 15 of 88), so only the complaint question has it.
+    context_for_engine: bool = False
 
     def __post_init__(self) -> None:
         if self.attempts < 1:
@@ -34,7 +38,10 @@ HEAR_ME = Question(
     "hear_me", "I am a rescue robot. Help is coming. Can you hear me?", AnswerKind.ACKNOWLEDGE,
     listen_s=5.0, attempts=3, reask_silent="Hello? Please answer if you can.",
 )  # fmt: skip
-COMPLAINT = Question("complaint", "What happened? Where does it hurt?", AnswerKind.COMPLAINT, listen_s=7.0)
+COMPLAINT = Question(
+    "complaint", "What happened? Where does it hurt?", AnswerKind.COMPLAINT, listen_s=7.0,
+    context_for_engine=True,
+)  # fmt: skip
 PAIN = Question("pain", "How bad is the pain, from 0 to 10?", AnswerKind.PAIN)
 AGE = Question("age", "How old are you?", AnswerKind.AGE)
 RAISE_ARM = Question(
