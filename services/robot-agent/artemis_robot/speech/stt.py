@@ -89,9 +89,9 @@ class WhisperRecognizer:
         self.name = f"faster-whisper:{folder.name}"
 
     def recognise(self, clip: AudioClip, context: str | None = None) -> Recognition:
-        # The question goes in as Whisper's prompt, the text its decoder takes as what came before:
-        # "How bad is the pain, from 0 to 10?" makes "six out of ten" likelier than "seek salt and
-        # thin". Only what the robot really said, never a vocabulary, which Whisper would copy.
+        # The question goes in as Whisper's prompt, the text its decoder takes as what came before,
+        # so words that answer it become likelier (which questions get it: script.py). Only what
+        # the robot really said, never a vocabulary, which Whisper would copy.
         prompt = {"initial_prompt": context} if context else {}
         with self._lock:
             result = self._whisper.recognize(
