@@ -459,3 +459,33 @@ def test_an_action_on_a_victim_merged_away_is_refused_naming_where_it_went(clien
     stale = client.post("/api/v1/victims/3/state", json={"state": "reached"}, headers=headers)
     assert stale.status_code == 409 and "merged into victim 1" in stale.text
     assert client.get("/api/v1/victims/3", headers=headers).json()["state_changes"] == []
+
+
+def test_a_merge_and_its_undo_keep_the_responders_reasons_whole(client: TestClient) -> None:
+    seed(client)
+    headers = bearer(RESPONDER)
+    why_one = "same person: " + "moved by bystanders before the second robot came, " * 15  # ~760 chars
+    merged = client.post(
+        "/api/v1/victims/1/merge", json={"other_victim_id": 3, "reason": why_one}, headers=headers
+    )
+    assert merged.status_code == 200, merged.text
+    (merge_id,) = _merge_ids(client)
+    client.post(
+        "/api/v1/victims/1/split",
+        json={"merge_id": merge_id, "reason": "two people, one under the car"},
+        headers=headers,
+    )
+    (merge,) = client.get("/api/v1/victims/1", headers=headers).json()["merges"]
+    assert (merge["reason"], merge["actor"]) == (why_one, "medic-1")
+    assert (merge["undone_by"], merge["undo_reason"]) == ("medic-1", "two people, one under the car")
+
+
+def test_a_report_split_off_keeps_the_reason(client: TestClient) -> None:
+    seed(client)
+    ingest(client, detection("r2", "x", 1, 5.5, 5.2))  # r2 sees victim 1: merged automatically
+    _split_off(client, 1, "robot_id", "r2")
+    merges = client.get("/api/v1/victims/1", headers=bearer(RESPONDER)).json()["merges"]
+    assert [(m["actor"], m["undo_reason"]) for m in merges] == [
+        ("hub", "two people"),
+        ("medic-1", "two people"),
+    ]

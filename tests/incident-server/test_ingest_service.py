@@ -12,7 +12,8 @@ from artemis_hub.event.models import Event
 from artemis_hub.ingest.service import store_batch
 from artemis_hub.observation.models import DetectionRecord, VitalsRecord
 from artemis_hub.robot.models import Robot, RobotMessageRecord
-from artemis_hub.victim.models import Victim, VictimState
+from artemis_hub.victim.merge import merge
+from artemis_hub.victim.models import Merge, Victim, VictimState
 from artemis_hub.victim.service import summary
 from artemis_shared.messages import InterviewStatus, RobotMessage, RobotStatus, Snapshot
 
@@ -168,3 +169,47 @@ def test_a_report_without_the_interview_field_leaves_it_unknown(
 ) -> None:
     _store(session_factory, [report("r1", "a", 1, 10.0, 10.0)])
     assert _interview_of_live_victim(session_factory) is None
+
+
+def _live(factory: sessionmaker[Session]) -> list[set[str]]:
+    """The live victims, each as the robots that reported it."""
+    with factory() as session:
+        victims = session.scalars(select(Victim).where(Victim.merged_into_id.is_(None)).order_by(Victim.id))
+        return [{o.robot_id for o in v.observations} for v in victims]
+
+
+def test_two_robots_told_different_ages_keep_two_people_a_metre_apart(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _store(session_factory, [report("r1", "a", 1, 10.0, 10.0, age_years=30)])
+    _store(session_factory, [report("r2", "b", 1, 11.0, 10.0, age_years=71)])
+    assert _live(session_factory) == [{"r1"}, {"r2"}]
+    _store(session_factory, [report("r3", "c", 1, 10.5, 10.0, age_years=33)])  # the first one again
+    assert _live(session_factory) == [{"r1", "r3"}, {"r2"}]
+
+
+def test_the_hub_undoes_its_merge_when_the_ages_given_later_disagree(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _store(session_factory, [detection("r1", "a", 1, 10.0, 10.0), detection("r2", "b", 1, 11.0, 10.0)])
+    assert _live(session_factory) == [{"r1", "r2"}]  # two sightings 1 m apart: one person, so far
+    _store(session_factory, [report("r1", "a", 2, 10.0, 10.0, age_years=30)])
+    _store(session_factory, [report("r2", "b", 2, 11.0, 10.0, age_years=71)])
+    assert _live(session_factory) == [{"r1"}, {"r2"}]
+    with session_factory() as session:
+        (merge,) = session.scalars(select(Merge)).all()
+        assert (merge.undone_by, merge.undo_reason) == ("hub", "ages 71 and 30 were given: two people")
+    _store(session_factory, [vitals("r2", "b", 3, heart_rate_bpm=90)])  # never merged again
+    assert _live(session_factory) == [{"r1"}, {"r2"}]
+
+
+def test_a_responders_merge_stands_whatever_ages_the_robots_heard(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _store(session_factory, [report("r1", "a", 1, 10.0, 10.0, age_years=30)])
+    _store(session_factory, [report("r2", "b", 1, 20.0, 10.0, age_years=71)])
+    with transaction(session_factory) as session:
+        first, second = session.scalars(select(Victim).order_by(Victim.id)).all()
+        merge(session, first, second, reason="one person: the robot misheard", actor="medic-1")
+    _store(session_factory, [vitals("r2", "b", 2, heart_rate_bpm=90)])
+    assert _live(session_factory) == [{"r1", "r2"}]

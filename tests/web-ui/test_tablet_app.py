@@ -323,6 +323,8 @@ def test_a_merge_is_undone_from_the_victim_it_was_merged_into(
     assert site.victim_detail(twin)["merged_into_id"] is None
     merges = [m for m in site.victim_detail(seeded.c)["merges"] if m["absorbed_id"] == twin]
     assert merges and all(m["undone_at"] is not None for m in merges)
+    kept_apart = detail.locator(".merge-undone", has_text="not the same person")  # the reason given
+    assert f"#{twin} kept apart from #{seeded.c} by medic-1" in kept_apart.inner_text()
 
 
 def test_an_interview_cut_short_is_flagged_in_the_list_and_the_detail(

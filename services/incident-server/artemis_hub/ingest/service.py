@@ -25,7 +25,7 @@ from artemis_hub.observation.models import Observation
 from artemis_hub.observation.service import PendingRecords
 from artemis_hub.robot.models import Robot, RobotMessageRecord, TrackPoint
 from artemis_hub.robot.service import apply_status, load_robots, read, touch_robot
-from artemis_hub.victim.merge import auto_merge
+from artemis_hub.victim.merge import auto_merge, separate_two_people
 from artemis_hub.victim.models import Victim
 from artemis_hub.victim.service import inputs_changed, refresh_position, summaries
 from artemis_shared.messages import (
@@ -246,9 +246,10 @@ def _settle(session: Session, incident_id: str, batch: Batch, policy: MergePolic
     for victim in batch.victims:
         refresh_position(victim)
         if victim.merged_into_id is None:
-            survivor = auto_merge(session, victim, policy.radius_m, policy.window)
-            if not any(s is survivor for s in survivors):
-                survivors.append(survivor)
+            for changed in [*separate_two_people(session, victim), victim]:
+                survivor = auto_merge(session, changed, policy.radius_m, policy.window)
+                if not any(s is survivor for s in survivors):
+                    survivors.append(survivor)
     live = [v for v in survivors if v.merged_into_id is None]
     events: list[tuple[EventKind, Any]] = [
         (EventKind.VICTIM, EncodedJson(s.model_dump_json())) for s in summaries(session, live)

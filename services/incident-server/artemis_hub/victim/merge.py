@@ -5,6 +5,7 @@ and the survivor takes the absorbed victim's responder judgement (carry.py), so 
 exactly what was moved and carried.
 """
 
+from collections.abc import Iterable
 from datetime import datetime, timedelta
 
 from sqlalchemy import or_, select
@@ -14,9 +15,12 @@ from artemis_hub.event.models import EventKind
 from artemis_hub.event.service import emit
 from artemis_hub.observation.models import Observation
 from artemis_hub.victim.carry import carry_judgement, revert_carry
+from artemis_hub.victim.identity import stated_ages, why_two_people
 from artemis_hub.victim.models import Merge, Victim, VictimState
 from artemis_hub.victim.service import emit_victim, inputs_changed, nearby_candidates, refresh_position
 from artemis_shared.timeutil import utc_now
+
+HUB = "hub"  # the actor of automatic merges and of their automatic undoing
 
 
 class MergeError(ValueError):
@@ -40,14 +44,41 @@ def _kept_apart(session: Session, a: int, b: int) -> bool:
 def auto_merge(session: Session, victim: Victim, radius_m: float, window: timedelta) -> Victim:
     """Fold victim into the nearest earlier report of the same person by another robot, if any."""
     for distance, other in nearby_candidates(session, victim, radius_m, window):
-        if _kept_apart(session, victim.id, other.id):
+        if _kept_apart(session, victim.id, other.id) or _why_two_people(
+            victim.observations, other.observations
+        ):
             continue
         survivor, absorbed = sorted((victim, other), key=lambda v: (v.found_at, v.id))
         merge(
-            session, survivor, absorbed, reason=f"auto: {distance:.1f} m apart, different robots", actor="hub"
+            session, survivor, absorbed, reason=f"auto: {distance:.1f} m apart, different robots", actor=HUB
         )
         return survivor
     return victim
+
+
+def separate_two_people(session: Session, victim: Victim) -> list[Victim]:
+    """Undo the hub's own merges into victim that its reports now contradict (an age given after the
+    merge, say); the victims set apart again. A responder's merge is the responder's call: kept."""
+    freed = []
+    for record in _active_merges_into(session, victim.id, actor=HUB):
+        moved = [o for o in victim.observations if o.id in record.observation_ids]
+        rest = [o for o in victim.observations if o.id not in record.observation_ids]
+        reason = _why_two_people(moved, rest)
+        if reason:
+            freed.append(undo_merge(session, record, actor=HUB, reason=f"{reason}: two people")[1])
+            session.refresh(victim, attribute_names=["observations"])
+    return freed
+
+
+def _why_two_people(here: Iterable[Observation], there: Iterable[Observation]) -> str | None:
+    return why_two_people(stated_ages(o.report for o in here), stated_ages(o.report for o in there))
+
+
+def _active_merges_into(session: Session, victim_id: int, *, actor: str | None = None) -> list[Merge]:
+    query = select(Merge).where(Merge.survivor_id == victim_id, Merge.undone_at.is_(None))
+    if actor is not None:
+        query = query.where(Merge.actor == actor)
+    return list(session.scalars(query.order_by(Merge.id.desc())))
 
 
 def merge(session: Session, survivor: Victim, absorbed: Victim, *, reason: str, actor: str) -> Merge:
@@ -87,7 +118,9 @@ def merge(session: Session, survivor: Victim, absorbed: Victim, *, reason: str, 
     return record
 
 
-def undo_merge(session: Session, record: Merge, *, actor: str) -> tuple[Victim, Victim]:
+def undo_merge(
+    session: Session, record: Merge, *, actor: str, reason: str | None = None
+) -> tuple[Victim, Victim]:
     if record.undone_at is not None:
         raise MergeError(f"merge {record.id} was already undone")
     survivor, absorbed = (
@@ -100,19 +133,27 @@ def undo_merge(session: Session, record: Merge, *, actor: str) -> tuple[Victim, 
     session.expire(survivor, ["observations"])
     session.expire(absorbed, ["observations"])
     absorbed.merged_into_id = None
-    record.undone_at, record.undone_by = utc_now(), actor
+    record.undone_at, record.undone_by, record.undo_reason = utc_now(), actor, reason
     revert_carry(session, survivor, record, actor=actor)
     _after_change(session, survivor, absorbed)
     emit(
         session,
         survivor.incident_id,
         EventKind.MERGE,
-        {"survivor_id": survivor.id, "absorbed_id": absorbed.id, "reason": record.reason, "undone": True},
+        {
+            "survivor_id": survivor.id,
+            "absorbed_id": absorbed.id,
+            "reason": record.reason,
+            "undone": True,
+            "undo_reason": reason,
+        },
     )
     return survivor, absorbed
 
 
-def split_observation(session: Session, victim: Victim, observation_id: int, *, actor: str) -> Victim:
+def split_observation(
+    session: Session, victim: Victim, observation_id: int, *, actor: str, reason: str | None = None
+) -> Victim:
     """Move one observation of a victim to a new victim (two people, reported as one)."""
     observation = next((o for o in victim.observations if o.id == observation_id), None)
     if observation is None:
@@ -120,7 +161,7 @@ def split_observation(session: Session, victim: Victim, observation_id: int, *, 
     if len(victim.observations) < 2:
         raise MergeError("a victim with one observation cannot be split")
     now = utc_now()
-    _forget_in_merges(session, victim, observation_id, actor, now)
+    _forget_in_merges(session, victim, observation_id, actor, now, reason)
     twin = Victim(
         incident_id=victim.incident_id,
         state=VictimState.UNASSESSED,  # someone else: not the person a responder reached or triaged
@@ -144,6 +185,7 @@ def split_observation(session: Session, victim: Victim, observation_id: int, *, 
         at=now,
         undone_at=now,
         undone_by=actor,
+        undo_reason=reason,
     )
     session.add(record)  # recorded as an undone merge, so the pair is never auto-merged again
     _after_change(session, victim, twin)
@@ -151,15 +193,14 @@ def split_observation(session: Session, victim: Victim, observation_id: int, *, 
 
 
 def _forget_in_merges(
-    session: Session, victim: Victim, observation_id: int, actor: str, now: datetime
+    session: Session, victim: Victim, observation_id: int, actor: str, now: datetime, reason: str | None
 ) -> None:
     """A split-off observation leaves the merges that brought it in; an emptied merge is done."""
-    active = session.scalars(select(Merge).where(Merge.survivor_id == victim.id, Merge.undone_at.is_(None)))
-    for record in active:
+    for record in _active_merges_into(session, victim.id):
         if observation_id in record.observation_ids:
             record.observation_ids = [i for i in record.observation_ids if i != observation_id]
             if not record.observation_ids:
-                record.undone_at, record.undone_by = now, actor
+                record.undone_at, record.undone_by, record.undo_reason = now, actor, reason
 
 
 def _after_change(session: Session, *victims: Victim) -> None:

@@ -35,6 +35,7 @@ RESPONDER_STATES = (
     VictimState.NOT_FOUND,
 )
 PRE_TRIAGE_STATES = (VictimState.UNASSESSED, VictimState.AWAITING_TRIAGE)
+REASON_MAX = 1000  # a responder's reason, as the request accepts it and the database keeps it whole
 
 
 class Victim(Base):
@@ -68,11 +69,12 @@ class Merge(Base):
     survivor_id: Mapped[int] = mapped_column(ForeignKey("victim.id"))
     absorbed_id: Mapped[int] = mapped_column(ForeignKey("victim.id"))
     observation_ids: Mapped[list[int]] = mapped_column(JSON)
-    reason: Mapped[str] = mapped_column(String(200))
+    reason: Mapped[str] = mapped_column(String(REASON_MAX))
     actor: Mapped[str] = mapped_column(String(100))
     at: Mapped[datetime] = mapped_column(UtcDateTime())
     undone_at: Mapped[datetime | None] = mapped_column(UtcDateTime())
     undone_by: Mapped[str | None] = mapped_column(String(100))
+    undo_reason: Mapped[str | None] = mapped_column(String(REASON_MAX))  # the responder's, or the hub's
 
 
 class StateChangeRecord(Base):
@@ -174,6 +176,8 @@ class MergeRead(BaseModel):
     actor: str
     at: datetime
     undone_at: datetime | None
+    undone_by: str | None
+    undo_reason: str | None  # why it was undone (None: before the hub kept it, or no reason given)
 
 
 class VictimSummary(BaseModel):
@@ -230,7 +234,7 @@ class Page(BaseModel, Generic[T]):
 
 # --- responder actions -----------------------------------------------------------------------
 
-Reason = Field(min_length=3, max_length=1000, description="why: kept in the assessment history")
+Reason = Field(min_length=3, max_length=REASON_MAX, description="why: kept in the assessment history")
 
 
 class AcuityConfirm(BaseModel):

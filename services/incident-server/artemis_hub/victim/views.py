@@ -128,24 +128,25 @@ def _apply_action(session: Session, victim: Victim, who: Principal, action: str,
             reopen(session, victim, actor=who.name, note=note)
         case "merge", MergeRequest(other_victim_id=other_id, reason=reason):
             other = _victim(session, other_id, victim.incident_id)
-            merges.merge(session, victim, other, reason=f"{who.name}: {reason}", actor=who.name)
-        case "split", SplitRequest(merge_id=merge_id, observation_id=observation_id):
-            _split(session, victim, who, merge_id, observation_id)
+            merges.merge(session, victim, other, reason=reason, actor=who.name)
+        case "split", SplitRequest(merge_id=merge_id, observation_id=observation_id, reason=reason):
+            _split(session, victim, who, (merge_id, observation_id), reason)
 
 
 def _split(
-    session: Session, victim: Victim, who: Principal, merge_id: int | None, observation_id: int | None
+    session: Session, victim: Victim, who: Principal, which: tuple[int | None, int | None], reason: str
 ) -> None:
+    merge_id, observation_id = which
     if (merge_id is None) == (observation_id is None):
         raise ValueError("give exactly one of merge_id or observation_id")
     if merge_id is not None:
         record = session.get(Merge, merge_id)
         if record is None or record.survivor_id != victim.id:
             raise ValueError(f"merge {merge_id} did not fold anyone into victim {victim.id}")
-        merges.undo_merge(session, record, actor=who.name)
+        merges.undo_merge(session, record, actor=who.name, reason=reason)
     else:
         assert observation_id is not None
-        merges.split_observation(session, victim, observation_id, actor=who.name)
+        merges.split_observation(session, victim, observation_id, actor=who.name, reason=reason)
 
 
 @router.post("/victims/{victim_id}/confirm", response_model=VictimDetail)

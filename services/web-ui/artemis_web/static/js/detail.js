@@ -455,6 +455,16 @@ export class VictimDetail {
           ),
         ),
       );
+    const separated = (v.merges ?? [])
+      .filter((m) => m.undone_at)
+      .map((m) =>
+        h(
+          "p",
+          { class: "merge-undone" },
+          `#${m.absorbed_id} kept apart from #${m.survivor_id} by ${m.undone_by ?? "?"} at ${clockTime(m.undone_at)}` +
+            (m.undo_reason ? `: ${m.undo_reason}` : ""),
+        ),
+      );
     return h(
       "section",
       {},
@@ -466,6 +476,8 @@ export class VictimDetail {
       splits,
       undos.length ? h("h4", {}, "Merged into this victim") : null,
       undos,
+      separated.length ? h("h4", {}, "Kept apart") : null,
+      separated,
     );
   }
 }

@@ -1,0 +1,29 @@
+"""Whether reports of two robots can be one person, by what the person told them.
+
+The merge radius says two reports may be one person; what each person said can say they are not.
+People lie close together at a crash site, and the two errors are not alike: a wrong merge hides a
+person from the medics, a wrong split only shows one person twice (a responder merges them by hand).
+So answers that disagree keep reports apart, even where a misheard number could be the cause.
+"""
+
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+# The robots ask people their age, so one person gives one age. Two ages further apart than this are
+# two people, unless the recogniser misheard one; a few years' slack is for "fifty" heard as "fifty-two".
+AGE_TOLERANCE_YEARS = 10.0
+
+
+def stated_ages(reports: Iterable[Mapping[str, Any] | None]) -> list[float]:
+    """The ages people gave in these reports (the robots' VictimReport payloads, as stored)."""
+    return [float(r["age_years"]) for r in reports if r and r.get("age_years") is not None]
+
+
+def why_two_people(ages_here: Iterable[float], ages_there: Iterable[float]) -> str | None:
+    """A reason the two sets of reports cannot be one person, or None if nothing says so."""
+    there = list(ages_there)
+    for here in ages_here:
+        for other in there:
+            if abs(here - other) > AGE_TOLERANCE_YEARS:
+                return f"ages {here:g} and {other:g} were given"
+    return None
