@@ -3,6 +3,7 @@
 from typing import Protocol
 
 import httpx
+from pydantic import ValidationError
 
 from artemis_shared.triage import TriageRequest, TriageResponse
 
@@ -22,8 +23,8 @@ class Assessor(Protocol):
 
 
 class TriageClient:
-    def __init__(self, base_url: str, timeout_s: float) -> None:
-        self._http = httpx.Client(base_url=base_url, timeout=timeout_s)
+    def __init__(self, base_url: str, timeout_s: float, transport: httpx.BaseTransport | None = None) -> None:
+        self._http = httpx.Client(base_url=base_url, timeout=timeout_s, transport=transport)
 
     def assess(self, request: TriageRequest) -> TriageResponse:
         try:
@@ -40,7 +41,14 @@ class TriageClient:
             raise TriageUnavailableError(
                 f"triage-api answered {response.status_code}: {response.text[:200]}", this_request_only=True
             )
-        return TriageResponse.model_validate_json(response.content)
+        try:
+            return TriageResponse.model_validate_json(response.content)
+        except ValidationError as exc:  # another contract version, say: no acuity, and the victim says why
+            first = exc.errors()[0]
+            where = ".".join(str(part) for part in first["loc"]) or "body"
+            raise TriageUnavailableError(
+                f"triage-api's answer is unreadable here: {where}: {first['msg']}"
+            ) from exc
 
     def close(self) -> None:
         self._http.close()
