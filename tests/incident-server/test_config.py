@@ -1,4 +1,4 @@
-"""The hub's Zenoh settings from the environment keep its other defaults."""
+"""The hub's settings: Zenoh defaults kept when one field is set, and the tokens it refuses."""
 
 import pytest
 from helpers.hub import TOKENS
@@ -11,3 +11,21 @@ def test_setting_the_mode_alone_keeps_the_listen_endpoint(monkeypatch: pytest.Mo
     zenoh = HubSettings(tokens=TOKENS).zenoh
     assert zenoh.mode == "router"
     assert zenoh.listen == ["tcp/127.0.0.1:7447"]
+
+
+@pytest.mark.parametrize(
+    ("tokens", "named"),
+    [
+        ("", "no tokens configured"),
+        ("responder:medic-1:short", "too weak"),
+        ("responder:medic-1:changeme", "too weak"),
+        ("medic:medic-1:responder-token-0123456789", "unknown role 'medic'"),
+        ("responder:medic-1", "role:name:token"),
+        ("responder::responder-token-0123456789", "1 to 100 characters"),
+        (f"responder:{'m' * 101}:responder-token-0123456789", "1 to 100 characters"),
+        ("responder:a:responder-token-0123456789,ems-read:b:responder-token-0123456789", "used twice"),
+    ],
+)
+def test_the_hub_refuses_to_start_on_missing_weak_or_malformed_tokens(tokens: str, named: str) -> None:
+    with pytest.raises(ValueError, match=named):
+        HubSettings(tokens=tokens)

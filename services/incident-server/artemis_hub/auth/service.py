@@ -7,6 +7,7 @@ from artemis_hub.auth.models import Principal, Role
 # Obvious placeholders people paste from examples: refused even if long enough.
 _PLACEHOLDERS = {"changeme", "change-me", "secret", "token", "password", "example", "test", "admin"}
 MIN_TOKEN_LENGTH = 16
+MAX_NAME_LENGTH = 100  # names are kept as the actor of every action and audit entry (100 characters)
 
 
 def parse_tokens(spec: str) -> dict[str, Principal]:
@@ -35,6 +36,8 @@ def _split(entry: str) -> tuple[Role, str, str]:
         raise ValueError(
             f"unknown role {role_text!r}: use one of {', '.join(r.value for r in Role)}"
         ) from None
+    if not 1 <= len(name) <= MAX_NAME_LENGTH:
+        raise ValueError(f"the name in {role_text}:{name[:20]}… must be 1 to {MAX_NAME_LENGTH} characters")
     if len(token) < MIN_TOKEN_LENGTH or token.lower() in _PLACEHOLDERS:
         raise ValueError(f"token of {name!r} is too weak: at least {MIN_TOKEN_LENGTH} random characters")
     return role, name, token
