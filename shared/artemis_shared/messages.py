@@ -14,6 +14,7 @@ from enum import StrEnum
 from typing import Annotated, Any, Literal, Self
 
 from pydantic import (
+    AfterValidator,
     BaseModel,
     ConfigDict,
     Field,
@@ -28,6 +29,17 @@ from pydantic import (
 from artemis_shared import SCHEMA_VERSION
 from artemis_shared.limits import AGE_LIMIT, PAIN_LIMIT, VITAL_LIMITS, check_vital
 from artemis_shared.timeutil import UtcDatetime, utc_now
+
+
+def refuse_nul(text: str) -> str:
+    """PostgreSQL text cannot hold a NUL character: refused at the contract with the field named,
+    never met later as a database error that loses the whole batch it came in."""
+    if "\x00" in text:
+        raise ValueError("must not contain NUL characters")
+    return text
+
+
+NulFree = AfterValidator(refuse_nul)  # on every free-text field a service stores
 
 # Ids become Zenoh key segments, so they must never contain '/', '*', '$', '?' or '#'.
 Identifier = Annotated[str, StringConstraints(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")]
@@ -128,7 +140,7 @@ class RobotStatus(RobotMessage):
     pose: Pose2D
     battery_pct: Annotated[float, Field(ge=0, le=100)]
     mode: RobotMode
-    last_error: Annotated[str, StringConstraints(max_length=500)] | None = None
+    last_error: Annotated[str, StringConstraints(max_length=500), NulFree] | None = None
     # How far off the pose (and so the track just walked) may be: 1-sigma, worst direction, from
     # the robot's pose covariance; None from a body that keeps none (the scripted replay's).
     pose_uncertainty_m: Annotated[float, Field(ge=0, le=MAX_LOCATION_UNCERTAINTY_M)] | None = None
@@ -195,7 +207,7 @@ class Snapshot(Contract):
     """A JPEG of the person: inline bytes (base64 in JSON) or a reference the hub can resolve."""
 
     jpeg: JpegBytes | None = None
-    ref: Annotated[str, StringConstraints(max_length=500)] | None = None
+    ref: Annotated[str, StringConstraints(max_length=500), NulFree] | None = None
 
     @model_validator(mode="after")
     def _one_of(self) -> Self:
@@ -247,7 +259,7 @@ class Measurement(Contract):
 class VitalsReading(RobotMessage):
     kind: Literal["vitals"] = "vitals"
     encounter_id: Identifier
-    sensor: Annotated[str, StringConstraints(min_length=1, max_length=100)]
+    sensor: Annotated[str, StringConstraints(min_length=1, max_length=100), NulFree]
     heart_rate_bpm: Measurement | None = None
     resp_rate_per_min: Measurement | None = None
     spo2_pct: Measurement | None = None
@@ -278,16 +290,16 @@ class Transcript(RobotMessage):
     kind: Literal["transcript"] = "transcript"
     encounter_id: Identifier
     question_id: Identifier
-    question: Annotated[str, StringConstraints(min_length=1, max_length=500)]
-    recognised_text: Annotated[str, StringConstraints(max_length=2000)] | None = None
-    stt_engine: Annotated[str, StringConstraints(min_length=1, max_length=100)]
+    question: Annotated[str, StringConstraints(min_length=1, max_length=500), NulFree]
+    recognised_text: Annotated[str, StringConstraints(max_length=2000), NulFree] | None = None
+    stt_engine: Annotated[str, StringConstraints(min_length=1, max_length=100), NulFree]
     stt_confidence: Fraction | None = None
     responded: bool
 
 
 class ChiefComplaint(Contract):
-    text: Annotated[str, StringConstraints(max_length=2000)]
-    category: Annotated[str, StringConstraints(max_length=100)] | None = None
+    text: Annotated[str, StringConstraints(max_length=2000), NulFree]
+    category: Annotated[str, StringConstraints(max_length=100), NulFree] | None = None
     confidence: Fraction | None = None
 
 
@@ -346,8 +358,8 @@ class RobotOrder(Contract):
     hold: bool
     return_to_start: bool = False  # absent in orders of hubs from before the return order
     revision: Annotated[int, Field(ge=0, lt=2**63)]
-    ordered_by: Annotated[str, StringConstraints(max_length=100)] | None = None
-    reason: Annotated[str, StringConstraints(max_length=200)] | None = None
+    ordered_by: Annotated[str, StringConstraints(max_length=100), NulFree] | None = None
+    reason: Annotated[str, StringConstraints(max_length=200), NulFree] | None = None
     ordered_at: UtcDatetime = Field(default_factory=utc_now)
 
 

@@ -11,7 +11,7 @@ from typing import Annotated, Self
 from pydantic import Field, StringConstraints, model_validator
 
 from artemis_shared.limits import AGE_LIMIT, PAIN_LIMIT, PossibleVital
-from artemis_shared.messages import Contract, MentalStatus
+from artemis_shared.messages import Contract, MentalStatus, NulFree
 
 
 class Sex(StrEnum):
@@ -50,6 +50,7 @@ class TriageRequest(Contract):
     temperature_c: Annotated[float, PossibleVital("temperature_c")] | None = None
     pain_0_10: Annotated[int, Field(ge=PAIN_LIMIT.low, le=PAIN_LIMIT.high)] | None = None
     mental_status: MentalStatus | None = None
+    # No NulFree here: triage-api stores nothing, and its fast decoder checks what the JSON schema says.
     chief_complaint: Annotated[str, StringConstraints(max_length=2000)] | None = None
     injury: bool | None = None
     ambulatory: bool | None = Field(
@@ -73,8 +74,8 @@ class TriageRequest(Contract):
 
 
 class ModelRef(Contract):
-    name: str
-    version: str
+    name: Annotated[str, StringConstraints(min_length=1, max_length=100), NulFree]  # the hub keeps 100
+    version: Annotated[str, StringConstraints(min_length=1, max_length=100), NulFree]
     sha256: Annotated[str, StringConstraints(pattern=r"^[0-9a-f]{64}$")]
 
 

@@ -489,3 +489,20 @@ def test_a_report_split_off_keeps_the_reason(client: TestClient) -> None:
         ("hub", "two people"),
         ("medic-1", "two people"),
     ]
+
+
+def test_a_nul_character_is_refused_naming_the_field_and_a_nul_in_a_url_is_only_not_found(
+    client: TestClient,
+) -> None:
+    seed(client)  # PostgreSQL text holds no NUL: a 422 here, never a database error
+    headers = bearer(RESPONDER)
+    marked = client.post(
+        "/api/v1/victims/1/state", json={"state": "reached", "note": "a\x00b"}, headers=headers
+    )
+    assert marked.status_code == 422 and "note" in marked.text and "NUL" in marked.text
+    merged = client.post(
+        "/api/v1/victims/1/merge", json={"other_victim_id": 3, "reason": "same\x00"}, headers=headers
+    )
+    assert merged.status_code == 422 and "reason" in merged.text
+    assert client.get("/api/v1/victims/1", headers=headers).json()["state"] != "reached"
+    assert client.get("/api/v1/victims%00", headers=headers).status_code == 404  # and audited

@@ -1,9 +1,8 @@
 """Schemathesis over the hub's OpenAPI spec, in process: no generated request gets a 5xx.
 
-Bounded: 20 cases per operation, as an admin (every route reachable) on a seeded SQLite database.
+Bounded: 20 cases per operation, as an admin (every route reachable), on a seeded SQLite database and
+on the real PostgreSQL, which unlike SQLite enforces column lengths and refuses NUL characters.
 """
-
-from pathlib import Path
 
 import schemathesis
 from fastapi.testclient import TestClient
@@ -17,9 +16,9 @@ from artemis_hub.main import create_app
 from artemis_shared.zenoh_session import ZenohSettings
 
 
-def _seeded_app(tmp_path: Path) -> object:
+def _seeded_app(database_url: str) -> object:
     hub_settings = HubSettings(
-        database_url=f"sqlite:///{tmp_path / 'hub.db'}",
+        database_url=database_url,
         tokens=TOKENS,
         incident_id="inc",
         triage_url=f"http://127.0.0.1:{free_port()}",
@@ -38,8 +37,8 @@ def _seeded_app(tmp_path: Path) -> object:
     return app
 
 
-def test_no_generated_request_gets_a_server_error(tmp_path: Path) -> None:
-    schema = schemathesis.openapi.from_asgi("/openapi.json", _seeded_app(tmp_path))
+def test_no_generated_request_gets_a_server_error(database_url: str) -> None:
+    schema = schemathesis.openapi.from_asgi("/openapi.json", _seeded_app(database_url))
     covered = []
     for result in schema.get_all_operations():
         operation = result.ok()

@@ -235,6 +235,20 @@ def test_an_unknown_interview_status_is_refused_naming_the_field() -> None:
         )
 
 
+def test_a_nul_character_in_free_text_is_refused_naming_the_field() -> None:
+    heard = {"encounter_id": "e1", "question_id": "age", "question": "How old are you?", "responded": True}
+    with pytest.raises(ValidationError, match=r"recognised_text\n.*must not contain NUL"):
+        Transcript(**BASE, seq=12, **heard, recognised_text="I am\x0030", stt_engine="whisper")
+    with pytest.raises(ValidationError, match=r"complaint.text\n.*must not contain NUL"):
+        VictimReport(
+            **BASE,
+            seq=13,
+            encounter_id="e1",
+            location=SitePoint(x_m=0, y_m=0),
+            complaint={"text": "chest\x00"},
+        )
+
+
 def test_a_message_on_the_wrong_key_is_refused() -> None:
     status = every_message()[0]
     wrong = robot_key("inc-1", "another-robot", "status")

@@ -29,7 +29,7 @@ class HubSettings(BaseSettings):
     host: str = "127.0.0.1"
     port: int = 8000
     incident_id: str = Field(default="demo", pattern=_ID)
-    incident_name: str = "Demo incident"
+    incident_name: str = Field(default="Demo incident", min_length=1, max_length=200)
     hub_id: str = Field(default="hub-1", pattern=_ID)
     database_url: str = Field(
         default="sqlite:///var/hub.db",

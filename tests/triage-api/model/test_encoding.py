@@ -20,15 +20,20 @@ VITALS = {
     "temperature_c": (10, 47),
 }
 
-requests = st.builds(
-    TriageRequest,
-    age_years=st.none() | st.floats(0, 125) | st.sampled_from([0.25, 3.0, 8.0]),
-    sex=st.none() | st.sampled_from(["female", "male", "unknown"]),
-    pain_0_10=st.none() | st.integers(0, 10),
-    mental_status=st.none() | st.sampled_from(["alert", "verbal", "pain", "unresponsive"]),
-    injury=st.none() | st.booleans(),
-    chief_complaint=st.sampled_from(COMPLAINTS) | st.text(max_size=40),
-    **{name: st.none() | st.floats(low, high) for name, (low, high) in VITALS.items()},
+fields = st.fixed_dictionaries(
+    {
+        "age_years": st.none() | st.floats(0, 125) | st.sampled_from([0.25, 3.0, 8.0]),
+        "sex": st.none() | st.sampled_from(["female", "male", "unknown"]),
+        "pain_0_10": st.none() | st.integers(0, 10),
+        "mental_status": st.none() | st.sampled_from(["alert", "verbal", "pain", "unresponsive"]),
+        "injury": st.none() | st.booleans(),
+        "chief_complaint": st.sampled_from(COMPLAINTS) | st.text(max_size=40),
+        **{name: st.none() | st.floats(low, high) for name, (low, high) in VITALS.items()},
+    }
+)
+# A request with no field at all is refused by the contract (and never reaches the encoder).
+requests = fields.filter(lambda given: any(v is not None for v in given.values())).map(
+    lambda given: TriageRequest(**given)
 )
 
 

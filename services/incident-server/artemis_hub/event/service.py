@@ -91,7 +91,7 @@ def audit(
             role=role,
             action=action,
             method=method,
-            path=path[:500],
+            path=path.replace("\x00", "\\x00")[:500],  # a %00 in a URL: PostgreSQL text holds no NUL
             status_code=status_code,
             victim_id=victim_id,
         )

@@ -2,13 +2,14 @@
 
 from datetime import datetime
 from enum import StrEnum
-from typing import Any
+from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field
 from sqlalchemy import JSON, BigInteger, Float, Index, Integer, String, UniqueConstraint
 from sqlalchemy.orm import Mapped, mapped_column
 
 from artemis_hub.database.core import Base, UtcDateTime
+from artemis_shared.messages import NulFree
 
 
 class Robot(Base):
@@ -101,7 +102,9 @@ class RobotRead(BaseModel):
 
 
 class OrderRequest(BaseModel):
-    reason: str | None = Field(default=None, max_length=200, description="why (kept with the order)")
+    reason: Annotated[str, Field(max_length=200, description="why (kept with the order)"), NulFree] | None = (
+        None
+    )
 
 
 class OrderChange(StrEnum):

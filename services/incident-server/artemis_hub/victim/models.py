@@ -2,7 +2,7 @@
 
 from datetime import datetime
 from enum import StrEnum
-from typing import Any, Generic, TypeVar
+from typing import Annotated, Any, Generic, TypeVar
 
 from pydantic import BaseModel, Field
 from sqlalchemy import JSON, Float, ForeignKey, Integer, String
@@ -10,7 +10,7 @@ from sqlalchemy.orm import Mapped, mapped_column, relationship
 
 from artemis_hub.database.core import Base, UtcDateTime
 from artemis_hub.observation.models import Observation
-from artemis_shared.messages import InterviewStatus
+from artemis_shared.messages import InterviewStatus, NulFree
 from artemis_shared.triage import MciCategory
 
 
@@ -234,36 +234,40 @@ class Page(BaseModel, Generic[T]):
 
 # --- responder actions -----------------------------------------------------------------------
 
-Reason = Field(min_length=3, max_length=REASON_MAX, description="why: kept in the assessment history")
+Reason = Annotated[
+    str, Field(min_length=3, max_length=REASON_MAX, description="why: kept in the history"), NulFree
+]
 
 
 class AcuityConfirm(BaseModel):
-    reason: str | None = Field(default=None, max_length=1000)
+    reason: Annotated[str, Field(max_length=REASON_MAX), NulFree] | None = None
 
 
 class AcuityOverride(BaseModel):
     acuity: int = Field(ge=1, le=5)
     mci_category: MciCategory
-    reason: str = Reason
+    reason: Reason
 
 
-Note = Field(
-    default=None, max_length=500, description="optional: what the responder saw or did (kept in the care log)"
-)
+Note = Annotated[
+    str,
+    Field(max_length=500, description="optional: what the responder saw or did (kept in the care log)"),
+    NulFree,
+]
 
 
 class StateChange(BaseModel):
     state: VictimState = Field(description="reached, treated, transported, deceased or not_found")
-    note: str | None = Note
+    note: Note | None = None
 
 
 class Reopen(BaseModel):
-    note: str | None = Note
+    note: Note | None = None
 
 
 class MergeRequest(BaseModel):
     other_victim_id: int = Field(ge=1, le=2**31 - 1, description="the victim to fold into this one")
-    reason: str = Reason
+    reason: Reason
 
 
 class SplitRequest(BaseModel):
@@ -271,4 +275,4 @@ class SplitRequest(BaseModel):
     observation_id: int | None = Field(
         default=None, ge=1, le=2**31 - 1, description="or move one observation to a new victim"
     )
-    reason: str = Reason
+    reason: Reason
