@@ -19,7 +19,7 @@ import urllib.request
 from pathlib import Path
 from typing import Any
 
-from fleet_site import site
+from fleet_site import site, stop
 
 from artemis_sim.scene import generate_scene
 
@@ -120,10 +120,7 @@ def run() -> dict[str, Any]:
             hub.until(lambda r: r["mode"] is not None, 120)
             rounds = [_round(hub) for _ in range(ROUNDS)]
         finally:
-            for child in reversed(children):
-                child.terminate()
-            for child in children:
-                child.wait(timeout=20)
+            stop(children)
     return {"rounds": rounds, "hold_s": HOLD_S, "out_m": OUT_M, "poll_s": POLL_S} | _summary(rounds)
 
 

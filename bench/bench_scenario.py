@@ -11,7 +11,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from fleet_site import site
+from fleet_site import site, stop
 
 from artemis_sim.demo import robot_starts
 from artemis_sim.records import bind_records
@@ -36,10 +36,7 @@ def run() -> dict[str, Any]:
         time.sleep(duration)
         score = score_from_hub(scene, f"http://127.0.0.1:{hub}", token, started)
     finally:
-        for child in reversed(children):
-            child.terminate()
-        for child in children:
-            child.wait(timeout=20)
+        stop(children)
     write(score, RESULTS, f"ARTEMIS scenario: 3 robots, {len(scene.victims)} victims, {duration:.0f} s")
     figures = score.model_dump(exclude={"per_victim"})
     return figures | {"duration_s": duration, "markdown": str(RESULTS / "score.md")}

@@ -107,3 +107,16 @@ def site(
             )
         )
     return hub, children
+
+
+def stop(children: list[subprocess.Popen[bytes]], timeout_s: float = 20) -> None:
+    """Stop the site in reverse order, each process gone before the next is asked: the robots before
+    the world they read their sensors from (stopped together, a robot mid-approach timed out on a
+    world already gone and logged a traceback that was only the teardown)."""
+    for child in reversed(children):
+        child.terminate()
+        try:
+            child.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            child.kill()
+            child.wait(timeout=timeout_s)
