@@ -38,7 +38,7 @@ from artemis_robot.backend.base import (
 )
 from artemis_robot.interview.dialogue import answer_to, parse
 from artemis_robot.interview.runner import Pacing
-from artemis_robot.interview.script import AGE, COMPLAINT, PAIN, AnswerKind
+from artemis_robot.interview.script import AGE, COMPLAINT, PAIN, AnswerKind, confirmation_for
 from artemis_robot.mission.assessment import Assessment
 from artemis_robot.mission.encounter import Encounter
 from artemis_robot.speech.stt import SttSettings, make_recognizer
@@ -47,7 +47,7 @@ from artemis_robot.vitals.sensor import SimVitalsSensor
 from artemis_shared.complaints import primary
 from artemis_shared.messages import PersonDetection, Pose2D, SitePoint
 from artemis_sim.scene import PatientRecord, SceneVictim
-from artemis_sim.voice import VICTIM_VOICES, SpokenAudio, VictimVoice, speak
+from artemis_sim.voice import VICTIM_VOICES, SpokenAudio, VictimVoice, age_check_reply, speak
 
 CORPUS: tuple[tuple[str, str], ...] = (
     ("My leg is broken and I cannot move it.", "limb_injury"),
@@ -214,23 +214,32 @@ def _answer_items() -> list[tuple[str, AnswerKind, int]]:
     return pains + [(f"I am {a} years old.", AnswerKind.AGE, a) for a in AGES]
 
 
+RULES = ("as_asked", "doubt_rule", "text_only")  # as_asked: the doubt rule, then a child's age asked back
+
+
 def _answers(recognizer: Any, with_question: bool) -> dict[str, Any]:
-    rng = np.random.default_rng(2027)
-    questions = {AnswerKind.PAIN: PAIN.text, AnswerKind.AGE: AGE.text}
-    tally = {rule: {"right": 0, "asked_again": 0, "wrong": 0} for rule in ("doubt_rule", "text_only")}
+    rng, check_rng = np.random.default_rng(2027), np.random.default_rng(2028)  # the checks' own noise
+    questions = {AnswerKind.PAIN: PAIN, AnswerKind.AGE: AGE}
+    tally = {rule: {"right": 0, "asked_again": 0, "wrong": 0} for rule in RULES}
     wrong: list[dict[str, Any]] = []
     for index, (sentence, kind, value) in enumerate(_answer_items()):
         for voice, wpm, noise in _conditions(index + CONDITION_OFFSET):
-            heard = recognizer.recognise(
-                _mix(speak(sentence, voice, wpm), noise, rng), questions[kind] if with_question else None
-            )
+            context = questions[kind].text if with_question else None
+            heard = recognizer.recognise(_mix(speak(sentence, voice, wpm), noise, rng), context)
+            doubted = answer_to(kind, heard)
+            as_asked, check = doubted, confirmation_for(questions[kind], doubted)
+            if check is not None:  # the victim hears the age asked back, in the same voice and noise
+                reply = _mix(speak(age_check_reply(check.text, value), voice, wpm), noise, check_rng)
+                confirmed = parse(AnswerKind.YES_NO, recognizer.recognise(reply).text) is True
+                as_asked = doubted if confirmed else None
             for rule, answer in (
-                ("doubt_rule", answer_to(kind, heard)),
+                ("as_asked", as_asked),
+                ("doubt_rule", doubted),
                 ("text_only", parse(kind, heard.text)),
             ):
                 outcome = "right" if answer == value else "asked_again" if answer is None else "wrong"
                 tally[rule][outcome] += 1
-                if rule == "doubt_rule" and outcome == "wrong":
+                if rule == "as_asked" and outcome == "wrong":
                     wrong.append({"said": sentence, "heard": heard.text, "taken": answer, "noise": noise})
     return {"clips": sum(tally["text_only"].values()), **tally, "wrong_taken": wrong}
 

@@ -6,12 +6,18 @@ one usable field.
 """
 
 from enum import StrEnum
-from typing import Annotated, Self
+from typing import Annotated, Final, Self
 
 from pydantic import Field, StringConstraints, model_validator
 
 from artemis_shared.limits import AGE_LIMIT, PAIN_LIMIT, PossibleVital
 from artemis_shared.messages import Contract, MentalStatus, NulFree
+
+# ESI v4's danger-zone vitals are the adult ones from this age on (the reference's "over 8 years"
+# band; 8.0 itself counts as adult) and for an unknown age. Under it the heart and breathing rate
+# limits are higher, so a younger age makes the same vitals less urgent. triage-api's rules and the
+# robot's interview (which confirms a child's age before it keeps it) both read it from here.
+ADULT_VITALS_FROM_YEARS: Final = 8.0
 
 
 class Sex(StrEnum):

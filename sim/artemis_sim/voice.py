@@ -13,7 +13,8 @@ What victims say:
   (shorthand spelled out: "abd pain" -> "abdominal pain"); "I am hurt." when the record has none;
 - "how bad is the pain" -> "Eight out of ten." Records carry no pain score, so the simulator derives one
   from the record's acuity (1 -> 9 ... 5 -> 2): a simulator assumption, not data;
-- "how old" -> the record's age;
+- "how old" -> the record's age; "you said N years old, is that right?" -> yes if N is that age, else
+  "No. I am <age> years old.";
 - "raise your arm" -> "Okay." and the arm goes up in the world (``World.set_arm_raised``);
 - "can you walk" -> yes or no from the scene's ``walks``.
 """
@@ -58,6 +59,7 @@ class SpokenAudio:
 
 
 _QUESTION_RULES: tuple[tuple[str, str], ...] = (
+    ("age_check", r"you said .*years old"),
     ("arm", r"raise your arm|move your arm|lift your arm|try again"),
     ("walk", r"can you walk|able to walk|stand up"),
     ("pain", r"how bad|pain.*(0|zero).*10|scale"),
@@ -91,11 +93,23 @@ def answer_text(victim: SceneVictim, question: str) -> str | None:
         return (
             f"I am {round(record.age_years)} years old." if record and record.age_years else "I don't know."
         )
+    if topic == "age_check":
+        return age_check_reply(question, record.age_years if record else None)
     if topic == "arm":
         return "Okay."
     if topic == "walk":
         return "Yes, I can walk." if victim.walks else "No, I can't walk."
     return "I don't understand."
+
+
+def age_check_reply(question: str, age_years: float | None) -> str:
+    """ "You said 8 years old. Is that right?": yes if that is this victim's age, else a correction."""
+    asked = re.search(r"\d+", question)
+    if age_years is None:
+        return "I don't know."
+    if asked is not None and int(asked.group()) == round(age_years):
+        return "Yes, that is right."
+    return f"No. I am {round(age_years)} years old."
 
 
 def _complaint_sentence(complaint: str) -> str:

@@ -172,3 +172,38 @@ def test_without_word_probabilities_the_text_alone_decides() -> None:
     interview = Interview((PAIN,))
     interview.hear(said("It's a 10"))
     assert interview.outcome.answers["pain"] == 10
+
+
+def _asked_age(reply: str, *confirmations: Recognition) -> Interview:
+    interview = Interview((AGE, WALK))
+    interview.hear(said(reply))
+    for heard in confirmations:
+        interview.hear(heard)
+    return interview
+
+
+def test_a_childs_age_is_kept_only_once_confirmed() -> None:
+    interview = _asked_age("I may be 8.")  # an adult age is kept at once: 8 counts as adult
+    assert interview.outcome.answers["age"] == 8 and current(interview).question is WALK
+    interview = _asked_age("I am 6 years old.")
+    check = current(interview)
+    assert (check.question.confirms, check.wording) == ("age", "You said 6 years old. Is that right?")
+    assert "age" not in interview.outcome.answers  # held back until the yes
+    interview.hear(said("Yes, that is right."))
+    assert interview.outcome.answers["age"] == 6 and current(interview).question is WALK
+
+
+@pytest.mark.parametrize(
+    "confirmations",
+    [(said("No. I am 88 years old."),), (SILENCE, SILENCE), (said("over there"), said("again"))],
+)
+def test_a_childs_age_not_confirmed_is_unknown(confirmations: tuple[Recognition, ...]) -> None:
+    interview = _asked_age("I'm 5.", *confirmations)
+    assert "age" not in interview.outcome.answers and "age_confirm" not in interview.outcome.answers
+    assert current(interview).question is WALK
+
+
+def test_an_interview_cut_short_before_the_confirmation_keeps_no_childs_age() -> None:
+    interview = _asked_age("I am 3.")
+    interview.cut_short()
+    assert "age" not in interview.outcome.answers and interview.prompt(0.0) is None

@@ -36,6 +36,8 @@ def victim(
         ("How old are you?", "age"),
         ("Can you raise your arm? Please raise your arm now.", "arm"),
         ("Can you walk?", "walk"),
+        ("You said 6 years old. Is that right?", "age_check"),
+        ("Sorry, I did not understand. You said 6 years old. Is that right?", "age_check"),
         ("Nice weather today", None),
     ],
 )
@@ -54,6 +56,14 @@ def test_a_responsive_victim_answers_from_its_record() -> None:
     assert answer_text(victim(record=None), "What happened?") == "I am hurt."
     in_words = victim(record=PatientRecord(source="t", acuity=3, complaint="My leg is broken"))
     assert answer_text(in_words, "What happened?") == "My leg is broken, please help me."
+
+
+def test_a_victim_asked_back_its_age_says_yes_or_corrects_it() -> None:
+    child = victim(record=PatientRecord(source="t", acuity=3, age_years=6.4, complaint="cough"))
+    assert answer_text(child, "You said 6 years old. Is that right?") == "Yes, that is right."
+    assert answer_text(victim(), "You said 6 years old. Is that right?") == "No. I am 67 years old."
+    unknown = victim(record=PatientRecord(source="t", acuity=3, complaint="cough"))
+    assert answer_text(unknown, "You said 6 years old. Is that right?") == "I don't know."
 
 
 def test_an_unresponsive_victim_says_nothing_to_anything() -> None:

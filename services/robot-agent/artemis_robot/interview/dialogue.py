@@ -8,6 +8,9 @@ Rules:
   doubts does not fit), up to its attempts;
   then the interview moves on with no value (never a guessed one);
 - a complaint the mapper cannot place ("other") is asked once more, and kept if it stays unplaced;
+- an answer that needs confirming (a child's age: ``script.confirmation_for``) is held back and
+  asked back as a yes/no question; it is kept only on "yes" (no, unclear, silence or an interview
+  ending first leave it unknown);
 - a victim silent through every greeting is given the raise-arm command once (a person who cannot
   speak may still obey), and the interview ends there;
 - past the time budget nothing more is asked.
@@ -17,7 +20,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 from artemis_robot.interview import answers
-from artemis_robot.interview.script import RAISE_ARM, SCRIPT, AnswerKind, Question
+from artemis_robot.interview.script import RAISE_ARM, SCRIPT, AnswerKind, Question, confirmation_for
 from artemis_robot.speech.recognition import Recognition
 from artemis_shared import complaints
 
@@ -83,6 +86,7 @@ class Interview:
         self._attempt = 1
         self._last: Recognition | None = None
         self._max_duration_s = max_duration_s
+        self._held: dict[str, Answer] = {}  # question_id -> an answer waiting for its confirmation
         self.outcome = InterviewOutcome()
 
     @property
@@ -122,7 +126,7 @@ class Interview:
             return  # decided by observe_command
         answer = answer_to(question.kind, heard)
         if answer is not None and (self._settled(answer) or self._last_attempt(question)):
-            self.outcome.answers[question.question_id] = answer
+            self._keep(question, answer)
             self._advance()
         elif self._last_attempt(question):
             self._give_up(question)
@@ -139,6 +143,19 @@ class Interview:
             self._attempt += 1
         else:
             self._advance()
+
+    def _keep(self, question: Question, answer: Answer) -> None:
+        if question.confirms is not None:  # the yes/no itself is in the exchanges, not an answer
+            held = self._held.pop(question.confirms, None)
+            if answer is True and held is not None:
+                self.outcome.answers[question.confirms] = held
+            return
+        follow_up = confirmation_for(question, answer)
+        if follow_up is None:
+            self.outcome.answers[question.question_id] = answer
+            return
+        self._held[question.question_id] = answer
+        self._script.insert(self._index + 1, follow_up)
 
     def _settled(self, answer: Answer) -> bool:
         return not (isinstance(answer, answers.Complaint) and answer.category == complaints.OTHER)

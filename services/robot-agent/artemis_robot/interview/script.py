@@ -3,6 +3,8 @@
 from dataclasses import dataclass
 from enum import StrEnum
 
+from artemis_shared.triage import ADULT_VITALS_FROM_YEARS
+
 
 class AnswerKind(StrEnum):
     ACKNOWLEDGE = "acknowledge"  # any speech counts: the victim heard us
@@ -26,6 +28,8 @@ class Question:
     # 0.54 -> 0.61 on the speech bench) but made Whisper write more wrong numbers (pain and age
     # values wrong 8-9 -> 15 of 88), so only the complaint question has it.
     context_for_engine: bool = False
+    # A yes/no follow-up: the answer to the question with this id is kept only if this hears "yes".
+    confirms: str | None = None
 
     def __post_init__(self) -> None:
         if self.attempts < 1:
@@ -49,6 +53,25 @@ RAISE_ARM = Question(
     listen_s=4.0, reask_silent="Please try again.", reask_unclear="Please try again.",
 )  # fmt: skip
 WALK = Question("walk", "Can you walk?", AnswerKind.YES_NO)
+
+
+def confirmation_for(question: Question, answer: object) -> Question | None:
+    """The follow-up that must hear "yes" before this answer is kept, or None if it needs none.
+
+    An age under ESI's adult band is confirmed: it raises the heart and breathing rate limits of the
+    danger zone, so an adult misheard as a child has the same vitals read as less urgent, while an
+    unknown age takes the adult limits, the most urgent reading. A child who can answer can say yes."""
+    if question.kind is not AnswerKind.AGE or not isinstance(answer, int | float) or isinstance(answer, bool):
+        return None
+    if answer >= ADULT_VITALS_FROM_YEARS:
+        return None
+    return Question(
+        f"{question.question_id}_confirm",
+        f"You said {answer:g} years old. Is that right?",
+        AnswerKind.YES_NO,
+        confirms=question.question_id,
+    )
+
 
 SCRIPT: tuple[Question, ...] = (HEAR_ME, COMPLAINT, PAIN, AGE, RAISE_ARM, WALK)
 CLOSING = "Thank you. Help is on the way. Please stay where you are."
