@@ -101,7 +101,9 @@ def test_a_talking_victim_is_interviewed_and_reported(
         and report.detection == sink.encounter.detection
     )
     transcripts = sink.of(Transcript)
-    assert [t.question_id for t in transcripts] == [q.question_id for q in SCRIPT]  # each asked once
+    asked = [q.question_id for q in SCRIPT]
+    asked.insert(asked.index("age") + 1, "age_confirm")  # "You said 67 years old. Is that right?"
+    assert [t.question_id for t in transcripts] == asked  # each asked once
     assert report.transcripts == transcripts and all(t.responded for t in transcripts)
     assert all(t.stt_engine.startswith("faster-whisper") for t in transcripts)
     # the complaint is heard with its question as context, the rest without (script.py says why)

@@ -27,6 +27,7 @@ def test_a_cooperative_victim_is_asked_each_question_once() -> None:
         "complaint": "My leg is broken.",
         "pain": "The pain is 8.",
         "age": "I am 67 years old.",
+        "age_confirm": "Yes.",
         "raise_arm": "Okay.",
         "walk": "No, I can't walk.",
     }
@@ -36,7 +37,7 @@ def test_a_cooperative_victim_is_asked_each_question_once() -> None:
         interview.hear(said(replies[prompt.question.question_id]))
         if prompt.question.question_id == "raise_arm":
             interview.observe_command(True)
-    assert asked == [q.question_id for q in SCRIPT]
+    assert asked == ["hear_me", "complaint", "pain", "age", "age_confirm", "raise_arm", "walk"]
     answers = interview.outcome.answers
     assert answers["complaint"] == Complaint("My leg is broken.", "limb_injury")
     assert (answers["pain"], answers["age"], answers["walk"]) == (8, 67, False)
@@ -51,6 +52,7 @@ def test_silence_is_reasked_with_other_words_then_the_answer_is_kept() -> None:
     second = current(interview)
     assert second.attempt == 2 and second.wording.startswith(AGE.reask_silent)
     interview.hear(said("I'm forty two"))
+    interview.hear(said("Yes."))  # "You said 42 years old. Is that right?"
     assert interview.outcome.answers["age"] == 42 and interview.prompt(0.0) is None
 
 
@@ -153,6 +155,7 @@ def test_a_number_the_engine_doubts_is_asked_again_and_never_kept() -> None:
     assert "pain" not in interview.outcome.answers and current(interview).question is AGE
     interview.hear(heard_as(("I've", 0.5), ("been", 0.4), ("5", 0.033), ("years", 0.9), ("old", 0.9)))
     interview.hear(heard_as(("I", 0.9), ("am", 0.9), ("85", 0.6), ("years", 0.9), ("old", 0.9)))
+    interview.hear(said("Yes, that's right."))
     assert interview.outcome.answers["age"] == 85
 
 
@@ -182,28 +185,28 @@ def _asked_age(reply: str, *confirmations: Recognition) -> Interview:
     return interview
 
 
-def test_a_childs_age_is_kept_only_once_confirmed() -> None:
-    interview = _asked_age("I may be 8.")  # an adult age is kept at once: 8 counts as adult
-    assert interview.outcome.answers["age"] == 8 and current(interview).question is WALK
-    interview = _asked_age("I am 6 years old.")
+def test_an_age_is_kept_only_once_confirmed_unless_as_old_as_a_missing_one_reads() -> None:
+    interview = _asked_age("I am 92 years old.")  # a missing age reads as 90: nothing milder to fear
+    assert interview.outcome.answers["age"] == 92 and current(interview).question is WALK
+    interview = _asked_age("I may be 8 years old.")
     check = current(interview)
-    assert (check.question.confirms, check.wording) == ("age", "You said 6 years old. Is that right?")
+    assert (check.question.confirms, check.wording) == ("age", "You said 8 years old. Is that right?")
     assert "age" not in interview.outcome.answers  # held back until the yes
     interview.hear(said("Yes, that is right."))
-    assert interview.outcome.answers["age"] == 6 and current(interview).question is WALK
+    assert interview.outcome.answers["age"] == 8 and current(interview).question is WALK
 
 
 @pytest.mark.parametrize(
     "confirmations",
     [(said("No. I am 88 years old."),), (SILENCE, SILENCE), (said("over there"), said("again"))],
 )
-def test_a_childs_age_not_confirmed_is_unknown(confirmations: tuple[Recognition, ...]) -> None:
+def test_an_age_not_confirmed_is_unknown(confirmations: tuple[Recognition, ...]) -> None:
     interview = _asked_age("I'm 5.", *confirmations)
     assert "age" not in interview.outcome.answers and "age_confirm" not in interview.outcome.answers
     assert current(interview).question is WALK
 
 
-def test_an_interview_cut_short_before_the_confirmation_keeps_no_childs_age() -> None:
+def test_an_interview_cut_short_before_the_confirmation_keeps_no_age() -> None:
     interview = _asked_age("I am 3.")
     interview.cut_short()
     assert "age" not in interview.outcome.answers and interview.prompt(0.0) is None

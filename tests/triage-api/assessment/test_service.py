@@ -12,6 +12,7 @@ from artemis_triage.assessment import wire
 from artemis_triage.assessment.service import Answer, BatchAnswer, assess_batch, assess_one
 from artemis_triage.model.inference import ModelFields, OnnxModel
 from artemis_triage.model.registry import load_model
+from artemis_triage.training.paths import models_dir
 
 
 @pytest.fixture(scope="module")
@@ -76,3 +77,36 @@ def test_answer_types_have_the_contracts_fields_in_order() -> None:
     assert list(Answer.__annotations__) == list(TriageResponse.model_fields)
     assert list(BatchAnswer.__annotations__) == list(TriageBatchResponse.model_fields)
     assert list(ModelFields.__annotations__) == list(ModelRef.model_fields)
+
+
+@pytest.fixture(scope="module")
+def shipped() -> OnnxModel:
+    """The committed model: the age effect below is a property of what triage-api serves."""
+    state = load_model(models_dir())
+    assert state.model is not None, state.reason
+    return state.model
+
+
+LEG = {
+    "heart_rate_bpm": 96.0, "resp_rate_per_min": 18.0, "spo2_pct": 97.0, "pain_0_10": 6,
+    "mental_status": "alert", "injury": True, "chief_complaint": "my leg is broken",
+}  # fmt: skip
+
+
+def test_a_missing_age_is_read_as_an_old_persons_where_that_is_more_urgent(shipped: OnnxModel) -> None:
+    model = shipped
+    young, old = (assess_one(TriageRequest(age_years=age, **LEG), model) for age in (30, 90))
+    assert old["acuity"] < young["acuity"]  # the model's urgency rises with age
+    unknown = assess_one(TriageRequest(**LEG), model)
+    assert (unknown["acuity"], unknown["probabilities"]) == (old["acuity"], old["probabilities"])
+    assert unknown["rules_fired"][0] == "age_unknown_read_as_old"
+    assert "age_unknown_read_as_old" not in young["rules_fired"] + old["rules_fired"]
+    (in_batch,) = assess_batch([TriageRequest(**LEG)], model)["results"]
+    assert in_batch == unknown
+
+
+def test_a_missing_age_keeps_the_models_own_reading_where_that_is_as_urgent(shipped: OnnxModel) -> None:
+    model = shipped
+    chest = TriageRequest(heart_rate_bpm=88, spo2_pct=96, chief_complaint="chest pain", mental_status="alert")
+    answer = assess_one(chest, model)
+    assert answer["acuity"] == 2 and "age_unknown_read_as_old" not in answer["rules_fired"]

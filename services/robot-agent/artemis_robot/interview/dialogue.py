@@ -8,7 +8,7 @@ Rules:
   doubts does not fit), up to its attempts;
   then the interview moves on with no value (never a guessed one);
 - a complaint the mapper cannot place ("other") is asked once more, and kept if it stays unplaced;
-- an answer that needs confirming (a child's age: ``script.confirmation_for``) is held back and
+- an answer that needs confirming (an age: ``script.confirmation_for``) is held back and
   asked back as a yes/no question; it is kept only on "yes" (no, unclear, silence or an interview
   ending first leave it unknown);
 - a victim silent through every greeting is given the raise-arm command once (a person who cannot

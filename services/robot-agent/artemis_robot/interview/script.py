@@ -3,7 +3,7 @@
 from dataclasses import dataclass
 from enum import StrEnum
 
-from artemis_shared.triage import ADULT_VITALS_FROM_YEARS
+from artemis_shared.triage import UNKNOWN_AGE_READ_AS_YEARS
 
 
 class AnswerKind(StrEnum):
@@ -58,12 +58,14 @@ WALK = Question("walk", "Can you walk?", AnswerKind.YES_NO)
 def confirmation_for(question: Question, answer: object) -> Question | None:
     """The follow-up that must hear "yes" before this answer is kept, or None if it needs none.
 
-    An age under ESI's adult band is confirmed: it raises the heart and breathing rate limits of the
-    danger zone, so an adult misheard as a child has the same vitals read as less urgent, while an
-    unknown age takes the adult limits, the most urgent reading. A child who can answer can say yes."""
+    An age is confirmed unless it is as old as the age triage reads a missing one as: a misheard age
+    can only be milder than none below it. Triage's urgency rises with age (the same broken leg was
+    level 4 at 30 and 2 at 88), and under 8 ESI's danger-zone limits are higher still, while a
+    missing age takes the adult limits and the older reading. On the speech bench, 95 was heard as
+    25 and 88 as 8. A child who can answer can say yes."""
     if question.kind is not AnswerKind.AGE or not isinstance(answer, int | float) or isinstance(answer, bool):
         return None
-    if answer >= ADULT_VITALS_FROM_YEARS:
+    if answer >= UNKNOWN_AGE_READ_AS_YEARS:
         return None
     return Question(
         f"{question.question_id}_confirm",

@@ -9,7 +9,10 @@ fields of the shared ``TriageResponse`` / ``TriageBatchResponse``, in the same o
 from collections.abc import Sequence
 from typing import TypedDict
 
-from artemis_shared.triage import MciCategory, TriageRequest
+import numpy as np
+import numpy.typing as npt
+
+from artemis_shared.triage import UNKNOWN_AGE_READ_AS_YEARS, MciCategory, TriageRequest
 from artemis_triage import rules
 from artemis_triage.columns import Batch
 from artemis_triage.model.encoding import encode_columns, encode_one
@@ -59,10 +62,26 @@ def _answer(
 
 
 def assess_one(request: TriageRequest, model: OnnxModel) -> Answer:
-    """The answer for one patient (encoded by ``features.encode`` itself)."""
-    probabilities = model.probabilities(encode_one(request, model.metadata.preprocessing))
+    """The answer for one patient (encoded by ``features.encode`` itself); a missing age is read as
+    ``UNKNOWN_AGE_READ_AS_YEARS`` where that gives the more urgent level (see ``_older_reading``)."""
+    preprocessing = model.metadata.preprocessing
+    probabilities = model.probabilities(encode_one(request, preprocessing))
     (level,) = model.levels(probabilities).tolist()
-    return _answer(*rules.apply(request, level), probabilities[0].tolist(), model.fields)
+    fired = []
+    if request.age_years is None:
+        older = model.probabilities(encode_one(_read_as_old(request), preprocessing))
+        (older_level,) = model.levels(older).tolist()
+        if older_level < level:
+            probabilities, level, fired = older, older_level, [rules.UNKNOWN_AGE_READ_AS_OLD]
+    return _answer(*rules.apply(request, level, fired), probabilities[0].tolist(), model.fields)
+
+
+def _read_as_old(request: TriageRequest) -> TriageRequest:
+    """The model's urgency rises with age, so leaving the age out must not be the milder reading: with
+    the same vitals a broken leg was level 4 with no age and level 2 at 88; on 300 synthetic alert
+    adults a missing age was less urgent than some age in 68 (the most urgent age was 90-100 in
+    288-300 of them). The ESI rules already read a missing age with the adult limits, the lowest."""
+    return request.model_copy(update={"age_years": UNKNOWN_AGE_READ_AS_YEARS})
 
 
 def assess_columns(batch: Batch, model: OnnxModel) -> BatchAnswer:
@@ -73,7 +92,9 @@ def assess_columns(batch: Batch, model: OnnxModel) -> BatchAnswer:
     """
     ref = model.fields
     probabilities = model.probabilities(encode_columns(batch, model.metadata.preprocessing))
-    ruled = rules.apply_columns(batch, model.levels(probabilities).tolist())
+    levels = model.levels(probabilities)
+    read_as_old = _older_reading(batch, model, probabilities, levels)
+    ruled = rules.apply_columns(batch, levels.tolist(), read_as_old)
     # Inline comprehensions, not ``_answer`` per row: the call and keyword overhead was a tenth of
     # the whole batch. The same fields in the same order (``Answer``); a dict display is 3x faster
     # than ``dict(zip(LEVEL_KEYS, row))`` (``LEVEL_KEYS`` is checked to be exactly these keys).
@@ -83,6 +104,32 @@ def assess_columns(batch: Batch, model: OnnxModel) -> BatchAnswer:
         for a, c, f, p in zip(*ruled, distributions, strict=True)
     ]
     return {"results": results, "model": ref}
+
+
+def _older_reading(
+    batch: Batch, model: OnnxModel, probabilities: npt.NDArray[np.float64], levels: npt.NDArray[np.int64]
+) -> list[int]:
+    """``_read_as_old`` for the rows without an age, in place: where the older reading is more
+    urgent its probabilities and level replace the model's own. The rows it decided."""
+    missing = np.flatnonzero(np.isnan(batch.numbers["age_years"]))
+    if missing.size == 0:
+        return []
+    numbers = {name: column[missing] for name, column in batch.numbers.items()}
+    numbers["age_years"] = np.full(missing.size, UNKNOWN_AGE_READ_AS_YEARS)
+    rows = missing.tolist()
+    older = Batch(
+        missing.size,
+        numbers,
+        [batch.sex[r] for r in rows],
+        [batch.mental_status[r] for r in rows],
+        [batch.chief_complaint[r] for r in rows],
+    )
+    older_probabilities = model.probabilities(encode_columns(older, model.metadata.preprocessing))
+    older_levels = model.levels(older_probabilities)
+    urgent = older_levels < levels[missing]
+    decided = missing[urgent]
+    probabilities[decided], levels[decided] = older_probabilities[urgent], older_levels[urgent]
+    return [int(row) for row in decided]
 
 
 def assess_batch(requests: Sequence[TriageRequest], model: OnnxModel) -> BatchAnswer:

@@ -10,6 +10,9 @@ from artemis_triage.columns import Batch
 from artemis_triage.rules import esi, mci
 
 ACUITY_1_IS_IMMEDIATE = "mci_acuity_1_is_immediate"
+# The model's level for a missing age is the more urgent of its own (an imputed age) and the level
+# at ``UNKNOWN_AGE_READ_AS_YEARS`` (``assessment.service``); named when the older reading decided.
+UNKNOWN_AGE_READ_AS_OLD = "age_unknown_read_as_old"
 
 
 class RuledAnswer(NamedTuple):
@@ -36,26 +39,28 @@ def _with_colour(request: TriageRequest, acuity: int, fired: list[str]) -> Ruled
     return RuledAnswer(acuity, category, fired)
 
 
-def apply(request: TriageRequest, model_acuity: int) -> RuledAnswer:
+def apply(request: TriageRequest, model_acuity: int, fired: Sequence[str] = ()) -> RuledAnswer:
     """The model's level, made more urgent wherever a rule demands it, and the START/JumpSTART colour.
 
     Every rule only lowers the level number: the result is ``min(model, every fired cap)``. A person
     at level 1 (needs a life-saving intervention now) is coloured Immediate even when START alone
     would say Delayed or Minor, so the tablet never shows a level-1 victim in yellow or green.
     """
-    cap, fired = esi.floor(request)
-    return _with_colour(request, min(model_acuity, cap), fired)
+    cap, floors = esi.floor(request)
+    return _with_colour(request, min(model_acuity, cap), [*fired, *floors])
 
 
 _CATEGORIES = np.array([step.category for step in mci.DECISIONS], dtype=object)
 _STEP_NAMES = [step.name for step in mci.DECISIONS]
 
 
-def apply_columns(batch: Batch, model_acuities: Sequence[int]) -> RuledBatch:
+def apply_columns(batch: Batch, model_acuities: Sequence[int], read_as_old: Sequence[int] = ()) -> RuledBatch:
     """``apply`` for each row of a batch, on whole columns: the ESI floors, the colour and the
-    level-1 rule."""
+    level-1 rule. ``read_as_old``: the rows whose level the older reading of a missing age decided."""
     reading = esi.Reading.of_columns(batch)
     caps, fired = esi.floors(reading)
+    for row in read_as_old:
+        fired[row].insert(0, UNKNOWN_AGE_READ_AS_OLD)
     acuities = np.minimum(np.asarray(model_acuities, dtype=np.int64), caps)
     decisions = mci.colour_batch(reading)
     for row in np.flatnonzero(decisions != len(mci.DECISIONS) - 1).tolist():  # a step decided
@@ -73,7 +78,12 @@ def apply_batch(requests: Sequence[TriageRequest], model_acuities: Sequence[int]
     return apply_columns(Batch.of_requests(requests), model_acuities)
 
 
-ALL_RULE_NAMES: tuple[str, ...] = (*esi.RULE_NAMES, *mci.STEP_NAMES, ACUITY_1_IS_IMMEDIATE)
+ALL_RULE_NAMES: tuple[str, ...] = (
+    UNKNOWN_AGE_READ_AS_OLD,
+    *esi.RULE_NAMES,
+    *mci.STEP_NAMES,
+    ACUITY_1_IS_IMMEDIATE,
+)
 __all__ = [
     "ALL_RULE_NAMES",
     "RuledAnswer",

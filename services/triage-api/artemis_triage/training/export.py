@@ -190,6 +190,9 @@ P(level < k) <= alpha = {alpha}, capped at level 2 when P(level <= 2) >= {critic
 then applies its ESI safety floors (`artemis_triage.rules`), which can only make the level more
 urgent. alpha and the guard are chosen for the model's level alone, so that it is safe where a
 vital sign was not measured and no floor can fire; the served acuity over-triages more (below).
+A request without an age is also read at age 90, and the more urgent level of the two is served
+(rule `age_unknown_read_as_old`): the model's urgency rises with age, so a missing age must not be
+the milder reading. Both datasets always carry an age, so none of the figures below involve it.
 
 ## Data
 * NHAMCS ED public-use files (CDC/NCHS), survey years 2016-2018 for training, 2019 for validation;
