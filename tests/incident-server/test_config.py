@@ -22,6 +22,7 @@ def test_setting_the_mode_alone_keeps_the_listen_endpoint(monkeypatch: pytest.Mo
         ("medic:medic-1:responder-token-0123456789", "unknown role 'medic'"),
         ("responder:medic-1", "role:name:token"),
         ("responder::responder-token-0123456789", "1 to 100 characters"),
+        ("responder:hub:responder-token-0123456789", "the hub's own"),
         (f"responder:{'m' * 101}:responder-token-0123456789", "1 to 100 characters"),
         ("responder:a:responder-token-0123456789,ems-read:b:responder-token-0123456789", "used twice"),
     ],

@@ -8,6 +8,7 @@ from artemis_hub.auth.models import Principal, Role
 _PLACEHOLDERS = {"changeme", "change-me", "secret", "token", "password", "example", "test", "admin"}
 MIN_TOKEN_LENGTH = 16
 MAX_NAME_LENGTH = 100  # names are kept as the actor of every action and audit entry (100 characters)
+HUB_ACTOR = "hub"  # the actor of the hub's own merges, which only the hub undoes by itself
 
 
 def parse_tokens(spec: str) -> dict[str, Principal]:
@@ -36,6 +37,8 @@ def _split(entry: str) -> tuple[Role, str, str]:
         raise ValueError(
             f"unknown role {role_text!r}: use one of {', '.join(r.value for r in Role)}"
         ) from None
+    if name == HUB_ACTOR:
+        raise ValueError(f"the name {HUB_ACTOR!r} is the hub's own (its automatic merges): choose another")
     if not 1 <= len(name) <= MAX_NAME_LENGTH:
         raise ValueError(f"the name in {role_text}:{name[:20]}… must be 1 to {MAX_NAME_LENGTH} characters")
     if len(token) < MIN_TOKEN_LENGTH or token.lower() in _PLACEHOLDERS:

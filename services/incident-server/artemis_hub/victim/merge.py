@@ -11,6 +11,7 @@ from datetime import datetime, timedelta
 from sqlalchemy import or_, select
 from sqlalchemy.orm import Session
 
+from artemis_hub.auth.service import HUB_ACTOR
 from artemis_hub.event.models import EventKind
 from artemis_hub.event.service import emit
 from artemis_hub.observation.models import Observation
@@ -20,7 +21,7 @@ from artemis_hub.victim.models import Merge, Victim, VictimState
 from artemis_hub.victim.service import emit_victim, inputs_changed, nearby_candidates, refresh_position
 from artemis_shared.timeutil import utc_now
 
-HUB = "hub"  # the actor of automatic merges and of their automatic undoing
+HUB = HUB_ACTOR  # the actor of automatic merges and of their automatic undoing (no token may take it)
 
 
 class MergeError(ValueError):
