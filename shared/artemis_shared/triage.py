@@ -13,10 +13,6 @@ from pydantic import Field, StringConstraints, model_validator
 from artemis_shared.limits import AGE_LIMIT, PAIN_LIMIT, PossibleVital
 from artemis_shared.messages import Contract, MentalStatus, NulFree
 
-# ESI v4's danger-zone vitals are the adult ones from this age on (the reference's "over 8 years"
-# band; 8.0 itself counts as adult) and for an unknown age. Under it the heart and breathing rate
-# limits are higher, so a younger age makes the same vitals less urgent.
-ADULT_VITALS_FROM_YEARS: Final = 8.0
 # triage-api reads a missing age as this one where that gives the more urgent level: the model's
 # urgency rises with age, and an unknown age must not be the milder reading. The robot's interview
 # confirms an age it heard below it, since a misheard one (95 heard as 25) would be milder than none.

@@ -21,8 +21,6 @@ from artemis_hub.victim.models import Merge, Victim, VictimState
 from artemis_hub.victim.service import emit_victim, inputs_changed, nearby_candidates, refresh_position
 from artemis_shared.timeutil import utc_now
 
-HUB = HUB_ACTOR  # the actor of automatic merges and of their automatic undoing (no token may take it)
-
 
 class MergeError(ValueError):
     pass
@@ -51,7 +49,11 @@ def auto_merge(session: Session, victim: Victim, radius_m: float, window: timede
             continue
         survivor, absorbed = sorted((victim, other), key=lambda v: (v.found_at, v.id))
         merge(
-            session, survivor, absorbed, reason=f"auto: {distance:.1f} m apart, different robots", actor=HUB
+            session,
+            survivor,
+            absorbed,
+            reason=f"auto: {distance:.1f} m apart, different robots",
+            actor=HUB_ACTOR,
         )
         return survivor
     return victim
@@ -61,12 +63,12 @@ def separate_two_people(session: Session, victim: Victim) -> list[Victim]:
     """Undo the hub's own merges into victim that its reports now contradict (an age given after the
     merge, say); the victims set apart again. A responder's merge is the responder's call: kept."""
     freed = []
-    for record in _active_merges_into(session, victim.id, actor=HUB):
+    for record in _active_merges_into(session, victim.id, actor=HUB_ACTOR):
         moved = [o for o in victim.observations if o.id in record.observation_ids]
         rest = [o for o in victim.observations if o.id not in record.observation_ids]
         reason = _why_two_people(moved, rest)
         if reason:
-            freed.append(undo_merge(session, record, actor=HUB, reason=f"{reason}: two people")[1])
+            freed.append(undo_merge(session, record, actor=HUB_ACTOR, reason=f"{reason}: two people")[1])
             session.refresh(victim, attribute_names=["observations"])
     return freed
 

@@ -35,10 +35,10 @@ import numpy as np
 import numpy.typing as npt
 
 from artemis_shared.messages import MentalStatus
-from artemis_shared.triage import ADULT_VITALS_FROM_YEARS, TriageRequest
+from artemis_shared.triage import TriageRequest
 from artemis_triage.columns import Batch
 
-ADULT_FROM_YEARS: Final = ADULT_VITALS_FROM_YEARS  # the reference's "over 8 years" band
+ADULT_FROM_YEARS: Final = 8.0  # the reference's "over 8 years" band; 8.0 itself counts as adult
 FEVER_C: Final = 38.0
 # ESI v4 decision point D, from the reference's table: (age under, heart rate over, resp rate over).
 DANGER_ZONE: Final[tuple[tuple[float, float, float], ...]] = (
