@@ -506,3 +506,39 @@ def test_a_nul_character_is_refused_naming_the_field_and_a_nul_in_a_url_is_only_
     assert merged.status_code == 422 and "reason" in merged.text
     assert client.get("/api/v1/victims/1", headers=headers).json()["state"] != "reached"
     assert client.get("/api/v1/victims%00", headers=headers).status_code == 404  # and audited
+
+
+def test_a_responder_keeps_two_nearby_reports_apart_and_is_not_asked_again(client: TestClient) -> None:
+    headers = bearer(RESPONDER)
+    ingest(client, report("r1", "a", 1, 5.0, 5.0, age_years=40), report("r1", "b", 2, 6.2, 5.0, age_years=41))
+    hints = client.get("/api/v1/victims/1", headers=headers).json()["possible_duplicates"]
+    assert [(d["victim_id"], d["same_robot"], d["distance_m"]) for d in hints] == [(2, True, 1.2)]
+    kept = client.post(
+        "/api/v1/victims/1/keep-apart",
+        json={"other_victim_id": 2, "reason": "two people, side by side"},
+        headers=headers,
+    )
+    assert kept.status_code == 200, kept.text
+    assert kept.json()["possible_duplicates"] == []
+    (record,) = kept.json()["merges"]
+    assert (record["undone_by"], record["undo_reason"]) == ("medic-1", "two people, side by side")
+    assert client.get("/api/v1/victims/2", headers=headers).json()["possible_duplicates"] == []
+    assert client.get("/api/v1/victims", headers=headers).json()["total"] == 2  # nothing moved
+    again = client.post(
+        "/api/v1/victims/2/keep-apart", json={"other_victim_id": 1, "reason": "twice"}, headers=headers
+    )
+    assert again.status_code == 409 and "already kept apart" in again.json()["detail"]
+
+
+def test_keep_apart_refuses_a_bad_request_and_a_reader(client: TestClient) -> None:
+    seed(client)
+    url, headers = "/api/v1/victims/1/keep-apart", bearer(RESPONDER)
+    no_reason = client.post(url, json={"other_victim_id": 3}, headers=headers)
+    assert no_reason.status_code == 422 and no_reason.json()["detail"][0]["loc"] == ["body", "reason"]
+    unknown = client.post(url, json={"other_victim_id": 99, "reason": "two people"}, headers=headers)
+    assert unknown.status_code == 404
+    itself = client.post(url, json={"other_victim_id": 1, "reason": "two people"}, headers=headers)
+    assert itself.status_code == 409
+    reader = client.post(url, json={"other_victim_id": 3, "reason": "two people"}, headers=bearer(EMS))
+    assert reader.status_code == 403
+    assert client.get("/api/v1/victims/1", headers=headers).json()["merges"] == []

@@ -1,6 +1,8 @@
-"""Whether two sets of reports can be one person, by the ages the person gave."""
+"""Whether two sets of reports can be one person, by the ages the person gave and where they lie."""
 
-from artemis_hub.victim.identity import AGE_TOLERANCE_YEARS, stated_ages, why_two_people
+import pytest
+
+from artemis_hub.victim.identity import AGE_TOLERANCE_YEARS, could_be_one_place, stated_ages, why_two_people
 
 
 def test_ages_far_apart_are_two_people_and_close_ones_may_be_one() -> None:
@@ -22,3 +24,10 @@ def test_any_disagreeing_pair_is_enough() -> None:
 def test_stated_ages_skip_reports_without_one() -> None:
     reports = [{"age_years": 30}, {"age_years": None}, {}, None, {"age_years": 8.5}]
     assert stated_ages(reports) == [30.0, 8.5]
+
+
+def test_two_places_may_be_one_person_within_twice_the_robots_combined_uncertainty() -> None:
+    assert could_be_one_place(1.2, 1.6, floor_m=2.0) == pytest.approx(4.0)  # 2 * hypot(1.2, 1.6)
+    assert could_be_one_place(0.3, 0.4, floor_m=2.0) == 2.0  # never closer than the merge radius
+    assert could_be_one_place(None, 1.5, floor_m=2.0) == pytest.approx(3.0)  # no guess: taken as exact
+    assert could_be_one_place(None, None, floor_m=2.0) == 2.0

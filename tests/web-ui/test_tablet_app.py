@@ -518,3 +518,43 @@ def _overlap(a: dict[str, float] | None, b: dict[str, float] | None) -> bool:
         or a["y"] + a["height"] <= b["y"]
         or b["y"] + b["height"] <= a["y"]
     )
+
+
+def test_a_report_that_may_be_someone_already_listed_is_flagged_and_settled_from_the_detail(
+    site: Any, seeded: Seeded, new_page: Any, shoot: Any
+) -> None:
+    # r1 came back to ulla 1.5 m from its first report (the hub never merges one robot's two
+    # encounters); r2 put her 2.8 m off, within twice the two robots' stated uncertainty.
+    ulla = site.victim("r1", "ulla", 20, 14, ago_s=90, uncertainty_m=1.0)
+    again = site.victim("r1", "ulla-again", 21.5, 14, ago_s=60, uncertainty_m=1.0)
+    vera = site.victim("r2", "vera", 20, 16.8, ago_s=30, uncertainty_m=1.2)
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    page.click(f'.victim-row[data-victim-id="{ulla}"]')
+    detail = page.locator("#detail")
+    warning = detail.locator("[data-testid=dup-warning]")
+    assert f"#{again} (1.5 m away), #{vera} (2.8 m away)" in warning.inner_text()
+    shoot(page, "15-possibly-reported-twice-1280x800")
+    hint = detail.locator("[data-testid=possible-duplicate]", has_text=f"#{again} ")
+    assert (
+        "Not triaged · 1.5 m away" in hint.inner_text()
+        and "the same robot came back (r1)" in hint.inner_text()
+    )
+    hint.scroll_into_view_if_needed()
+    shoot(page, "16-possible-duplicates-1280x800")
+
+    detail.locator("#dup-reason").fill("two people, side by side")
+    hint.locator("text=Two people").click()
+    detail.locator(".message", has_text="kept apart as two people").wait_for()
+    assert [d["victim_id"] for d in site.victim_detail(ulla)["possible_duplicates"]] == [vera]
+    assert site.victim_detail(again)["possible_duplicates"] == []
+    assert f"#{again} kept apart from #{ulla} by medic-1" in detail.locator(".merge-undone").inner_text()
+
+    detail.locator("#dup-reason").fill("same person, same jacket")
+    detail.locator("[data-testid=possible-duplicate]", has_text=f"#{vera} ").locator(
+        "text=Same person"
+    ).click()
+    detail.locator(".message", has_text=f"#{vera} merged into #{ulla}").wait_for()
+    wait_until(lambda: vera not in list_ids(page), 5, "the merged report to leave the list")
+    assert site.victim_detail(vera)["merged_into_id"] == ulla
+    detail.locator("[data-testid=dup-warning]").wait_for(state="detached")

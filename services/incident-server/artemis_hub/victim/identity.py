@@ -6,6 +6,7 @@ person from the medics, a wrong split only shows one person twice (a responder m
 So answers that disagree keep reports apart, even where a misheard number could be the cause.
 """
 
+import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
@@ -27,3 +28,11 @@ def why_two_people(ages_here: Iterable[float], ages_there: Iterable[float]) -> s
             if abs(here - other) > AGE_TOLERANCE_YEARS:
                 return f"ages {here:g} and {other:g} were given"
     return None
+
+
+def could_be_one_place(sigma_here_m: float | None, sigma_there_m: float | None, floor_m: float) -> float:
+    """How far apart two reports may lie and still be one person: twice the 1-sigma of the difference
+    of their positions (each robot's own guess, taken as independent), never less than floor_m, the
+    merge radius. A position without a guess counts as exact, so only the floor covers it."""
+    spread = math.hypot(sigma_here_m or 0.0, sigma_there_m or 0.0)
+    return max(floor_m, 2.0 * spread)

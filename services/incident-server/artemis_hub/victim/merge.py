@@ -26,26 +26,23 @@ class MergeError(ValueError):
     pass
 
 
-def _kept_apart(session: Session, a: int, b: int) -> bool:
-    """A responder undid a merge of these two: never merge them automatically again."""
-    undone = session.scalar(
-        select(Merge.id).where(
+def kept_apart_from(session: Session, victim_id: int) -> set[int]:
+    """The victims a responder (or the hub, by the ages given) said are not this one: a merge of the
+    two undone, a report split off, or kept apart outright. Never merged or offered as one again."""
+    rows = session.execute(
+        select(Merge.survivor_id, Merge.absorbed_id).where(
             Merge.undone_at.is_not(None),
-            or_(
-                (Merge.survivor_id == a) & (Merge.absorbed_id == b),
-                (Merge.survivor_id == b) & (Merge.absorbed_id == a),
-            ),
+            or_(Merge.survivor_id == victim_id, Merge.absorbed_id == victim_id),
         )
     )
-    return undone is not None
+    return {b if a == victim_id else a for a, b in rows}
 
 
 def auto_merge(session: Session, victim: Victim, radius_m: float, window: timedelta) -> Victim:
     """Fold victim into the nearest earlier report of the same person by another robot, if any."""
+    apart = kept_apart_from(session, victim.id)
     for distance, other in nearby_candidates(session, victim, radius_m, window):
-        if _kept_apart(session, victim.id, other.id) or _why_two_people(
-            victim.observations, other.observations
-        ):
+        if other.id in apart or _why_two_people(victim.observations, other.observations):
             continue
         survivor, absorbed = sorted((victim, other), key=lambda v: (v.found_at, v.id))
         merge(
@@ -193,6 +190,42 @@ def split_observation(
     session.add(record)  # recorded as an undone merge, so the pair is never auto-merged again
     _after_change(session, victim, twin)
     return twin
+
+
+def keep_apart(session: Session, victim: Victim, other: Victim, *, actor: str, reason: str) -> Merge:
+    """Two reports a responder says are two people: recorded as a merge undone at once, as a split
+    is, so nothing moves and the two are never merged or offered as one person again."""
+    if victim.id == other.id:
+        raise MergeError("a victim cannot be kept apart from itself")
+    if other.merged_into_id is not None:
+        raise MergeError(f"victim {other.id} is merged into victim {other.merged_into_id}: undo that merge")
+    if other.id in kept_apart_from(session, victim.id):
+        raise MergeError(f"victims {victim.id} and {other.id} are already kept apart")
+    now = utc_now()
+    record = Merge(
+        incident_id=victim.incident_id,
+        survivor_id=victim.id,
+        absorbed_id=other.id,
+        observation_ids=[],
+        reason=f"kept apart by {actor}",
+        actor=actor,
+        at=now,
+        undone_at=now,
+        undone_by=actor,
+        undo_reason=reason,
+    )
+    session.add(record)
+    session.flush()
+    emit(
+        session,
+        victim.incident_id,
+        EventKind.MERGE,
+        {"survivor_id": victim.id, "absorbed_id": other.id, "reason": record.reason, "undone": True},
+    )
+    for changed in (victim, other):
+        changed.updated_at = now
+        emit_victim(session, changed)
+    return record
 
 
 def _forget_in_merges(

@@ -207,6 +207,17 @@ class VictimSummary(BaseModel):
     merged_into_id: int | None
 
 
+class PossibleDuplicate(BaseModel):
+    """Another report that may be this person, for a responder to merge or keep apart."""
+
+    victim_id: int
+    distance_m: float
+    within_m: float  # how far apart the two may lie and still be one person (the robots' own 2-sigma)
+    same_robot: bool  # a robot that reported this victim reported that one too: it came back
+    acuity: int | None
+    robots: list[str]
+
+
 class VictimDetail(VictimSummary):
     observations: list[ObservationRead]
     vitals: list[VitalsRead]
@@ -214,6 +225,8 @@ class VictimDetail(VictimSummary):
     detections: list[DetectionRead]
     assessments: list[AssessmentRead]
     merges: list[MergeRead]  # merges into or out of this victim, undone ones included
+    # Other reports that may be this person (victim/duplicates.py), nearest first; never merged by the hub.
+    possible_duplicates: list[PossibleDuplicate]
     state_changes: list[StateChangeRead]  # responders' marks, oldest first
     age_years: float | None
     pain_0_10: int | None
@@ -267,6 +280,11 @@ class Reopen(BaseModel):
 
 class MergeRequest(BaseModel):
     other_victim_id: int = Field(ge=1, le=2**31 - 1, description="the victim to fold into this one")
+    reason: Reason
+
+
+class KeepApartRequest(BaseModel):
+    other_victim_id: int = Field(ge=1, le=2**31 - 1, description="the report that is someone else")
     reason: Reason
 
 

@@ -21,6 +21,7 @@ from artemis_hub.victim.models import (
     Merge,
     MergeRead,
     ObservationRead,
+    PossibleDuplicate,
     StateChangeRead,
     StateChangeRecord,
     TranscriptRead,
@@ -165,7 +166,9 @@ def summarise(victim: Victim, snapshot_url: str | None) -> VictimSummary:
     )
 
 
-def detail(session: Session, victim: Victim) -> VictimDetail:
+def detail(
+    session: Session, victim: Victim, *, possible_duplicates: Sequence[PossibleDuplicate] = ()
+) -> VictimDetail:
     ids = _obs_ids(victim)
     report = latest_report_fields(victim)
     return VictimDetail(
@@ -180,6 +183,7 @@ def detail(session: Session, victim: Victim) -> VictimDetail:
             AssessmentRead(**_columns(a, AssessmentRead)) for a in assessment_history(session, victim.id)
         ],
         merges=[MergeRead(**_columns(m, MergeRead)) for m in _merges(session, victim.id)],
+        possible_duplicates=list(possible_duplicates),
         state_changes=[
             StateChangeRead(**_columns(c, StateChangeRead)) for c in state_changes(session, victim.id)
         ],

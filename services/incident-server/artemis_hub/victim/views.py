@@ -14,9 +14,11 @@ from artemis_hub.event.service import lock_event_order
 from artemis_hub.fhir.service import bundle, victim_resources
 from artemis_hub.observation.models import DetectionRecord
 from artemis_hub.victim import merge as merges
+from artemis_hub.victim.duplicates import possible_duplicates
 from artemis_hub.victim.models import (
     AcuityConfirm,
     AcuityOverride,
+    KeepApartRequest,
     Merge,
     MergeRequest,
     Page,
@@ -64,7 +66,13 @@ def read_victims(
 
 @router.get("/victims/{victim_id}", response_model=VictimDetail)
 def read_victim(victim_id: RowId, session: SessionDep, settings: SettingsDep, _who: Reader) -> VictimDetail:
-    return detail(session, _victim(session, victim_id, settings.incident_id))
+    return _detail(session, _victim(session, victim_id, settings.incident_id), settings)
+
+
+def _detail(session: Session, victim: Victim, settings: HubSettings) -> VictimDetail:
+    """The victim as a tablet shows it, with the other reports that may be this person."""
+    duplicates = possible_duplicates(session, victim, floor_m=settings.merge_radius_m)
+    return detail(session, victim, possible_duplicates=duplicates)
 
 
 @router.get("/victims/{victim_id}/fhir")
@@ -96,7 +104,13 @@ def _act(
     victim_id: RowId,
     who: Principal,
     action: str,
-    body: AcuityConfirm | AcuityOverride | StateChange | Reopen | MergeRequest | SplitRequest,
+    body: AcuityConfirm
+    | AcuityOverride
+    | StateChange
+    | Reopen
+    | MergeRequest
+    | KeepApartRequest
+    | SplitRequest,
 ) -> VictimDetail:
     try:
         with transaction(factory) as session:
@@ -107,7 +121,7 @@ def _act(
     except (ValueError, merges.MergeError) as exc:
         raise HTTPException(409, str(exc)) from exc
     with factory() as session:
-        return detail(session, _victim(session, victim_id, settings.incident_id))
+        return _detail(session, _victim(session, victim_id, settings.incident_id), settings)
 
 
 def _apply_action(session: Session, victim: Victim, who: Principal, action: str, body: object) -> None:
@@ -129,6 +143,9 @@ def _apply_action(session: Session, victim: Victim, who: Principal, action: str,
         case "merge", MergeRequest(other_victim_id=other_id, reason=reason):
             other = _victim(session, other_id, victim.incident_id)
             merges.merge(session, victim, other, reason=reason, actor=who.name)
+        case "keep-apart", KeepApartRequest(other_victim_id=other_id, reason=reason):
+            other = _victim(session, other_id, victim.incident_id)
+            merges.keep_apart(session, victim, other, actor=who.name, reason=reason)
         case "split", SplitRequest(merge_id=merge_id, observation_id=observation_id, reason=reason):
             _split(session, victim, who, (merge_id, observation_id), reason)
 
@@ -188,6 +205,14 @@ def merge_victims(
     victim_id: RowId, body: MergeRequest, factory: FactoryDep, settings: SettingsDep, who: Actor
 ) -> VictimDetail:
     return _act(factory, settings, victim_id, who, "merge", body)
+
+
+@router.post("/victims/{victim_id}/keep-apart", response_model=VictimDetail)
+def keep_victims_apart(
+    victim_id: RowId, body: KeepApartRequest, factory: FactoryDep, settings: SettingsDep, who: Actor
+) -> VictimDetail:
+    """Two reports are two people (a responder saw both): never merged, nor offered as one, again."""
+    return _act(factory, settings, victim_id, who, "keep-apart", body)
 
 
 @router.post("/victims/{victim_id}/split", response_model=VictimDetail)

@@ -44,9 +44,21 @@ export class VictimDetail {
     this.stateNote = "";
     this.message = null; // {text, error}
     this.loadSerial = 0;
+    this.othersTimer = null;
     store.subscribe((change) => {
-      if (this.victimId !== null && change.victimIds?.includes(this.victimId)) this.reload();
+      if (this.victimId === null || !change.victimIds) return;
+      if (change.victimIds.includes(this.victimId)) this.reload();
+      else this.reloadSoon(); // another report may now be this person, or no longer: the hub says
     });
+  }
+
+  // Other victims change all the time on a busy site: their news is fetched at most every 3 s.
+  reloadSoon() {
+    if (this.othersTimer !== null) return;
+    this.othersTimer = setTimeout(() => {
+      this.othersTimer = null;
+      if (this.victimId !== null) this.reload();
+    }, 3000);
   }
 
   async open(victimId) {
@@ -124,6 +136,38 @@ export class VictimDetail {
     await this.reload();
   }
 
+  duplicateHint(d, v, needReason) {
+    const other = this.store.victims.get(d.victim_id);
+    const tag = other ? tagOf(other) : null;
+    const acuity = other ? other.acuity : d.acuity;
+    const level = acuity === null || acuity === undefined ? (tag?.label ?? "Not triaged") : `ESI ${acuity}${tag ? ` ${tag.label}` : ""}`;
+    const how = d.same_robot ? `the same robot came back (${d.robots.join(", ")})` : `reported by ${d.robots.join(", ")}`;
+    const button = (label, path, done) =>
+      h(
+        "button",
+        {
+          type: "button",
+          class: "btn",
+          onclick: () => {
+            const text = needReason();
+            if (text) this.act(path, { other_victim_id: d.victim_id, reason: text }, done);
+          },
+        },
+        label,
+      );
+    return h(
+      "div",
+      { class: "observation possible-duplicate", "data-testid": "possible-duplicate" },
+      h("span", {}, `#${d.victim_id} · ${level} · ${d.distance_m.toFixed(1)} m away (one person may be up to ${d.within_m.toFixed(1)} m apart) · ${how}`),
+      h(
+        "span",
+        { class: "actions" },
+        button("Same person: merge", "merge", `Victim #${d.victim_id} merged into #${v.id}.`),
+        button("Two people", "keep-apart", `#${d.victim_id} and #${v.id} kept apart as two people.`),
+      ),
+    );
+  }
+
   // ---- rendering ----------------------------------------------------------------------------
 
   render() {
@@ -180,6 +224,7 @@ export class VictimDetail {
         h("p", {}, place(v)),
         h("p", {}, `Found ${clockTime(v.found_at)} · by ${v.robots.join(", ") || "—"}`),
         v.x_m !== null ? h("button", { type: "button", class: "btn", onclick: () => this.onShowOnMap(v) }, "Show on map") : null,
+        duplicateWarning(v),
       ),
     );
   }
@@ -465,12 +510,15 @@ export class VictimDetail {
             (m.undo_reason ? `: ${m.undo_reason}` : ""),
         ),
       );
+    const hints = (v.possible_duplicates ?? []).map((d) => this.duplicateHint(d, v, needReason));
     return h(
       "section",
-      {},
+      { id: "reported-twice" },
       h("h3", {}, "Reported twice?"),
       h("label", { for: "dup-reason" }, "Reason"),
       reason,
+      hints.length ? h("h4", {}, "May be the same person") : null,
+      hints,
       h("div", { class: "merge-row" }, select, merge),
       h("h4", {}, "Reports of this victim"),
       splits,
@@ -480,6 +528,14 @@ export class VictimDetail {
       separated,
     );
   }
+}
+
+// Said at the top, since a person shown twice sends a second medic to someone already cared for.
+function duplicateWarning(v) {
+  const hints = v.possible_duplicates ?? [];
+  if (!hints.length) return null;
+  const which = hints.map((d) => `#${d.victim_id} (${d.distance_m.toFixed(1)} m away)`).join(", ");
+  return h("p", { class: "dup-warning", "data-testid": "dup-warning" }, `May be reported twice: ${which}. See “Reported twice?” below.`);
 }
 
 function assessmentItem(a) {

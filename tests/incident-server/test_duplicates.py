@@ -1,0 +1,115 @@
+"""Reports that may be one person are offered to a responder, never merged by the hub (both databases)."""
+
+import pytest
+from helpers.hub import detection, report
+from sqlalchemy import select
+from sqlalchemy.orm import Session, sessionmaker
+
+from artemis_hub.database.core import transaction
+from artemis_hub.ingest.service import store_batch
+from artemis_hub.victim.duplicates import SHOWN_AT_MOST, possible_duplicates
+from artemis_hub.victim.merge import MergeError, keep_apart
+from artemis_hub.victim.models import PossibleDuplicate, Victim, VictimState
+from artemis_hub.victim.service import log_state_change
+from artemis_shared.messages import RobotMessage
+
+MERGE_RADIUS_M = 2.0
+
+
+def _store(factory: sessionmaker[Session], *messages: RobotMessage) -> None:
+    with transaction(factory) as session:
+        store_batch(session, "inc", list(messages))
+
+
+def _offered(factory: sessionmaker[Session]) -> dict[int, list[PossibleDuplicate]]:
+    """Each live victim's possible duplicates."""
+    with factory() as session:
+        live = session.scalars(select(Victim).where(Victim.merged_into_id.is_(None)).order_by(Victim.id))
+        return {v.id: possible_duplicates(session, v, MERGE_RADIUS_M) for v in live}
+
+
+def _ids(offered: dict[int, list[PossibleDuplicate]]) -> dict[int, list[int]]:
+    return {victim: [d.victim_id for d in hints] for victim, hints in offered.items()}
+
+
+def test_two_robots_that_drifted_apart_are_offered_as_one_person_both_ways(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _store(session_factory, report("r1", "a", 1, 10.0, 10.0, location_uncertainty_m=1.2, age_years=29))
+    _store(session_factory, report("r2", "b", 1, 13.0, 10.0, location_uncertainty_m=1.6, age_years=29))
+    offered = _offered(session_factory)
+    assert _ids(offered) == {1: [2], 2: [1]}  # 3 m apart: over the merge radius, so still two victims
+    (hint,) = offered[1]
+    assert (hint.distance_m, hint.within_m, hint.same_robot, hint.robots) == (3.0, 4.0, False, ["r2"])
+
+
+def test_reports_farther_apart_than_the_robots_uncertainty_allows_are_not_offered(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _store(session_factory, report("r1", "a", 1, 10.0, 10.0, location_uncertainty_m=0.3))
+    _store(session_factory, report("r2", "b", 1, 12.5, 10.0, location_uncertainty_m=0.4))
+    _store(session_factory, detection("r3", "c", 1, 20.0, 10.0), detection("r3", "d", 2, 22.1, 10.0))
+    assert _ids(_offered(session_factory)) == {1: [], 2: [], 3: [], 4: []}
+
+
+def test_a_robot_that_came_back_to_someone_is_offered_as_the_same_person(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _store(session_factory, report("r3", "a", 1, 10.0, 10.0), report("r3", "b", 2, 11.53, 10.0))
+    offered = _offered(session_factory)
+    assert _ids(offered) == {1: [2], 2: [1]}  # the hub never merges one robot's own encounters
+    assert offered[1][0].same_robot
+
+
+def test_ages_that_disagree_are_two_people_and_not_offered(session_factory: sessionmaker[Session]) -> None:
+    _store(session_factory, report("r1", "a", 1, 10.0, 10.0, age_years=46))
+    _store(session_factory, report("r1", "b", 2, 11.5, 10.0, age_years=58))
+    assert _ids(_offered(session_factory)) == {1: [], 2: []}
+
+
+def test_kept_apart_by_a_responder_is_never_offered_again(session_factory: sessionmaker[Session]) -> None:
+    _store(session_factory, report("r1", "a", 1, 10.0, 10.0), report("r1", "b", 2, 11.0, 10.0))
+    with transaction(session_factory) as session:
+        first, second = session.scalars(select(Victim).order_by(Victim.id)).all()
+        record = keep_apart(session, first, second, actor="medic-1", reason="two people side by side")
+        assert (record.undone_by, record.undo_reason, record.observation_ids) == (
+            "medic-1",
+            "two people side by side",
+            [],
+        )
+    assert _ids(_offered(session_factory)) == {1: [], 2: []}
+    _store(session_factory, report("r2", "c", 1, 10.2, 10.0))  # a third report, merged into the first
+    assert _ids(_offered(session_factory)) == {1: [], 2: []}  # which is still someone else than the second
+    with transaction(session_factory) as session, pytest.raises(MergeError, match="already kept apart"):
+        first, second = session.scalars(select(Victim).order_by(Victim.id)).all()[:2]
+        keep_apart(session, second, first, actor="medic-2", reason="again")
+
+
+def test_a_victim_cannot_be_kept_apart_from_itself_or_from_a_report_merged_away(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _store(session_factory, detection("r1", "a", 1, 10.0, 10.0), detection("r2", "b", 1, 10.5, 10.0))
+    with transaction(session_factory) as session:
+        survivor, absorbed = session.scalars(select(Victim).order_by(Victim.id)).all()
+        assert absorbed.merged_into_id == survivor.id
+        with pytest.raises(MergeError, match="itself"):
+            keep_apart(session, survivor, survivor, actor="medic-1", reason="no")
+        with pytest.raises(MergeError, match="undo that merge"):
+            keep_apart(session, survivor, absorbed, actor="medic-1", reason="no")
+
+
+def test_someone_taken_away_or_never_there_is_no_duplicate(session_factory: sessionmaker[Session]) -> None:
+    _store(session_factory, *(report("r1", f"n{i}", i + 1, 10.0 + i, 10.0) for i in range(3)))
+    with transaction(session_factory) as session:
+        transported, not_found = session.scalars(select(Victim).where(Victim.id.in_([1, 3]))).all()
+        log_state_change(session, transported, VictimState.TRANSPORTED, actor="medic-1", note=None)
+        log_state_change(session, not_found, VictimState.NOT_FOUND, actor="medic-1", note=None)
+    assert _ids(_offered(session_factory)) == {1: [], 2: [], 3: []}
+
+
+def test_only_the_nearest_few_are_offered_nearest_first(session_factory: sessionmaker[Session]) -> None:
+    offsets = [1.9, 0.4, 1.0, 1.5, 0.7]
+    _store(session_factory, report("r1", "a", 1, 10.0, 10.0))
+    _store(session_factory, *(report("r1", f"n{i}", 2 + i, 10.0, 10.0 + d) for i, d in enumerate(offsets)))
+    first = _offered(session_factory)[1]
+    assert [d.distance_m for d in first] == sorted(offsets)[:SHOWN_AT_MOST]
