@@ -4,7 +4,9 @@ Reports are matched to the scene's ground truth by distance, nearest pairs first
 and each report used at most once, within ``max_match_m``. Then, per matched victim: time to find,
 location error (and whether it lies within the uncertainty the robots stated, and within twice it),
 vitals within tolerance (heart rate ±5 bpm, respiratory rate ±3/min), acuity exact / under- /
-over-triage against the record's true label, and whether the complaint category matches.
+over-triage against the record's true label, and whether the complaint category matches. And the
+hub's "may be reported twice" hints: how many false reports they point at, and how many pairs of two
+real people they offer as one.
 """
 
 import math
@@ -35,6 +37,7 @@ class ReportedVictim:
     resp_rate_per_min: float | None
     complaint_category: str | None
     location_uncertainty_m: float | None = None  # the robots' own guess, as the hub combines it
+    possible_duplicates: tuple[int, ...] = ()  # the hub's offer: other reports that may be this one
 
 
 class VictimScore(BaseModel):
@@ -67,6 +70,10 @@ class RunScore(BaseModel):
     under_triage: str
     over_triage: str
     complaints_recognised: str
+    # False reports the hub offers to a responder as possibly someone already listed (either way round).
+    false_reports_offered_as_duplicates: str
+    # Pairs of reports of two different real people the hub offers as possibly one (a needless question).
+    two_people_offered_as_one: int
     per_victim: list[VictimScore]
 
 
@@ -171,8 +178,25 @@ def score_run(
         under_triage=_share(under),
         over_triage=_share(over),
         complaints_recognised=_share([s.complaint_ok for s in found]),
+        false_reports_offered_as_duplicates=_share(_false_reports_offered(reports, matched)),
+        two_people_offered_as_one=_two_people_offered(reports, matched),
         per_victim=scores,
     )
+
+
+def _offered_pairs(reports: list[ReportedVictim]) -> set[frozenset[int]]:
+    return {frozenset((r.victim_id, other)) for r in reports for other in r.possible_duplicates}
+
+
+def _false_reports_offered(reports: list[ReportedVictim], matched: dict[str, int]) -> list[bool | None]:
+    true_ones = set(matched.values())
+    offered = {i for pair in _offered_pairs(reports) for i in pair}
+    return [r.victim_id in offered for r in reports if r.victim_id not in true_ones]
+
+
+def _two_people_offered(reports: list[ReportedVictim], matched: dict[str, int]) -> int:
+    true_ones = set(matched.values())
+    return sum(pair <= true_ones for pair in _offered_pairs(reports))
 
 
 def _inside(score: VictimScore, times: float) -> bool | None:
@@ -196,6 +220,7 @@ def reported_from_hub(detail: dict[str, Any]) -> ReportedVictim:
         resp_rate_per_min=latest.get("resp_rate_per_min"),
         complaint_category=detail.get("complaint_category"),
         location_uncertainty_m=detail.get("location_uncertainty_m"),
+        possible_duplicates=tuple(d["victim_id"] for d in detail.get("possible_duplicates", [])),
     )
 
 
@@ -217,6 +242,8 @@ def markdown(run: RunScore, title: str) -> str:
         "under_triage",
         "over_triage",
         "complaints_recognised",
+        "false_reports_offered_as_duplicates",
+        "two_people_offered_as_one",
     ):
         lines.append(f"| {name.replace('_', ' ')} | {getattr(run, name)} |")
     lines += [

@@ -27,6 +27,7 @@ def _report(
     rr: float | None = None,
     category: str | None = None,
     uncertainty: float | None = None,
+    duplicates: tuple[int, ...] = (),
 ) -> ReportedVictim:
     return ReportedVictim(
         victim_id=ident,
@@ -38,6 +39,7 @@ def _report(
         resp_rate_per_min=rr,
         complaint_category=category,
         location_uncertainty_m=uncertainty,
+        possible_duplicates=duplicates,
     )
 
 
@@ -79,3 +81,29 @@ def test_a_run_is_scored_with_darpa_tolerances_and_triage_direction() -> None:
     assert (run.heart_rate_within_5, run.resp_rate_within_3) == ("1/2 (50%)", "0/1 (0%)")
     assert (run.acuity_exact, run.under_triage, run.over_triage) == ("0/2 (0%)", "1/2 (50%)", "1/2 (50%)")
     assert run.complaints_recognised == "1/2 (50%)"
+
+
+def test_the_hubs_duplicate_hints_are_scored_against_who_is_really_there() -> None:
+    scene = Scene(
+        name="t",
+        seed=0,
+        width_m=30,
+        height_m=30,
+        rubble=[],
+        victims=[
+            _victim("a", 1, 1, acuity=3),
+            _victim("b", 2.5, 1, acuity=3),
+            _victim("c", 20, 20, acuity=3),
+        ],
+    )
+    reports = [
+        _report(1, 1, 1, 10, None, duplicates=(2, 3)),
+        _report(2, 2.5, 1, 20, None, duplicates=(1,)),  # b: a real second person, offered as a
+        _report(3, 2.0, 3.0, 30, None, duplicates=(1,)),  # a again, 2.2 m off: offered
+        _report(4, 21, 21, 40, None),  # c again, not offered
+        _report(5, 20, 20, 50, None),
+    ]
+    run = score_run(scene, reports, T0)
+    assert (run.found, run.false_reports) == (3, 2)
+    assert run.false_reports_offered_as_duplicates == "1/2 (50%)"
+    assert run.two_people_offered_as_one == 1  # the pair (1, 2), counted once for both directions
