@@ -13,7 +13,7 @@ from artemis_hub.victim.models import PossibleDuplicate, Victim, VictimState
 from artemis_hub.victim.service import log_state_change
 from artemis_shared.messages import RobotMessage
 
-MERGE_RADIUS_M = 2.0
+HINT_RADIUS_M = 3.0  # HubSettings.duplicate_hint_radius_m
 
 
 def _store(factory: sessionmaker[Session], *messages: RobotMessage) -> None:
@@ -25,7 +25,7 @@ def _offered(factory: sessionmaker[Session]) -> dict[int, list[PossibleDuplicate
     """Each live victim's possible duplicates."""
     with factory() as session:
         live = session.scalars(select(Victim).where(Victim.merged_into_id.is_(None)).order_by(Victim.id))
-        return {v.id: possible_duplicates(session, v, MERGE_RADIUS_M) for v in live}
+        return {v.id: possible_duplicates(session, v, HINT_RADIUS_M) for v in live}
 
 
 def _ids(offered: dict[int, list[PossibleDuplicate]]) -> dict[int, list[int]]:
@@ -36,19 +36,28 @@ def test_two_robots_that_drifted_apart_are_offered_as_one_person_both_ways(
     session_factory: sessionmaker[Session],
 ) -> None:
     _store(session_factory, report("r1", "a", 1, 10.0, 10.0, location_uncertainty_m=1.2, age_years=29))
-    _store(session_factory, report("r2", "b", 1, 13.0, 10.0, location_uncertainty_m=1.6, age_years=29))
+    _store(session_factory, report("r2", "b", 1, 13.5, 10.0, location_uncertainty_m=1.6, age_years=29))
     offered = _offered(session_factory)
-    assert _ids(offered) == {1: [2], 2: [1]}  # 3 m apart: over the merge radius, so still two victims
+    assert _ids(offered) == {1: [2], 2: [1]}  # 3.5 m apart: over the merge radius, so still two victims
     (hint,) = offered[1]
-    assert (hint.distance_m, hint.within_m, hint.same_robot, hint.robots) == (3.0, 4.0, False, ["r2"])
+    assert (hint.distance_m, hint.within_m, hint.same_robot, hint.robots) == (3.5, 4.0, False, ["r2"])
+
+
+def test_two_robots_just_over_the_merge_radius_are_offered_whatever_their_stated_uncertainty(
+    session_factory: sessionmaker[Session],
+) -> None:
+    # The bench's v9: two robots, 2.1 m apart, both told age 29, each sure of itself to 0.5 m.
+    _store(session_factory, report("r1", "a", 1, 10.0, 10.0, location_uncertainty_m=0.5, age_years=29))
+    _store(session_factory, report("r2", "b", 1, 12.1, 10.0, location_uncertainty_m=0.5, age_years=29))
+    assert _ids(_offered(session_factory)) == {1: [2], 2: [1]}
 
 
 def test_reports_farther_apart_than_the_robots_uncertainty_allows_are_not_offered(
     session_factory: sessionmaker[Session],
 ) -> None:
     _store(session_factory, report("r1", "a", 1, 10.0, 10.0, location_uncertainty_m=0.3))
-    _store(session_factory, report("r2", "b", 1, 12.5, 10.0, location_uncertainty_m=0.4))
-    _store(session_factory, detection("r3", "c", 1, 20.0, 10.0), detection("r3", "d", 2, 22.1, 10.0))
+    _store(session_factory, report("r2", "b", 1, 13.5, 10.0, location_uncertainty_m=0.4))
+    _store(session_factory, detection("r3", "c", 1, 20.0, 10.0), detection("r3", "d", 2, 23.1, 10.0))
     assert _ids(_offered(session_factory)) == {1: [], 2: [], 3: [], 4: []}
 
 
@@ -59,6 +68,17 @@ def test_a_robot_that_came_back_to_someone_is_offered_as_the_same_person(
     offered = _offered(session_factory)
     assert _ids(offered) == {1: [2], 2: [1]}  # the hub never merges one robot's own encounters
     assert offered[1][0].same_robot
+
+
+def test_one_robots_uncertainty_shared_by_both_its_reports_does_not_widen_the_offer(
+    session_factory: sessionmaker[Session],
+) -> None:
+    # A bench run: robot-2 reported a 45-year-old, then 3 minutes on a child (no age) 3.6 m away.
+    first = report("r2", "a", 1, 29.17, 13.18, location_uncertainty_m=1.61, age_years=45)
+    _store(session_factory, first, report("r2", "b", 2, 28.91, 16.79, location_uncertainty_m=2.22))
+    assert _ids(_offered(session_factory)) == {1: [], 2: []}
+    _store(session_factory, report("r1", "c", 1, 29.0, 20.4, location_uncertainty_m=2.22))
+    assert _ids(_offered(session_factory))[3] == [2]  # another robot's 2.22 m: independent, so 6.3 m
 
 
 def test_ages_that_disagree_are_two_people_and_not_offered(session_factory: sessionmaker[Session]) -> None:
@@ -108,7 +128,7 @@ def test_someone_taken_away_or_never_there_is_no_duplicate(session_factory: sess
 
 
 def test_only_the_nearest_few_are_offered_nearest_first(session_factory: sessionmaker[Session]) -> None:
-    offsets = [1.9, 0.4, 1.0, 1.5, 0.7]
+    offsets = [2.9, 0.4, 1.0, 1.5, 0.7]
     _store(session_factory, report("r1", "a", 1, 10.0, 10.0))
     _store(session_factory, *(report("r1", f"n{i}", 2 + i, 10.0, 10.0 + d) for i, d in enumerate(offsets)))
     first = _offered(session_factory)[1]

@@ -31,3 +31,10 @@ def test_two_places_may_be_one_person_within_twice_the_robots_combined_uncertain
     assert could_be_one_place(0.3, 0.4, floor_m=2.0) == 2.0  # never closer than the merge radius
     assert could_be_one_place(None, 1.5, floor_m=2.0) == pytest.approx(3.0)  # no guess: taken as exact
     assert could_be_one_place(None, None, floor_m=2.0) == 2.0
+
+
+def test_one_robots_two_reports_are_set_apart_only_by_what_it_drifted_in_between() -> None:
+    # robot-2 in a bench run: a 45-year-old at 1.61 m stated, then a 2-year-old 3 minutes on at 2.22 m.
+    assert could_be_one_place(1.61, 2.22, floor_m=3.0) == pytest.approx(5.48, abs=0.01)  # two robots
+    assert could_be_one_place(1.61, 2.22, floor_m=3.0, one_reckoning=True) == pytest.approx(3.06, abs=0.01)
+    assert could_be_one_place(1.0, 3.0, floor_m=3.0, one_reckoning=True) == pytest.approx(5.66, abs=0.01)

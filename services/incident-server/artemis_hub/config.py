@@ -50,6 +50,11 @@ class HubSettings(BaseSettings):
     merge_window_s: float = Field(
         default=900.0, ge=0, description="…if reported within this time of each other"
     )
+    # A hint costs a responder a glance, a wrong merge hides a person: the hints reach further than
+    # the automatic merge (the bench's two false reports lay 1.53 m and 2.1 m from the first ones).
+    duplicate_hint_radius_m: float = Field(
+        default=3.0, ge=0, description="reports this close are offered to a responder as maybe one person"
+    )
     stream_poll_s: float = Field(default=0.5, gt=0, description="websocket poll for other hubs' events")
     zenoh: HubZenohSettings = Field(default_factory=HubZenohSettings)
     _zenoh_given = field_validator("zenoh", mode="before")(given_fields)

@@ -53,11 +53,13 @@ def _others(session: Session, victim: Victim) -> list[Victim]:
 
 def _compare(victim: Victim, other: Victim, floor_m: float) -> PossibleDuplicate | None:
     distance = math.dist((victim.x_m or 0.0, victim.y_m or 0.0), (other.x_m or 0.0, other.y_m or 0.0))
-    within = could_be_one_place(location_uncertainty_m(victim), location_uncertainty_m(other), floor_m)
-    if distance > within or _ages_disagree(victim, other):
-        return None
     ours = {o.robot_id for o in victim.observations}
     theirs = sorted({o.robot_id for o in other.observations})
+    sigmas = location_uncertainty_m(victim), location_uncertainty_m(other)
+    one_robot = len(ours) == 1 and ours == set(theirs)  # one reckoning: its errors are shared
+    within = could_be_one_place(*sigmas, floor_m, one_reckoning=one_robot)
+    if distance > within or _ages_disagree(victim, other):
+        return None
     return PossibleDuplicate(
         victim_id=other.id,
         distance_m=round(distance, 2),

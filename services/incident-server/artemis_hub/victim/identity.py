@@ -30,9 +30,14 @@ def why_two_people(ages_here: Iterable[float], ages_there: Iterable[float]) -> s
     return None
 
 
-def could_be_one_place(sigma_here_m: float | None, sigma_there_m: float | None, floor_m: float) -> float:
+def could_be_one_place(
+    sigma_here_m: float | None, sigma_there_m: float | None, floor_m: float, *, one_reckoning: bool = False
+) -> float:
     """How far apart two reports may lie and still be one person: twice the 1-sigma of the difference
-    of their positions (each robot's own guess, taken as independent), never less than floor_m, the
-    merge radius. A position without a guess counts as exact, so only the floor covers it."""
-    spread = math.hypot(sigma_here_m or 0.0, sigma_there_m or 0.0)
+    of their positions, never less than floor_m. Two robots' errors are independent. One robot's
+    (one_reckoning) are not: its pose error only grows, so its later report carries the earlier one's
+    error plus what it drifted since, and only that drift sets the two apart. A position without a
+    guess counts as exact, so only the floor covers it."""
+    here, there = sigma_here_m or 0.0, sigma_there_m or 0.0
+    spread = math.sqrt(abs(here**2 - there**2)) if one_reckoning else math.hypot(here, there)
     return max(floor_m, 2.0 * spread)

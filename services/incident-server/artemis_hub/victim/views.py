@@ -71,7 +71,7 @@ def read_victim(victim_id: RowId, session: SessionDep, settings: SettingsDep, _w
 
 def _detail(session: Session, victim: Victim, settings: HubSettings) -> VictimDetail:
     """The victim as a tablet shows it, with the other reports that may be this person."""
-    duplicates = possible_duplicates(session, victim, floor_m=settings.merge_radius_m)
+    duplicates = possible_duplicates(session, victim, floor_m=settings.duplicate_hint_radius_m)
     return detail(session, victim, possible_duplicates=duplicates)
 
 
