@@ -542,3 +542,15 @@ def test_keep_apart_refuses_a_bad_request_and_a_reader(client: TestClient) -> No
     reader = client.post(url, json={"other_victim_id": 3, "reason": "two people"}, headers=bearer(EMS))
     assert reader.status_code == 403
     assert client.get("/api/v1/victims/1", headers=headers).json()["merges"] == []
+
+
+def test_the_incidents_possible_duplicates_are_listed_for_readers_only(client: TestClient) -> None:
+    seed(client)
+    ingest(client, report("r1", "d", 7, 16.5, 2.0))  # 1.5 m from victim 3, the same robot
+    url = "/api/v1/incidents/inc/possible-duplicates"
+    pairs = client.get(url, headers=bearer(EMS)).json()
+    assert pairs == [{"victim_ids": [3, 4], "distance_m": 1.5, "within_m": 3.0, "same_robot": True}]
+    assert client.get(url, headers=bearer(ROBOT)).status_code == 403
+    assert (
+        client.get("/api/v1/incidents/elsewhere/possible-duplicates", headers=bearer(EMS)).status_code == 404
+    )

@@ -7,7 +7,7 @@ from sqlalchemy.orm import Session, sessionmaker
 
 from artemis_hub.database.core import transaction
 from artemis_hub.ingest.service import store_batch
-from artemis_hub.victim.duplicates import SHOWN_AT_MOST, possible_duplicates
+from artemis_hub.victim.duplicates import SHOWN_AT_MOST, possible_duplicates, possible_pairs
 from artemis_hub.victim.merge import MergeError, keep_apart
 from artemis_hub.victim.models import PossibleDuplicate, Victim, VictimState
 from artemis_hub.victim.service import log_state_change
@@ -133,3 +133,26 @@ def test_only_the_nearest_few_are_offered_nearest_first(session_factory: session
     _store(session_factory, *(report("r1", f"n{i}", 2 + i, 10.0, 10.0 + d) for i, d in enumerate(offsets)))
     first = _offered(session_factory)[1]
     assert [d.distance_m for d in first] == sorted(offsets)[:SHOWN_AT_MOST]
+
+
+def _pairs(factory: sessionmaker[Session]) -> list[tuple[int, int]]:
+    with factory() as session:
+        return [p.victim_ids for p in possible_pairs(session, "inc", HINT_RADIUS_M)]
+
+
+def test_the_incidents_pairs_are_the_victims_own_hints_once_each(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _store(session_factory, report("r1", "a", 1, 10.0, 10.0), report("r1", "b", 2, 11.0, 10.0))  # 1, 2
+    _store(session_factory, report("r2", "c", 1, 13.5, 10.0, age_years=30))  # 3: 2.5 m from 2
+    _store(session_factory, report("r3", "d", 1, 11.0, 12.6, age_years=70))  # 4: 2.6 m from 2, 3.5 from 3
+    _store(session_factory, report("r3", "e", 2, 40.0, 40.0))  # 5: alone
+    hints = _ids(_offered(session_factory))
+    assert hints == {1: [2, 4], 2: [1, 3, 4], 3: [2], 4: [2, 1], 5: []}
+    from_hints = {tuple(sorted((v, o))) for v, others in hints.items() for o in others}
+    assert _pairs(session_factory) == [(1, 2), (2, 3), (2, 4), (1, 4)]
+    assert set(_pairs(session_factory)) == from_hints
+    with transaction(session_factory) as session:
+        two, three = session.scalars(select(Victim).where(Victim.id.in_([2, 3])).order_by(Victim.id)).all()
+        keep_apart(session, three, two, actor="medic-1", reason="two people")
+    assert _pairs(session_factory) == [(1, 2), (2, 4), (1, 4)]

@@ -530,6 +530,8 @@ def test_a_report_that_may_be_someone_already_listed_is_flagged_and_settled_from
     vera = site.victim("r2", "vera", 20, 16.8, ago_s=30, uncertainty_m=1.2)
     page = new_page(*LANDSCAPE)
     open_app(page, site)
+    flag = page.locator(f'.victim-row[data-victim-id="{ulla}"] [data-testid=row-dup]')
+    assert flag.inner_text() == f"May be reported twice: #{again}, #{vera}"
     page.click(f'.victim-row[data-victim-id="{ulla}"]')
     detail = page.locator("#detail")
     warning = detail.locator("[data-testid=dup-warning]")
@@ -558,3 +560,5 @@ def test_a_report_that_may_be_someone_already_listed_is_flagged_and_settled_from
     wait_until(lambda: vera not in list_ids(page), 5, "the merged report to leave the list")
     assert site.victim_detail(vera)["merged_into_id"] == ulla
     detail.locator("[data-testid=dup-warning]").wait_for(state="detached")
+    flag.wait_for(state="detached", timeout=8000)  # the list asks the hub again within 3 s of a change
+    assert page.locator(f'.victim-row[data-victim-id="{again}"] [data-testid=row-dup]').count() == 0

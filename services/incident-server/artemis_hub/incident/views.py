@@ -14,7 +14,8 @@ from artemis_hub.fhir.service import bundle, victim_resources
 from artemis_hub.incident.models import Incident, IncidentRead, SiteMap
 from artemis_hub.incident.service import set_site
 from artemis_hub.route.models import RouteRead, plan_for
-from artemis_hub.victim.models import RESPONDER_STATES, VictimState
+from artemis_hub.victim.duplicates import possible_pairs
+from artemis_hub.victim.models import RESPONDER_STATES, DuplicatePair, VictimState
 from artemis_hub.victim.service import detail, list_victims
 from artemis_shared.timeutil import utc_now
 
@@ -78,6 +79,16 @@ def read_route(
     victims, _total = list_victims(session, incident_id, states=None, limit=10_000, offset=0)
     waiting = [v for v in victims if v.state not in RESPONDER_STATES and v.x_m is not None]
     return plan_for(_parse_point(start), waiting)
+
+
+@router.get("/{incident_id}/possible-duplicates", response_model=list[DuplicatePair])
+def read_possible_duplicates(
+    incident_id: str, session: SessionDep, settings: SettingsDep, _who: Reader
+) -> list[DuplicatePair]:
+    """Pairs of live victims that may be one person reported twice, nearest first: each one's
+    detail says the same (possible_duplicates); a responder merges them or keeps them apart."""
+    _incident(session, incident_id)
+    return possible_pairs(session, incident_id, floor_m=settings.duplicate_hint_radius_m)
 
 
 @router.get("/{incident_id}/fhir")

@@ -7,19 +7,53 @@ way the list shows one person twice and the casualty count is one too high, so t
 gets there is asked: the same person (merge) or two people (kept apart, never asked again).
 """
 
+import itertools
 import math
+from dataclasses import dataclass
 
 from sqlalchemy import select
 from sqlalchemy.orm import Session, selectinload
 
 from artemis_hub.victim.identity import could_be_one_place, stated_ages, why_two_people
 from artemis_hub.victim.merge import kept_apart_from
-from artemis_hub.victim.models import PossibleDuplicate, Victim, VictimState
+from artemis_hub.victim.models import DuplicatePair, Merge, PossibleDuplicate, Victim, VictimState
 from artemis_hub.victim.service import location_uncertainty_m
 
 SHOWN_AT_MOST = 3
 # Gone from the site, or never there: whoever a robot reports at that place now is someone else.
 _NOT_HERE = (VictimState.TRANSPORTED, VictimState.NOT_FOUND)
+
+
+@dataclass(frozen=True)
+class _Report:
+    """What the comparison needs of one live victim, read once."""
+
+    id: int
+    x_m: float
+    y_m: float
+    sigma_m: float | None
+    robots: frozenset[str]
+    ages: tuple[float, ...]
+    acuity: int | None
+
+    @classmethod
+    def of(cls, victim: Victim) -> "_Report":
+        return cls(
+            id=victim.id,
+            x_m=victim.x_m or 0.0,
+            y_m=victim.y_m or 0.0,
+            sigma_m=location_uncertainty_m(victim),
+            robots=frozenset(o.robot_id for o in victim.observations),
+            ages=tuple(stated_ages(o.report for o in victim.observations)),
+            acuity=victim.acuity,
+        )
+
+
+@dataclass(frozen=True)
+class _Match:
+    distance_m: float
+    within_m: float
+    same_robot: bool
 
 
 def possible_duplicates(session: Session, victim: Victim, floor_m: float) -> list[PossibleDuplicate]:
@@ -30,17 +64,38 @@ def possible_duplicates(session: Session, victim: Victim, floor_m: float) -> lis
     if victim.state in _NOT_HERE:
         return []
     apart = kept_apart_from(session, victim.id)
-    others = [o for o in _others(session, victim) if o.id not in apart]
-    found = [d for other in others if (d := _compare(victim, other, floor_m))]
+    here = _Report.of(victim)
+    found = []
+    for there in (_Report.of(v) for v in _live(session, victim.incident_id) if v.id != victim.id):
+        if there.id not in apart and (hit := _compare(here, there, floor_m)):
+            found.append(_hint(there, hit))
     return sorted(found, key=lambda d: d.distance_m)[:SHOWN_AT_MOST]
 
 
-def _others(session: Session, victim: Victim) -> list[Victim]:
+def possible_pairs(session: Session, incident_id: str, floor_m: float) -> list[DuplicatePair]:
+    """Every pair of live victims of the incident that may be one person, nearest first (the list's
+    flags: one pass over the incident, not one query per victim)."""
+    reports = [_Report.of(v) for v in _live(session, incident_id)]
+    apart = _kept_apart_pairs(session, incident_id)
+    pairs = []
+    for a, b in itertools.combinations(sorted(reports, key=lambda r: r.id), 2):
+        if frozenset((a.id, b.id)) not in apart and (hit := _compare(a, b, floor_m)):
+            pairs.append(
+                DuplicatePair(
+                    victim_ids=(a.id, b.id),
+                    distance_m=hit.distance_m,
+                    within_m=hit.within_m,
+                    same_robot=hit.same_robot,
+                )
+            )
+    return sorted(pairs, key=lambda p: (p.distance_m, p.victim_ids))
+
+
+def _live(session: Session, incident_id: str) -> list[Victim]:
     query = (
         select(Victim)
         .where(
-            Victim.incident_id == victim.incident_id,
-            Victim.id != victim.id,
+            Victim.incident_id == incident_id,
             Victim.merged_into_id.is_(None),
             Victim.x_m.is_not(None),
             Victim.y_m.is_not(None),
@@ -51,25 +106,30 @@ def _others(session: Session, victim: Victim) -> list[Victim]:
     return list(session.scalars(query))
 
 
-def _compare(victim: Victim, other: Victim, floor_m: float) -> PossibleDuplicate | None:
-    distance = math.dist((victim.x_m or 0.0, victim.y_m or 0.0), (other.x_m or 0.0, other.y_m or 0.0))
-    ours = {o.robot_id for o in victim.observations}
-    theirs = sorted({o.robot_id for o in other.observations})
-    sigmas = location_uncertainty_m(victim), location_uncertainty_m(other)
-    one_robot = len(ours) == 1 and ours == set(theirs)  # one reckoning: its errors are shared
-    within = could_be_one_place(*sigmas, floor_m, one_reckoning=one_robot)
-    if distance > within or _ages_disagree(victim, other):
-        return None
-    return PossibleDuplicate(
-        victim_id=other.id,
-        distance_m=round(distance, 2),
-        within_m=round(within, 2),
-        same_robot=bool(ours & set(theirs)),
-        acuity=other.acuity,
-        robots=theirs,
+def _kept_apart_pairs(session: Session, incident_id: str) -> set[frozenset[int]]:
+    rows = session.execute(
+        select(Merge.survivor_id, Merge.absorbed_id).where(
+            Merge.incident_id == incident_id, Merge.undone_at.is_not(None)
+        )
     )
+    return {frozenset(row) for row in rows}
 
 
-def _ages_disagree(victim: Victim, other: Victim) -> bool:
-    ages = [stated_ages(o.report for o in v.observations) for v in (victim, other)]
-    return why_two_people(*ages) is not None
+def _compare(here: _Report, there: _Report, floor_m: float) -> _Match | None:
+    distance = math.dist((here.x_m, here.y_m), (there.x_m, there.y_m))
+    one_robot = len(here.robots) == 1 and here.robots == there.robots  # one reckoning: shared errors
+    within = could_be_one_place(here.sigma_m, there.sigma_m, floor_m, one_reckoning=one_robot)
+    if distance > within or why_two_people(here.ages, there.ages) is not None:
+        return None
+    return _Match(round(distance, 2), round(within, 2), same_robot=bool(here.robots & there.robots))
+
+
+def _hint(there: _Report, hit: _Match) -> PossibleDuplicate:
+    return PossibleDuplicate(
+        victim_id=there.id,
+        distance_m=hit.distance_m,
+        within_m=hit.within_m,
+        same_robot=hit.same_robot,
+        acuity=there.acuity,
+        robots=sorted(there.robots),
+    )

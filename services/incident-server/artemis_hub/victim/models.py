@@ -218,6 +218,15 @@ class PossibleDuplicate(BaseModel):
     robots: list[str]
 
 
+class DuplicatePair(BaseModel):
+    """Two live reports that may be one person (the list's flags; the detail names the other's level)."""
+
+    victim_ids: tuple[int, int]  # lower id first
+    distance_m: float
+    within_m: float
+    same_robot: bool
+
+
 class VictimDetail(VictimSummary):
     observations: list[ObservationRead]
     vitals: list[VitalsRead]

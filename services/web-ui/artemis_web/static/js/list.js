@@ -80,6 +80,12 @@ export class VictimList {
     );
   }
 
+  duplicateFlag(v) {
+    const others = this.store.duplicates.get(v.id);
+    if (!others?.length) return null;
+    return h("span", { class: "row-dup", "data-testid": "row-dup" }, `May be reported twice: ${others.map((id) => `#${id}`).join(", ")}`);
+  }
+
   row(v, now) {
     const tag = tagOf(v);
     const found = (now - Date.parse(v.found_at)) / 1000;
@@ -103,6 +109,7 @@ export class VictimList {
           { class: "row-main" },
           h("span", { class: "row-title" }, h("strong", {}, `#${v.id}`), ` ${tag.label}`, v.acuity ? ` · ESI ${v.acuity}` : "", v.acuity_source === "responder" ? " · by responder" : ""),
           h("span", { class: "row-what" }, what),
+          this.duplicateFlag(v),
           h("span", { class: "row-meta" }, `${STATES[v.state]} · ${place(v)} · found ${duration(found)} ago`),
         ),
       ),

@@ -11,6 +11,8 @@ export class Store {
     this.robots = new Map();
     this.tracks = new Map(); // robot_id -> [{t, x_m, y_m, yaw_rad}], oldest first
     this.incident = null;
+    this.duplicates = new Map(); // victim id -> ids of other reports the hub says may be this person
+    this.duplicatesTimer = null;
     this.lastChangeAt = null; // hub time of the last load or event (shown while offline)
     this.listeners = [];
     this.loading = false;
@@ -35,6 +37,7 @@ export class Store {
       this.robots = new Map(robots.map((r) => [r.robot_id, r]));
       this.tracks = new Map(robots.map((r, i) => [r.robot_id, tracks[i]]));
       await this.loadIncident();
+      this.duplicates = await this.fetchDuplicates();
       this.lastChangeAt = new Date(hubNow()).toISOString();
     } finally {
       this.loading = false;
@@ -48,6 +51,32 @@ export class Store {
   async loadIncident() {
     const incidents = await getJson("/incidents");
     this.incident = pickIncident(incidents, [...this.victims.values(), ...this.robots.values()]);
+  }
+
+  /** Which reports may be one person: the hub's pairs, as a map both ways. */
+  async fetchDuplicates() {
+    if (!this.incident) return new Map();
+    try {
+      const pairs = await getJson(`/incidents/${encodeURIComponent(this.incident.id)}/possible-duplicates`);
+      const map = new Map();
+      for (const { victim_ids: [a, b] } of pairs) {
+        map.set(a, [...(map.get(a) ?? []), b]);
+        map.set(b, [...(map.get(b) ?? []), a]);
+      }
+      return map;
+    } catch {
+      return this.duplicates; // a help to the list, not its substance: keep the last answer
+    }
+  }
+
+  // Any victim's change may make or unmake a pair: asked again at most every 3 s on a busy site.
+  duplicatesSoon() {
+    if (this.duplicatesTimer !== null) return;
+    this.duplicatesTimer = setTimeout(async () => {
+      this.duplicatesTimer = null;
+      this.duplicates = await this.fetchDuplicates();
+      this.notify({ victims: true });
+    }, 3000);
   }
 
   apply(event, { quiet = false } = {}) {
@@ -69,6 +98,7 @@ export class Store {
         }
         change.victims = true;
         change.victimIds = [payload.id];
+        this.duplicatesSoon();
         break;
       }
       case "robot":
