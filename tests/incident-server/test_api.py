@@ -554,3 +554,24 @@ def test_the_incidents_possible_duplicates_are_listed_for_readers_only(client: T
     assert (
         client.get("/api/v1/incidents/elsewhere/possible-duplicates", headers=bearer(EMS)).status_code == 404
     )
+
+
+def test_the_casualty_count_says_how_many_how_badly_hurt_and_how_few_there_may_be(client: TestClient) -> None:
+    seed(client)  # victims 1-3
+    headers = bearer(RESPONDER)
+    ingest(client, report("r1", "d", 7, 16.5, 2.0), report("r1", "e", 8, 40.0, 40.0))  # 4: maybe 3 again
+    client.post(
+        "/api/v1/victims/1/override",
+        json={"acuity": 1, "mci_category": "immediate", "reason": "bleeding"},
+        headers=headers,
+    )
+    for victim, state in ((2, "deceased"), (5, "not_found")):
+        response = client.post(f"/api/v1/victims/{victim}/state", json={"state": state}, headers=headers)
+        assert response.status_code == 200, response.text
+    count = client.get("/api/v1/incidents/inc/casualties", headers=bearer(EMS)).json()
+    assert (count["people"], count["people_at_fewest"], count["possible_duplicate_pairs"]) == (4, 3, 1)
+    assert (count["immediate"], count["delayed"], count["minor"]) == (1, 0, 0)
+    assert (count["expectant_or_dead"], count["not_triaged"]) == (1, 2)
+    assert (count["by_state"]["deceased"], count["by_state"]["not_found"]) == (1, 1)
+    assert sum(count["by_state"].values()) == 5
+    assert client.get("/api/v1/incidents/inc/casualties", headers=bearer(ROBOT)).status_code == 403

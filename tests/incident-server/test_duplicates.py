@@ -7,7 +7,12 @@ from sqlalchemy.orm import Session, sessionmaker
 
 from artemis_hub.database.core import transaction
 from artemis_hub.ingest.service import store_batch
-from artemis_hub.victim.duplicates import SHOWN_AT_MOST, possible_duplicates, possible_pairs
+from artemis_hub.victim.duplicates import (
+    SHOWN_AT_MOST,
+    possible_duplicates,
+    possible_pairs,
+    reports_too_many_at_most,
+)
 from artemis_hub.victim.merge import MergeError, keep_apart
 from artemis_hub.victim.models import PossibleDuplicate, Victim, VictimState
 from artemis_hub.victim.service import log_state_change
@@ -156,3 +161,10 @@ def test_the_incidents_pairs_are_the_victims_own_hints_once_each(
         two, three = session.scalars(select(Victim).where(Victim.id.in_([2, 3])).order_by(Victim.id)).all()
         keep_apart(session, three, two, actor="medic-1", reason="two people")
     assert _pairs(session_factory) == [(1, 2), (2, 4), (1, 4)]
+
+
+def test_a_count_can_say_how_many_reports_would_go_if_every_pair_were_one_person() -> None:
+    assert reports_too_many_at_most([]) == 0
+    assert reports_too_many_at_most([(1, 2)]) == 1
+    assert reports_too_many_at_most([(1, 2), (2, 3), (1, 3)]) == 2  # three reports, one person at fewest
+    assert reports_too_many_at_most([(1, 2), (3, 4), (4, 5)]) == 3  # two people from five reports

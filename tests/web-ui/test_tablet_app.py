@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import pytest
-from helpers.hub import RESPONDER
+from helpers.hub import RESPONDER, bearer
 from helpers.processes import wait_until
 
 from artemis_shared.messages import InterviewStatus, Measurement, RobotMode, VitalsReading
@@ -532,6 +532,10 @@ def test_a_report_that_may_be_someone_already_listed_is_flagged_and_settled_from
     open_app(page, site)
     flag = page.locator(f'.victim-row[data-victim-id="{ulla}"] [data-testid=row-dup]')
     assert flag.inner_text() == f"May be reported twice: #{again}, #{vera}"
+    count = site.http.get("/api/v1/incidents/inc/casualties", headers=bearer(RESPONDER)).json()
+    assert count["people"] - count["people_at_fewest"] >= 2  # ulla's three reports may be one person
+    fewest = page.locator("[data-testid=count-fewest]")
+    assert fewest.inner_text() == f"Total · maybe {count['people_at_fewest']}"
     page.click(f'.victim-row[data-victim-id="{ulla}"]')
     detail = page.locator("#detail")
     warning = detail.locator("[data-testid=dup-warning]")

@@ -41,3 +41,20 @@ class IncidentRead(BaseModel):
     name: str
     created_at: datetime
     site: SiteMap | None
+
+
+class CasualtyCount(BaseModel):
+    """How many people, and how badly hurt, as a command post reports it (METHANE's "N")."""
+
+    incident_id: str
+    as_of: datetime
+    # Every live report but places a responder found empty, as the tablet's board counts them.
+    people: int
+    immediate: int
+    delayed: int
+    minor: int
+    expectant_or_dead: int  # START black, and anyone a responder marked deceased
+    not_triaged: int
+    by_state: dict[str, int]  # every victim state, zeros included (not_found: places found empty)
+    possible_duplicate_pairs: int  # reports the hub offers as maybe one person (possible-duplicates)
+    people_at_fewest: int  # if every such pair is one person

@@ -11,8 +11,8 @@ from artemis_hub.deps import Admin, FactoryDep, Reader, SessionDep, SettingsDep
 from artemis_hub.event.models import EventKind
 from artemis_hub.event.service import emit
 from artemis_hub.fhir.service import bundle, victim_resources
-from artemis_hub.incident.models import Incident, IncidentRead, SiteMap
-from artemis_hub.incident.service import set_site
+from artemis_hub.incident.models import CasualtyCount, Incident, IncidentRead, SiteMap
+from artemis_hub.incident.service import casualty_count, set_site
 from artemis_hub.route.models import RouteRead, plan_for
 from artemis_hub.victim.duplicates import possible_pairs
 from artemis_hub.victim.models import RESPONDER_STATES, DuplicatePair, VictimState
@@ -79,6 +79,16 @@ def read_route(
     victims, _total = list_victims(session, incident_id, states=None, limit=10_000, offset=0)
     waiting = [v for v in victims if v.state not in RESPONDER_STATES and v.x_m is not None]
     return plan_for(_parse_point(start), waiting)
+
+
+@router.get("/{incident_id}/casualties", response_model=CasualtyCount)
+def read_casualties(
+    incident_id: str, session: SessionDep, settings: SettingsDep, _who: Reader
+) -> CasualtyCount:
+    """How many people by START colour and state, and how few there may be if the reports offered
+    as possible duplicates are one person each: what EMS asks first."""
+    _incident(session, incident_id)
+    return casualty_count(session, incident_id, hint_radius_m=settings.duplicate_hint_radius_m)
 
 
 @router.get("/{incident_id}/possible-duplicates", response_model=list[DuplicatePair])

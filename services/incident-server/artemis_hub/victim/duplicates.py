@@ -9,6 +9,7 @@ gets there is asked: the same person (merge) or two people (kept apart, never as
 
 import itertools
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 from sqlalchemy import select
@@ -89,6 +90,21 @@ def possible_pairs(session: Session, incident_id: str, floor_m: float) -> list[D
                 )
             )
     return sorted(pairs, key=lambda p: (p.distance_m, p.victim_ids))
+
+
+def reports_too_many_at_most(pairs: Iterable[tuple[int, int]]) -> int:
+    """How many reports would go if every pair offered were one person: the reports in pairs, less
+    the people they would make (connected groups), so a count can say "as few as"."""
+    group: dict[int, int] = {}
+
+    def root(node: int) -> int:
+        while group.setdefault(node, node) != node:
+            node = group[node]
+        return node
+
+    for a, b in pairs:
+        group[root(a)] = root(b)
+    return len(group) - len({root(node) for node in group})
 
 
 def _live(session: Session, incident_id: str) -> list[Victim]:

@@ -50,8 +50,39 @@ export class VictimList {
       cell("green", "Minor"),
       cell("black", "Expectant / dead"),
       cell("none", "Not triaged"),
-      h("div", { class: "count total" }, h("span", { class: "count-n" }, String(victims.length)), h("span", { class: "count-label" }, "Total")),
+      this.totalCell(victims),
     );
+  }
+
+  totalCell(victims) {
+    const fewest = this.fewest(victims);
+    const label = fewest < victims.length ? h("span", { "data-testid": "count-fewest" }, `Total · maybe ${fewest}`) : "Total";
+    return h(
+      "div",
+      { class: "count total", title: fewest < victims.length ? `${fewest} people if every report flagged "May be reported twice" is one person` : "People reported" },
+      h("span", { class: "count-n" }, String(victims.length)),
+      h("span", { class: "count-label" }, label),
+    );
+  }
+
+  // The people these reports make if every pair the hub offers is one person (as the hub's
+  // GET /incidents/{id}/casualties counts people_at_fewest): each connected group is one.
+  fewest(victims) {
+    const ids = new Set(victims.map((v) => v.id));
+    const seen = new Set();
+    let groups = 0;
+    for (const id of ids) {
+      if (seen.has(id)) continue;
+      groups += 1;
+      const stack = [id];
+      while (stack.length) {
+        const next = stack.pop();
+        if (seen.has(next)) continue;
+        seen.add(next);
+        stack.push(...(this.store.duplicates.get(next) ?? []).filter((o) => ids.has(o)));
+      }
+    }
+    return groups;
   }
 
   renderFilters(victims) {
