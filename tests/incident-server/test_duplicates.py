@@ -1,5 +1,7 @@
 """Reports that may be one person are offered to a responder, never merged by the hub (both databases)."""
 
+import random
+
 import pytest
 from helpers.hub import detection, report
 from sqlalchemy import select
@@ -168,3 +170,29 @@ def test_a_count_can_say_how_many_reports_would_go_if_every_pair_were_one_person
     assert reports_too_many_at_most([(1, 2)]) == 1
     assert reports_too_many_at_most([(1, 2), (2, 3), (1, 3)]) == 2  # three reports, one person at fewest
     assert reports_too_many_at_most([(1, 2), (3, 4), (4, 5)]) == 3  # two people from five reports
+
+
+def test_the_incidents_pairs_miss_none_of_the_victims_own_hints_on_a_crowded_site(
+    session_factory: sessionmaker[Session], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The incident's pairs come from a sweep over x; each victim's own hints compare it with all."""
+    rng = random.Random(7)
+    messages = [
+        report(
+            f"r{rng.randint(1, 3)}",
+            f"p{i}",
+            i + 1,
+            rng.uniform(0, 25),
+            rng.uniform(0, 25),
+            location_uncertainty_m=rng.choice([None, 0.3, 1.0, 2.5]),
+            age_years=rng.choice([None, 20, 45, 80]),
+        )
+        for i in range(60)
+    ]
+    _store(session_factory, *messages)
+    monkeypatch.setattr("artemis_hub.victim.duplicates.SHOWN_AT_MOST", 1000)
+    from_hints = {
+        tuple(sorted((v, o))) for v, others in _ids(_offered(session_factory)).items() for o in others
+    }
+    assert len(from_hints) > 10
+    assert sorted(_pairs(session_factory)) == sorted(from_hints)

@@ -7,9 +7,8 @@ way the list shows one person twice and the casualty count is one too high, so t
 gets there is asked: the same person (merge) or two people (kept apart, never asked again).
 """
 
-import itertools
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
 from sqlalchemy import select
@@ -79,7 +78,8 @@ def possible_pairs(session: Session, incident_id: str, floor_m: float) -> list[D
     reports = [_Report.of(v) for v in _live(session, incident_id)]
     apart = _kept_apart_pairs(session, incident_id)
     pairs = []
-    for a, b in itertools.combinations(sorted(reports, key=lambda r: r.id), 2):
+    for a, b in _near_in_x(reports, floor_m):
+        a, b = sorted((a, b), key=lambda r: r.id)
         if frozenset((a.id, b.id)) not in apart and (hit := _compare(a, b, floor_m)):
             pairs.append(
                 DuplicatePair(
@@ -90,6 +90,19 @@ def possible_pairs(session: Session, incident_id: str, floor_m: float) -> list[D
                 )
             )
     return sorted(pairs, key=lambda p: (p.distance_m, p.victim_ids))
+
+
+def _near_in_x(reports: list[_Report], floor_m: float) -> Iterator[tuple[_Report, _Report]]:
+    """The pairs no farther apart along x than any pair may be offered at (a sweep over x), so a
+    large incident is not compared all against all."""
+    sigmas = [r.sigma_m or 0.0 for r in reports]
+    reach = could_be_one_place(max(sigmas, default=0.0), max(sigmas, default=0.0), floor_m)
+    by_x = sorted(reports, key=lambda r: r.x_m)
+    for i, a in enumerate(by_x):
+        for b in by_x[i + 1 :]:
+            if b.x_m - a.x_m > reach:
+                break
+            yield a, b
 
 
 def reports_too_many_at_most(pairs: Iterable[tuple[int, int]]) -> int:
