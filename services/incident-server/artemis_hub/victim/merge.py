@@ -40,8 +40,9 @@ def kept_apart_from(session: Session, victim_id: int) -> set[int]:
 
 def auto_merge(session: Session, victim: Victim, radius_m: float, window: timedelta) -> Victim:
     """Fold victim into the nearest earlier report of the same person by another robot, if any."""
-    apart = kept_apart_from(session, victim.id)
-    for distance, other in nearby_candidates(session, victim, radius_m, window):
+    candidates = nearby_candidates(session, victim, radius_m, window)
+    apart = kept_apart_from(session, victim.id) if candidates else set()  # ingest's hot path: no query
+    for distance, other in candidates:
         if other.id in apart or _why_two_people(victim.observations, other.observations):
             continue
         survivor, absorbed = sorted((victim, other), key=lambda v: (v.found_at, v.id))
