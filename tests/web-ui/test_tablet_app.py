@@ -541,13 +541,18 @@ def test_a_report_that_may_be_someone_already_listed_is_flagged_and_settled_from
     warning = detail.locator("[data-testid=dup-warning]")
     assert f"#{again} (1.5 m away), #{vera} (2.8 m away)" in warning.inner_text()
     shoot(page, "15-possibly-reported-twice-1280x800")
+    assert page.locator("[data-testid=maybe-same]").count() == 2  # the map joins ulla to both
+    detail.locator("text=Show on map").click()
+    page.locator(".uncertainty").wait_for(state="visible")  # the map, ulla chosen (a line has no area)
+    shoot(page, "16-maybe-the-same-on-the-map-1280x800")
+    page.click(f'.victim-row[data-victim-id="{ulla}"]')
     hint = detail.locator("[data-testid=possible-duplicate]", has_text=f"#{again} ")
     assert (
         "Not triaged · 1.5 m away" in hint.inner_text()
         and "the same robot came back (r1)" in hint.inner_text()
     )
     hint.scroll_into_view_if_needed()
-    shoot(page, "16-possible-duplicates-1280x800")
+    shoot(page, "17-possible-duplicates-1280x800")
 
     detail.locator("#dup-reason").fill("two people, side by side")
     hint.locator("text=Two people").click()
@@ -565,4 +570,7 @@ def test_a_report_that_may_be_someone_already_listed_is_flagged_and_settled_from
     assert site.victim_detail(vera)["merged_into_id"] == ulla
     detail.locator("[data-testid=dup-warning]").wait_for(state="detached")
     flag.wait_for(state="detached", timeout=8000)  # the list asks the hub again within 3 s of a change
+    assert page.locator("[data-testid=maybe-same]").count() == 0
+    detail.locator("text=Show on map").click()
+    shoot(page, "18-settled-on-the-map-1280x800")
     assert page.locator(f'.victim-row[data-victim-id="{again}"] [data-testid=row-dup]').count() == 0

@@ -311,7 +311,18 @@ export class SiteMap {
       const where = { class: "uncertainty", cx: chosen.x_m, cy: chosen.y_m, "vector-effect": "non-scaling-stroke" };
       parts.push(s("circle", { ...where, r: searchRadius(chosen), "data-victim-id": chosen.id }));
     }
+    if (chosen?.x_m != null) parts.push(...this.maybeSameLines(chosen));
     this.world.replaceChildren(...parts);
+  }
+
+  // The chosen victim's other reports that may be the same person, joined to it by a dashed line.
+  maybeSameLines(chosen) {
+    return (this.store.duplicates.get(chosen.id) ?? [])
+      .map((id) => this.store.victims.get(id))
+      .filter((other) => other?.x_m != null)
+      .map((other) =>
+        s("line", { class: "maybe-same", "data-testid": "maybe-same", x1: chosen.x_m, y1: chosen.y_m, x2: other.x_m, y2: other.y_m, "vector-effect": "non-scaling-stroke" }),
+      );
   }
 
   drawMarkers() {
