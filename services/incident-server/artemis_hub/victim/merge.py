@@ -176,19 +176,7 @@ def split_observation(
     observation.victim_id = twin.id
     session.flush()
     session.expire(victim, ["observations"])
-    record = Merge(
-        incident_id=victim.incident_id,
-        survivor_id=victim.id,
-        absorbed_id=twin.id,
-        observation_ids=[observation_id],
-        reason=f"split by {actor}",
-        actor=actor,
-        at=now,
-        undone_at=now,
-        undone_by=actor,
-        undo_reason=reason,
-    )
-    session.add(record)  # recorded as an undone merge, so the pair is never auto-merged again
+    session.add(_kept_apart_record(victim, twin, [observation_id], f"split by {actor}", actor, reason, now))
     _after_change(session, victim, twin)
     return twin
 
@@ -203,18 +191,7 @@ def keep_apart(session: Session, victim: Victim, other: Victim, *, actor: str, r
     if other.id in kept_apart_from(session, victim.id):
         raise MergeError(f"victims {victim.id} and {other.id} are already kept apart")
     now = utc_now()
-    record = Merge(
-        incident_id=victim.incident_id,
-        survivor_id=victim.id,
-        absorbed_id=other.id,
-        observation_ids=[],
-        reason=f"kept apart by {actor}",
-        actor=actor,
-        at=now,
-        undone_at=now,
-        undone_by=actor,
-        undo_reason=reason,
-    )
+    record = _kept_apart_record(victim, other, [], f"kept apart by {actor}", actor, reason, now)
     session.add(record)
     session.flush()
     emit(
@@ -227,6 +204,30 @@ def keep_apart(session: Session, victim: Victim, other: Victim, *, actor: str, r
         changed.updated_at = now
         emit_victim(session, changed)
     return record
+
+
+def _kept_apart_record(
+    victim: Victim,
+    other: Victim,
+    moved: list[int],
+    how: str,
+    actor: str,
+    reason: str | None,
+    now: datetime,
+) -> Merge:
+    """A merge undone the moment it is made: the pair is never merged, nor offered as one, again."""
+    return Merge(
+        incident_id=victim.incident_id,
+        survivor_id=victim.id,
+        absorbed_id=other.id,
+        observation_ids=moved,
+        reason=how,
+        actor=actor,
+        at=now,
+        undone_at=now,
+        undone_by=actor,
+        undo_reason=reason,
+    )
 
 
 def _forget_in_merges(
