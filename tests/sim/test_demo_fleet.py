@@ -45,6 +45,17 @@ def _wait_ready(paths: list[Path]) -> None:
     raise AssertionError(f"children not ready: {[p.name for p in paths if not p.exists()]}")
 
 
+def _line_written(path: Path) -> str:
+    """The first whole line of a log another process appends to: its open() makes the file before
+    the write fills it, so the file existing is not enough (a CI run read it empty)."""
+    for _ in range(200):
+        text = path.read_text() if path.exists() else ""
+        if text.endswith("\n"):
+            return text.splitlines()[0]
+        time.sleep(0.05)
+    raise AssertionError(f"nothing written to {path.name}")
+
+
 def _start(fleet: Fleet, tmp: Path, name: str, linger: float, group: str | None = None) -> Path:
     ready = tmp / f"{name}.ready"
     argv = [sys.executable, "-c", _CHILD, name, str(tmp / "stopped.log"), str(ready), str(linger)]
@@ -123,8 +134,7 @@ def test_a_killed_supervisor_takes_its_children_with_it(tmp_path: Path) -> None:
         child_pid = int((tmp_path / "child.pid").read_text())
         supervisor.kill()  # SIGKILL: the supervisor cannot stop anyone itself
         supervisor.wait(timeout=30)
-        _wait_ready([tmp_path / "stopped.log"])  # the child's own SIGTERM handler ran
-        assert (tmp_path / "stopped.log").read_text().split() == ["robot"]
+        assert _line_written(tmp_path / "stopped.log") == "robot"  # the child's own SIGTERM handler ran
         assert _gone_within(child_pid, 10.0), f"child {child_pid} outlived its supervisor"
     finally:
         supervisor.kill()
