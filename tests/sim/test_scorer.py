@@ -43,6 +43,10 @@ def _report(
     )
 
 
+def _scene(*victims: SceneVictim) -> Scene:
+    return Scene(name="t", seed=0, width_m=30, height_m=30, rubble=[], victims=list(victims))
+
+
 def test_matching_takes_nearest_pairs_first_and_uses_each_once() -> None:
     truth = [_victim("a", 0, 0, 3), _victim("b", 3, 0, 3)]
     reports = [_report(1, 2.6, 0, 1, None), _report(2, 2.9, 0, 1, None)]
@@ -51,17 +55,10 @@ def test_matching_takes_nearest_pairs_first_and_uses_each_once() -> None:
 
 
 def test_a_run_is_scored_with_darpa_tolerances_and_triage_direction() -> None:
-    scene = Scene(
-        name="t",
-        seed=0,
-        width_m=30,
-        height_m=30,
-        rubble=[],
-        victims=[
-            _victim("a", 1, 1, acuity=1, hr=130, rr=30),
-            _victim("b", 10, 10, acuity=3),
-            _victim("c", 20, 20, acuity=4),
-        ],
+    scene = _scene(
+        _victim("a", 1, 1, acuity=1, hr=130, rr=30),
+        _victim("b", 10, 10, acuity=3),
+        _victim("c", 20, 20, acuity=4),
     )
     reports = [
         _report(
@@ -84,17 +81,10 @@ def test_a_run_is_scored_with_darpa_tolerances_and_triage_direction() -> None:
 
 
 def test_the_hubs_duplicate_hints_are_scored_against_who_is_really_there() -> None:
-    scene = Scene(
-        name="t",
-        seed=0,
-        width_m=30,
-        height_m=30,
-        rubble=[],
-        victims=[
-            _victim("a", 1, 1, acuity=3),
-            _victim("b", 2.5, 1, acuity=3),
-            _victim("c", 20, 20, acuity=3),
-        ],
+    scene = _scene(
+        _victim("a", 1, 1, acuity=3),
+        _victim("b", 2.5, 1, acuity=3),
+        _victim("c", 20, 20, acuity=3),
     )
     reports = [
         _report(1, 1, 1, 10, None, duplicates=(2, 3)),
