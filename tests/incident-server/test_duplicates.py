@@ -15,7 +15,7 @@ from artemis_hub.victim.duplicates import (
     possible_pairs,
     reports_too_many_at_most,
 )
-from artemis_hub.victim.merge import MergeError, keep_apart
+from artemis_hub.victim.merge import MergeError, keep_apart, kept_apart_from, kept_apart_pairs, merge
 from artemis_hub.victim.models import PossibleDuplicate, Victim, VictimState
 from artemis_hub.victim.service import log_state_change
 from artemis_shared.messages import RobotMessage
@@ -110,6 +110,26 @@ def test_kept_apart_by_a_responder_is_never_offered_again(session_factory: sessi
     with transaction(session_factory) as session, pytest.raises(MergeError, match="already kept apart"):
         first, second = session.scalars(select(Victim).order_by(Victim.id)).all()[:2]
         keep_apart(session, second, first, actor="medic-2", reason="again")
+
+
+def test_kept_apart_follows_a_report_into_the_victim_it_is_merged_into(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _store(session_factory, report("r1", "a", 1, 10.0, 10.0), report("r1", "x", 2, 11.0, 10.0))  # 1, 2
+    _store(session_factory, report("r2", "z", 1, 14.0, 10.0), report("r2", "y", 2, 11.0, 13.0))  # 3, 4
+    with transaction(session_factory) as session:
+        a, x, z, y = session.scalars(select(Victim).order_by(Victim.id)).all()
+        keep_apart(session, a, y, actor="medic-1", reason="two people side by side")
+        merge(session, x, y, reason="one person", actor="medic-2")  # merges chain: y into x, x into z
+        merge(session, z, x, reason="one person", actor="medic-2")
+        assert (kept_apart_from(session, a.id), kept_apart_from(session, z.id)) == ({z.id}, {a.id})
+        assert kept_apart_pairs(session, "inc") == {frozenset((a.id, z.id))}
+    assert _ids(_offered(session_factory)) == {1: [], 3: []}  # z, now at (12, 11), lies within reach of a
+    assert _pairs(session_factory) == []
+    with transaction(session_factory) as session, pytest.raises(MergeError, match="already kept apart"):
+        keep_apart(
+            session, session.get_one(Victim, 3), session.get_one(Victim, 1), actor="medic-1", reason=""
+        )
 
 
 def test_a_victim_cannot_be_kept_apart_from_itself_or_from_a_report_merged_away(

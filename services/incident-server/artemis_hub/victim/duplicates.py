@@ -15,8 +15,8 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session, selectinload
 
 from artemis_hub.victim.identity import could_be_one_place, stated_ages, why_two_people
-from artemis_hub.victim.merge import kept_apart_from
-from artemis_hub.victim.models import DuplicatePair, Merge, PossibleDuplicate, Victim, VictimState
+from artemis_hub.victim.merge import kept_apart_from, kept_apart_pairs
+from artemis_hub.victim.models import DuplicatePair, PossibleDuplicate, Victim, VictimState
 from artemis_hub.victim.service import location_uncertainty_m
 
 SHOWN_AT_MOST = 3
@@ -76,7 +76,7 @@ def possible_pairs(session: Session, incident_id: str, floor_m: float) -> list[D
     """Every pair of live victims of the incident that may be one person, nearest first (the list's
     flags: one pass over the incident, not one query per victim)."""
     reports = [_Report.of(v) for v in _live(session, incident_id)]
-    apart = _kept_apart_pairs(session, incident_id)
+    apart = kept_apart_pairs(session, incident_id)
     pairs = []
     for a, b in _near_in_x(reports, floor_m):
         a, b = sorted((a, b), key=lambda r: r.id)
@@ -133,15 +133,6 @@ def _live(session: Session, incident_id: str) -> list[Victim]:
         .options(selectinload(Victim.observations))
     )
     return list(session.scalars(query))
-
-
-def _kept_apart_pairs(session: Session, incident_id: str) -> set[frozenset[int]]:
-    rows = session.execute(
-        select(Merge.survivor_id, Merge.absorbed_id).where(
-            Merge.incident_id == incident_id, Merge.undone_at.is_not(None)
-        )
-    )
-    return {frozenset(row) for row in rows}
 
 
 def _compare(here: _Report, there: _Report, floor_m: float) -> _Match | None:

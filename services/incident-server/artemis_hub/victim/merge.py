@@ -28,14 +28,49 @@ class MergeError(ValueError):
 
 def kept_apart_from(session: Session, victim_id: int) -> set[int]:
     """The victims a responder (or the hub, by the ages given) said are not this one: a merge of the
-    two undone, a report split off, or kept apart outright. Never merged or offered as one again."""
+    two undone, a report split off, or kept apart outright. Never merged or offered as one again.
+
+    Such a judgement is about people, so it follows each report into whatever victim holds it now:
+    kept apart from X, and X merged into Z, is kept apart from Z."""
+    incident_id = session.scalar(select(Victim.incident_id).where(Victim.id == victim_id))
+    part_of = _merged_into(session, incident_id)
+    members = {v for v in part_of if _holder(part_of, v) == victim_id} | {victim_id}
     rows = session.execute(
         select(Merge.survivor_id, Merge.absorbed_id).where(
             Merge.undone_at.is_not(None),
-            or_(Merge.survivor_id == victim_id, Merge.absorbed_id == victim_id),
+            or_(Merge.survivor_id.in_(members), Merge.absorbed_id.in_(members)),
         )
     )
-    return {b if a == victim_id else a for a, b in rows}
+    others = {_holder(part_of, b if a in members else a) for a, b in rows}
+    return others - {victim_id}  # a responder may later merge a pair once kept apart: their call
+
+
+def kept_apart_pairs(session: Session, incident_id: str) -> set[frozenset[int]]:
+    """Every pair of live victims kept apart in the incident (kept_apart_from, for all at once)."""
+    part_of = _merged_into(session, incident_id)
+    rows = session.execute(
+        select(Merge.survivor_id, Merge.absorbed_id).where(
+            Merge.incident_id == incident_id, Merge.undone_at.is_not(None)
+        )
+    )
+    pairs = (frozenset((_holder(part_of, a), _holder(part_of, b))) for a, b in rows)
+    return {pair for pair in pairs if len(pair) == 2}
+
+
+def _merged_into(session: Session, incident_id: str | None) -> dict[int, int]:
+    rows = session.execute(
+        select(Victim.id, Victim.merged_into_id).where(
+            Victim.incident_id == incident_id, Victim.merged_into_id.is_not(None)
+        )
+    )
+    return {victim_id: into for victim_id, into in rows if into is not None}
+
+
+def _holder(part_of: dict[int, int], victim_id: int) -> int:
+    """The live victim that holds a report now: merges chain (Y into X, then X into Z)."""
+    while victim_id in part_of:
+        victim_id = part_of[victim_id]
+    return victim_id
 
 
 def auto_merge(session: Session, victim: Victim, radius_m: float, window: timedelta) -> Victim:
