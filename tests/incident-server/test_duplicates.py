@@ -1,6 +1,8 @@
 """Reports that may be one person are offered to a responder, never merged by the hub (both databases)."""
 
+import math
 import random
+from itertools import combinations
 
 import pytest
 from helpers.hub import detection, report
@@ -11,10 +13,15 @@ from artemis_hub.database.core import transaction
 from artemis_hub.ingest.service import store_batch
 from artemis_hub.victim.duplicates import (
     SHOWN_AT_MOST,
+    _compare,
+    _live_reports,
+    _near,
+    _Report,
     possible_duplicates,
     possible_pairs,
     reports_too_many_at_most,
 )
+from artemis_hub.victim.identity import could_be_one_place
 from artemis_hub.victim.merge import MergeError, keep_apart, kept_apart_from, kept_apart_pairs, merge
 from artemis_hub.victim.models import PossibleDuplicate, Victim, VictimState
 from artemis_hub.victim.service import log_state_change
@@ -195,7 +202,8 @@ def test_a_count_can_say_how_many_reports_would_go_if_every_pair_were_one_person
 def test_the_incidents_pairs_miss_none_of_the_victims_own_hints_on_a_crowded_site(
     session_factory: sessionmaker[Session], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """The incident's pairs come from a sweep over x; each victim's own hints compare it with all."""
+    """The incident's pairs come from a grid, each victim's hints from a box around it: neither
+    misses a pair that comparing every report with every other finds."""
     rng = random.Random(7)
     messages = [
         report(
@@ -214,5 +222,36 @@ def test_the_incidents_pairs_miss_none_of_the_victims_own_hints_on_a_crowded_sit
     from_hints = {
         tuple(sorted((v, o))) for v, others in _ids(_offered(session_factory)).items() for o in others
     }
+    with session_factory() as session:
+        everyone = _live_reports(session, "inc")  # read as columns, as the pairs and hints read them
+        live = session.scalars(select(Victim).where(Victim.merged_into_id.is_(None)).order_by(Victim.id))
+        assert everyone == [_Report.of(v) for v in live]  # ... which say what the victims say
+    all_against_all = {(a.id, b.id) for a, b in combinations(everyone, 2) if _compare(a, b, HINT_RADIUS_M)}
     assert len(from_hints) > 10
-    assert sorted(_pairs(session_factory)) == sorted(from_hints)
+    assert sorted(_pairs(session_factory)) == sorted(from_hints) == sorted(all_against_all)
+
+
+def test_the_grid_pairs_every_two_reports_close_enough_to_be_offered_once() -> None:
+    rng = random.Random(3)
+    reports = [
+        _Report(
+            id=i,
+            x_m=rng.uniform(-20, 20),  # a robot's reckoning may put someone outside the site
+            y_m=rng.uniform(-20, 20),
+            sigma_m=rng.choice([None, 0.5, 2.0]),
+            robots=frozenset({"r1"}),
+            ages=(),
+            acuity=None,
+        )
+        for i in range(300)
+    ]
+    reach = could_be_one_place(2.0, 2.0, HINT_RADIUS_M)  # the farthest any two may be offered at
+    near = [frozenset((a.id, b.id)) for a, b in _near(reports, HINT_RADIUS_M)]
+    close = {frozenset((a.id, b.id)) for a, b in combinations(reports, 2) if _distance(a, b) <= reach}
+    assert len(close) > 100
+    assert close <= set(near)
+    assert len(near) == len(set(near))  # and none twice
+
+
+def _distance(a: _Report, b: _Report) -> float:
+    return math.dist((a.x_m, a.y_m), (b.x_m, b.y_m))

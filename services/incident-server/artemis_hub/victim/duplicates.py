@@ -8,20 +8,27 @@ gets there is asked: the same person (merge) or two people (kept apart, never as
 """
 
 import math
-from collections.abc import Iterable, Iterator
+from collections import defaultdict
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
+from itertools import combinations, groupby, product
+from typing import Any
 
-from sqlalchemy import select
-from sqlalchemy.orm import Session, selectinload
+from sqlalchemy import ColumnElement, Row, func, select
+from sqlalchemy.orm import Session
 
+from artemis_hub.observation.models import Observation
 from artemis_hub.victim.identity import could_be_one_place, stated_ages, why_two_people
 from artemis_hub.victim.merge import kept_apart_from, kept_apart_pairs
 from artemis_hub.victim.models import DuplicatePair, PossibleDuplicate, Victim, VictimState
-from artemis_hub.victim.service import location_uncertainty_m
+from artemis_hub.victim.service import combined_uncertainty_m, location_uncertainty_m
 
 SHOWN_AT_MOST = 3
 # Gone from the site, or never there: whoever a robot reports at that place now is someone else.
 _NOT_HERE = (VictimState.TRANSPORTED, VictimState.NOT_FOUND)
+# The grid cells beside a cell that come after it, so each pair of neighbouring cells is paired once.
+_HALF_OF_THE_NEIGHBOURS = ((1, -1), (1, 0), (1, 1), (0, 1))
+_STATED_SIGMA = Observation.report["location_uncertainty_m"].as_float()  # the report's own guess
 
 
 @dataclass(frozen=True)
@@ -48,6 +55,25 @@ class _Report:
             acuity=victim.acuity,
         )
 
+    @classmethod
+    def of_rows(cls, rows: Sequence[Row[*tuple[Any, ...]]]) -> "_Report":
+        """From _live_reports' rows: one per observation, each with its victim's columns (an outer
+        join: a victim with no observation has one row, its observation's columns None)."""
+        first = rows[0]
+        seen = [row for row in rows if row.robot_id is not None]
+        placed = [row for row in seen if row.placed]
+        return cls(
+            id=first.victim_id,
+            x_m=first.x_m or 0.0,
+            y_m=first.y_m or 0.0,
+            sigma_m=combined_uncertainty_m(
+                [r.sigma_m if r.position_source == "report" else None for r in placed]
+            ),
+            robots=frozenset(row.robot_id for row in seen),
+            ages=tuple(row.age_years for row in seen if row.age_years is not None),
+            acuity=first.acuity,
+        )
+
 
 @dataclass(frozen=True)
 class _Match:
@@ -65,9 +91,10 @@ def possible_duplicates(session: Session, victim: Victim, floor_m: float) -> lis
         return []
     apart = kept_apart_from(session, victim.id)
     here = _Report.of(victim)
+    reach = could_be_one_place(here.sigma_m, _largest_guess(session, victim.incident_id), floor_m)
     found = []
-    for there in (_Report.of(v) for v in _live(session, victim.incident_id) if v.id != victim.id):
-        if there.id not in apart and (hit := _compare(here, there, floor_m)):
+    for there in _live_reports(session, victim.incident_id, around=(here.x_m, here.y_m, reach)):
+        if there.id != victim.id and there.id not in apart and (hit := _compare(here, there, floor_m)):
             found.append(_hint(there, hit))
     return sorted(found, key=lambda d: d.distance_m)[:SHOWN_AT_MOST]
 
@@ -75,10 +102,10 @@ def possible_duplicates(session: Session, victim: Victim, floor_m: float) -> lis
 def possible_pairs(session: Session, incident_id: str, floor_m: float) -> list[DuplicatePair]:
     """Every pair of live victims of the incident that may be one person, nearest first (the list's
     flags: one pass over the incident, not one query per victim)."""
-    reports = [_Report.of(v) for v in _live(session, incident_id)]
+    reports = _live_reports(session, incident_id)
     apart = kept_apart_pairs(session, incident_id)
     pairs = []
-    for a, b in _near_in_x(reports, floor_m):
+    for a, b in _near(reports, floor_m):
         a, b = sorted((a, b), key=lambda r: r.id)
         if frozenset((a.id, b.id)) not in apart and (hit := _compare(a, b, floor_m)):
             pairs.append(
@@ -92,17 +119,18 @@ def possible_pairs(session: Session, incident_id: str, floor_m: float) -> list[D
     return sorted(pairs, key=lambda p: (p.distance_m, p.victim_ids))
 
 
-def _near_in_x(reports: list[_Report], floor_m: float) -> Iterator[tuple[_Report, _Report]]:
-    """The pairs no farther apart along x than any pair may be offered at (a sweep over x), so a
-    large incident is not compared all against all."""
-    sigmas = [r.sigma_m or 0.0 for r in reports]
-    reach = could_be_one_place(max(sigmas, default=0.0), max(sigmas, default=0.0), floor_m)
-    by_x = sorted(reports, key=lambda r: r.x_m)
-    for i, a in enumerate(by_x):
-        for b in by_x[i + 1 :]:
-            if b.x_m - a.x_m > reach:
-                break
-            yield a, b
+def _near(reports: list[_Report], floor_m: float) -> Iterator[tuple[_Report, _Report]]:
+    """The pairs in one cell, or in two neighbouring cells, of a grid as wide as the farthest any
+    pair may be offered at: so a large incident is not compared all against all."""
+    largest = max((r.sigma_m or 0.0 for r in reports), default=0.0)
+    cell_m = max(could_be_one_place(largest, largest, floor_m), 0.01)  # a floor of 0 is allowed
+    cells: defaultdict[tuple[int, int], list[_Report]] = defaultdict(list)
+    for report in reports:
+        cells[(math.floor(report.x_m / cell_m), math.floor(report.y_m / cell_m))].append(report)
+    for (col, row), here in cells.items():
+        yield from combinations(here, 2)
+        for d_col, d_row in _HALF_OF_THE_NEIGHBOURS:
+            yield from product(here, cells.get((col + d_col, row + d_row), ()))
 
 
 def reports_too_many_at_most(pairs: Iterable[tuple[int, int]]) -> int:
@@ -120,19 +148,50 @@ def reports_too_many_at_most(pairs: Iterable[tuple[int, int]]) -> int:
     return len(group) - len({root(node) for node in group})
 
 
-def _live(session: Session, incident_id: str) -> list[Victim]:
+def _live_reports(
+    session: Session, incident_id: str, *, around: tuple[float, float, float] | None = None
+) -> list[_Report]:
+    """The live victims of the incident (within ``around``'s (x, y, reach) box if given), read as
+    columns: the comparison needs a few fields of each report, not the reports themselves."""
     query = (
-        select(Victim)
-        .where(
-            Victim.incident_id == incident_id,
-            Victim.merged_into_id.is_(None),
-            Victim.x_m.is_not(None),
-            Victim.y_m.is_not(None),
-            Victim.state.not_in([s.value for s in _NOT_HERE]),
+        select(
+            Victim.id.label("victim_id"),
+            Victim.x_m,
+            Victim.y_m,
+            Victim.acuity,
+            Observation.robot_id,
+            (Observation.x_m.is_not(None) & Observation.y_m.is_not(None)).label("placed"),
+            Observation.position_source,
+            Observation.report["age_years"].as_float().label("age_years"),
+            _STATED_SIGMA.label("sigma_m"),
         )
-        .options(selectinload(Victim.observations))
+        .outerjoin(Observation, Observation.victim_id == Victim.id)
+        .where(*_is_live(incident_id))
+        .order_by(Victim.id)
     )
-    return list(session.scalars(query))
+    if around is not None:
+        x_m, y_m, reach_m = around
+        query = query.where(Victim.x_m.between(x_m - reach_m, x_m + reach_m))
+        query = query.where(Victim.y_m.between(y_m - reach_m, y_m + reach_m))
+    rows = session.execute(query)
+    return [_Report.of_rows(list(group)) for _id, group in groupby(rows, key=lambda row: row.victim_id)]
+
+
+def _largest_guess(session: Session, incident_id: str) -> float | None:
+    """The largest 1-sigma any report of a live victim states: no victim's own is larger."""
+    query = select(func.max(_STATED_SIGMA)).join(Victim, Observation.victim_id == Victim.id)
+    largest = session.scalar(query.where(*_is_live(incident_id), Observation.position_source == "report"))
+    return None if largest is None else float(largest)
+
+
+def _is_live(incident_id: str) -> tuple[ColumnElement[bool], ...]:
+    return (
+        Victim.incident_id == incident_id,
+        Victim.merged_into_id.is_(None),
+        Victim.x_m.is_not(None),
+        Victim.y_m.is_not(None),
+        Victim.state.not_in([s.value for s in _NOT_HERE]),
+    )
 
 
 def _compare(here: _Report, there: _Report, floor_m: float) -> _Match | None:

@@ -59,7 +59,11 @@ def location_uncertainty_m(victim: Victim) -> float | None:
     """The uncertainty of the mean of its observations' positions (refresh_position), from each
     report's own guess, taken as independent: sqrt(sum of squares) / n. None if any lacks one."""
     placed = [o for o in victim.observations if o.x_m is not None and o.y_m is not None]
-    guesses = [_report_guess(o) for o in placed]
+    return combined_uncertainty_m([_report_guess(o) for o in placed])
+
+
+def combined_uncertainty_m(guesses: Sequence[float | None]) -> float | None:
+    """The uncertainty of the mean of positions with these guesses (None: a position without one)."""
     known = [g for g in guesses if g is not None]
     if not known or len(known) < len(guesses):
         return None
