@@ -17,6 +17,11 @@ What victims say:
   "No. I am <age> years old.";
 - "raise your arm" -> "Okay." and the arm goes up in the world (``World.set_arm_raised``);
 - "can you walk" -> yes or no from the scene's ``walks``.
+
+Asked the same thing again at once (the robot did not understand), a victim says the same words more
+slowly, as people do (``REPEAT_SLOWER_WPM``): the same audio again would only be misheard the same
+way, and the robot's re-asking would be tested against a person who cannot be understood twice.
+The pace is a simulator assumption, not data.
 """
 
 import hashlib
@@ -45,6 +50,8 @@ VICTIM_VOICES: tuple[str, ...] = (
     "en-gb+f3", "en-us+m3", "en-029+m4", "en-us+f2", "en-gb-x-gbclan+m2", "en-us+m7",
 )  # fmt: skip
 PAIN_BY_ACUITY = {1: 9, 2: 8, 3: 6, 4: 4, 5: 2}
+REPEAT_SLOWER_WPM = 25  # each time a question comes again at once, the answer is this much slower
+SLOWEST_WPM = 100
 _WORDS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
 
 
@@ -151,12 +158,17 @@ class VictimVoice:
         self.voice = voice_for(victim.victim_id)
         self._wpm = words_per_minute
         self._lead_in_s = lead_in_s  # people pause before they answer; the robot must wait for it
+        self._last_topic: str | None = None
+        self._repeats = 0  # how often in a row the last question came again
 
     def reply(self, question: str) -> SpokenAudio | None:
+        topic = question_topic(question)
+        self._repeats = self._repeats + 1 if topic == self._last_topic else 0
+        self._last_topic = topic
         text = answer_text(self.victim, question)
         if text is None:
             return None
-        spoken = speak(text, self.voice, self._wpm)
+        spoken = speak(text, self.voice, max(SLOWEST_WPM, self._wpm - REPEAT_SLOWER_WPM * self._repeats))
         pause = np.zeros(round(self._lead_in_s * spoken.sample_rate_hz), dtype=np.int16)
         return SpokenAudio(spoken.sample_rate_hz, np.concatenate([pause, spoken.samples]))
 

@@ -89,6 +89,15 @@ def test_a_reply_is_real_audio_after_a_pause() -> None:
     assert not np.array_equal(mine.samples, reply.samples[lead:])  # another voice, not the robot's
 
 
+def test_asked_again_at_once_a_victim_says_it_more_slowly_and_then_at_its_own_pace() -> None:
+    voice = VictimVoice(victim(), lead_in_s=0.0)
+    lengths = [len(reply.samples) for q in ("How old are you?",) * 3 if (reply := voice.reply(q))]
+    assert lengths[0] < lengths[1] < lengths[2]  # 150, 125 then 100 words a minute
+    walk = voice.reply("Can you walk?")
+    again = voice.reply("How old are you?")  # another question came between: not a repeat
+    assert walk is not None and again is not None and len(again.samples) == lengths[0]
+
+
 def test_the_world_queues_the_victims_answer_and_raises_its_arm() -> None:
     from artemis_sim.world import World
 
