@@ -190,7 +190,7 @@ def test_a_reset_that_led_to_new_ground_earns_a_fresh_count_and_fruitless_ones_e
         cov.blocked[:, column] = True
         driver.drop_goal()
         assert driver.command(float(column), here, None, cov) is not None and not cov.blocked.any()
-    cov.blocked[:, 14] = True  # walled in once more, and nothing new seen since the last reset
+    cov.blocked[:, 13] = True  # walled in again by the same wall, and nothing new seen since
     driver.drop_goal()
     assert driver.command(20.0, here, None, cov) is None and driver.cut_off == cov.fraction_seen()
 
@@ -256,3 +256,43 @@ def test_follower_reaches_a_goal_by_the_site_wall_it_was_held_away_from() -> Non
             moved_at, last = t, (pose.x_m, pose.y_m)
         assert t - moved_at < 20.0, f"standing at ({pose.x_m:.2f}, {pose.y_m:.2f}) since t = {moved_at:.1f} s"
     assert follower.reached(pose, goal)
+
+
+def _corridor_by_the_wall() -> CoverageMap:
+    """Robot-3 in a scenario run: in a 1.7 m corridor between the site's west wall and rubble, where
+    one echo drifted onto the wall side closes the corridor on the map once both are grown by the
+    robot's radius (a cell each side), though 1 m of it is open."""
+    cov = CoverageMap(10, 10)
+    cov.blocked[0:16, 3] = True  # the rubble east of the corridor, x = 1.5-2 m, from y = 0 to 8 m
+    cov.blocked[8, 0] = True  # the drifted echo, against the wall at y = 4 m
+    return cov
+
+
+def test_a_way_only_the_robots_margin_closes_is_walked_all_the_same() -> None:
+    cov, follower = _corridor_by_the_wall(), PathFollower()
+    assert inflate(cov.blocked, FollowConfig().robot_radius_cells)[8, :3].all()  # shut on the grown map
+    cmd = follower.command(0.0, Pose(0.75, 2.0, math.pi / 2), (0.75, 9.0), None, cov)
+    assert cmd is not None and cmd.vx_m_s > 0  # on its way north up the corridor
+    assert all(x < 1.5 for x, y in follower.waypoints if y < 8.0)  # in it, not through the rubble
+
+
+def test_the_robots_margin_is_kept_wherever_a_way_with_it_is_known() -> None:
+    cov = CoverageMap(10, 10)
+    cov.blocked[0:14, 10] = True  # a wall at x = 5 m, open above y = 7 m ...
+    cov.blocked[3:5, 10] = False  # ... with a 1 m gap at y = 1.5-2.5 m the margin closes
+    follower = PathFollower()
+    assert follower.command(0.0, Pose(2.0, 2.0, 0.0), (8.0, 2.0), None, cov) is not None
+    assert max(y for _x, y in follower.waypoints) > 7.0  # round the top, not through the gap
+    cov.blocked[14:, 10] = True  # the top closed too: the gap is the only way
+    assert follower.command(1.0, Pose(2.0, 2.0, 0.0), (8.0, 2.0), None, cov) is not None
+    assert max(y for _x, y in follower.waypoints) < 3.0
+
+
+def test_a_search_in_such_a_corridor_goes_on_without_forgetting_the_rubble() -> None:
+    cov = _corridor_by_the_wall()
+    cov.seen[:8, :3] = True  # the corridor's south end is seen; the rest of the site is not
+    mapped = cov.blocked.copy()
+    driver = SearchDriver(FarthestPointPlanner(stop_fraction=0.99), PathFollower(), DriverConfig())
+    cmd = driver.command(0.0, Pose(0.75, 2.0, math.pi / 2), None, cov)
+    assert cmd is not None and driver.goal is not None and driver.cut_off is None
+    assert (cov.blocked == mapped).all()  # no reset: the rubble on the map is kept

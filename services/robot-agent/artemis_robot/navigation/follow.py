@@ -1,15 +1,16 @@
 """Walk to a goal along a grid path around the rubble seen so far, with an escape when blocked.
 
 Each tick the rangefinder's echo is written into the coverage map's ``blocked`` layer
-(``mark_echo``); the follower plans a shortest path on that layer grown by the robot's radius
-(``grid_path``) and replans whenever the layer changed under its path or the goal moved. Between
-waypoints it steers with the P yaw controller. Escape behaviour: an echo nearer than ``backoff_m``
-backs the robot off; an echo nearer than ``obstacle_m`` straight ahead stops forward motion
-(the echo has usually put that rubble on the map, so the next plan goes round it); a robot that
-wants to walk forward, whether it commands it or such an echo holds it, and does not move for
-``stuck_s`` marks the ground ahead as blocked and backs off. The hold alone is not enough: the site
-wall's echo falls outside the map and changes no plan, and a robot once stood facing it for ten
-minutes, its waypoint on the grid's edge row between mapped rubble and the wall.
+(``mark_echo``); the follower plans a shortest path on that layer grown by the robot's radius, or
+not grown where only that margin closes the way (``grid_path.margins``), and replans whenever the
+layer changed under its path or the goal moved. Between waypoints it steers with the P yaw
+controller. Escape behaviour: an echo nearer than ``backoff_m`` backs the robot off; an echo nearer
+than ``obstacle_m`` straight ahead stops forward motion (the echo has usually put that rubble on the
+map, so the next plan goes round it); a robot that wants to walk forward, whether it commands it or
+such an echo holds it, and does not move for ``stuck_s`` marks the ground ahead as blocked and
+backs off. The hold alone is not enough: the site wall's echo falls outside the map and changes no
+plan, and a robot once stood facing it for ten minutes, its waypoint on the grid's edge row between
+mapped rubble and the wall.
 """
 
 import math
@@ -20,7 +21,7 @@ import numpy as np
 from artemis_robot.backend.base import VelocityCommand
 from artemis_robot.control.yaw import forward_speed, p_yaw_rate, wrap
 from artemis_robot.localisation.dead_reckoning import Pose
-from artemis_robot.navigation.grid_path import inflate, nearest_free, path_from, simplify, wavefront
+from artemis_robot.navigation.grid_path import inflate, margins, nearest_free, path_from, simplify, wavefront
 from artemis_robot.search.coverage import CoverageMap
 
 Point = tuple[float, float]
@@ -67,6 +68,11 @@ class PathFollower:
         self._progress: tuple[float, float, float] | None = None  # (t, x, y) when last moving
         self._walking = False  # the last command wanted forward motion (perhaps held by an echo)
 
+    @property
+    def waypoints(self) -> tuple[Point, ...]:
+        """What is left of the path last planned (site metres), the goal last."""
+        return tuple(self._waypoints)
+
     def reached(self, pose: Pose, goal: Point) -> bool:
         return math.dist((pose.x_m, pose.y_m), goal) <= self.config.reached_m
 
@@ -104,9 +110,16 @@ class PathFollower:
         return int(np.count_nonzero(coverage.blocked)) != self._planned_blocked or not self._waypoints
 
     def _plan(self, pose: Pose, goal: Point, coverage: CoverageMap) -> bool:
+        """A path with the robot's margin round the rubble mapped, else one without (``margins``)."""
         self._goal, self._waypoints = goal, []
         self._planned_blocked = int(np.count_nonzero(coverage.blocked))
-        free = ~inflate(coverage.blocked, self.config.robot_radius_cells)
+        return any(
+            self._plan_with(pose, goal, coverage, radius)
+            for radius in margins(self.config.robot_radius_cells)
+        )
+
+    def _plan_with(self, pose: Pose, goal: Point, coverage: CoverageMap, radius_cells: int) -> bool:
+        free = ~inflate(coverage.blocked, radius_cells)
         here, there = coverage.cell_of(pose.x_m, pose.y_m), coverage.cell_of(*goal)
         start = nearest_free(free, here, 3) if here is not None else None
         end = nearest_free(free, there, 4) if there is not None else None

@@ -1,6 +1,7 @@
 """Shortest paths on an occupancy grid (a wavefront, PythonRobotics style), small and pure.
 
-The grid is the coverage map's ``blocked`` layer grown by the robot's radius. One Dijkstra
+The grid is the coverage map's ``blocked`` layer grown by the robot's radius (or, where only that
+margin closes the way, not grown: ``margins``). One Dijkstra
 wavefront from the robot gives the walking distance to every cell: the search planner uses it to
 pick only reachable goals and to weigh the walk, and the path follower reads a path back from its
 predecessors. Moves are 8-connected; a diagonal step may not cut the corner of a blocked cell.
@@ -26,6 +27,15 @@ def inflate(blocked: BoolGrid, radius_cells: int) -> BoolGrid:
     r = radius_cells
     ys, xs = np.ogrid[-r : r + 1, -r : r + 1]
     return np.asarray(binary_dilation(blocked, structure=(xs * xs + ys * ys) <= r * r + r), dtype=bool)
+
+
+def margins(radius_cells: int) -> tuple[int, ...]:
+    """The margins to plan with, in turn: the robot's radius, then none. On 0.5 m cells the radius
+    takes a whole cell off each side of a gap, so a 1.7 m corridor between the site wall and rubble
+    is closed on the map by one echo drift put a cell off; a robot boxed in so ended its search in a
+    scenario run with two thirds of the site unseen. A way that only the margin closes is walked all
+    the same: the ranger's hold and back-off guard the body where the map's margin cannot."""
+    return (radius_cells, 0) if radius_cells > 0 else (0,)
 
 
 def _edges(free: BoolGrid) -> tuple[list[npt.NDArray[np.int64]], list[npt.NDArray[np.int64]], list[float]]:

@@ -3,7 +3,8 @@
 * ``FarthestPointPlanner`` — the paper's strategy: the unexplored cell farthest from everything
   seen so far (a distance transform of the coverage map), traded off against the walk to get there
   with ``travel_weight`` (0 = pure farthest-point sampling). The walk is the grid path around the
-  rubble known so far (a wavefront, ``navigation.grid_path``), so ground that cannot be reached
+  rubble known so far (a wavefront, ``navigation.grid_path``; without the robot's margin where only
+  the margin closes the way, as the path follower walks it), so ground that cannot be reached
   is never chosen.
 * ``SweepPlanner`` — a boustrophedon (lawn-mower) sweep in lanes two footprints apart.
 * ``RandomWalkPlanner`` — random goals a few metres away.
@@ -19,7 +20,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.ndimage import distance_transform_edt
 
-from artemis_robot.navigation.grid_path import inflate, nearest_free, wavefront
+from artemis_robot.navigation.grid_path import inflate, margins, nearest_free, wavefront
 from artemis_robot.search.coverage import CoverageMap
 
 Point = tuple[float, float]
@@ -48,18 +49,21 @@ class FarthestPointPlanner:
             return None
         # Distance (m) of every cell from the nearest seen cell: the farthest-point criterion.
         from_seen = distance_transform_edt(open_ground) * coverage.cell_m
-        travel = self._walking_distance(here, coverage)
-        reachable = np.isfinite(travel)
-        walk = np.where(reachable, travel, 0.0)
-        score = np.where(open_ground & reachable, from_seen - self.travel_weight * walk, -np.inf)
-        if not np.isfinite(score).any():
-            return None  # what is left cannot be reached around the known rubble
-        row, col = np.unravel_index(int(np.argmax(score)), score.shape)
-        return coverage.centre_of(int(row), int(col))
+        for radius in margins(self.robot_radius_cells):  # as the path follower will walk it
+            travel = self._walking_distance(here, coverage, radius)
+            reachable = np.isfinite(travel)
+            walk = np.where(reachable, travel, 0.0)
+            score = np.where(open_ground & reachable, from_seen - self.travel_weight * walk, -np.inf)
+            if np.isfinite(score).any():
+                row, col = np.unravel_index(int(np.argmax(score)), score.shape)
+                return coverage.centre_of(int(row), int(col))
+        return None  # what is left cannot be reached around the known rubble
 
-    def _walking_distance(self, here: Point, coverage: CoverageMap) -> npt.NDArray[np.float64]:
+    def _walking_distance(
+        self, here: Point, coverage: CoverageMap, radius_cells: int
+    ) -> npt.NDArray[np.float64]:
         """Metres to walk from here to every cell around the known rubble (inf: unreachable)."""
-        free = ~inflate(coverage.blocked, self.robot_radius_cells)
+        free = ~inflate(coverage.blocked, radius_cells)
         cell = coverage.cell_of(*here)
         start = nearest_free(free, cell, 3) if cell is not None else None
         if start is None:
