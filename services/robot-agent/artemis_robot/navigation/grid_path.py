@@ -32,8 +32,8 @@ def inflate(blocked: BoolGrid, radius_cells: int) -> BoolGrid:
 def margins(radius_cells: int) -> tuple[int, ...]:
     """The margins to plan with, in turn: the robot's radius, then none. On 0.5 m cells the radius
     takes a whole cell off each side of a gap, so a 1.7 m corridor between the site wall and rubble
-    is closed on the map by one echo drift put a cell off; a robot boxed in so ended its search in a
-    scenario run with two thirds of the site unseen. A way that only the margin closes is walked all
+    is closed on the map by one echo that drift put a cell off; a robot boxed in so ended its search
+    in a scenario run with 72% of the site unseen. A way that only the margin closes is walked all
     the same: the ranger's hold and back-off guard the body where the map's margin cannot."""
     return (radius_cells, 0) if radius_cells > 0 else (0,)
 
