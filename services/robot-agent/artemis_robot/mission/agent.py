@@ -64,6 +64,7 @@ from artemis_robot.mission.orders import StandingOrders
 from artemis_robot.mission.watch import BodyWatch
 from artemis_robot.navigation.follow import FollowConfig, PathFollower, mark_echo
 from artemis_robot.navigation.homing import ReturnConfig, ReturnReason, WayBack, return_reason
+from artemis_robot.perception.appearance import KEPT_VIEWS, Appearance, looks_different
 from artemis_robot.perception.detector import (
     REGIONS,
     PersonDetector,
@@ -91,6 +92,7 @@ from artemis_shared.messages import (
 from artemis_shared.timeutil import utc_now
 
 log = logging.getLogger(__name__)
+MAX_LOOKS = 3 * KEPT_VIEWS  # of one reached person, the newest kept: from three sides
 _MODES = {
     Phase.SEARCH: RobotMode.SEARCHING,
     Phase.APPROACH: RobotMode.APPROACHING,
@@ -116,6 +118,10 @@ class AgentConfig:
     driver: DriverConfig = field(default_factory=DriverConfig)
     pace: PaceConfig = field(default_factory=PaceConfig)  # search no faster than the camera is watched
     revisit_radius_m: float = 1.5  # a line of sight this near a reported person is that person
+    # ... unless they look unlike (perception/appearance.py); an approach begun for that reason that
+    # arrives this near them was them after all. The arrival point on one body differs by side
+    # (the echo meets its nearest part: a lying adult is 1.7 m long), the pose by a minute's drift.
+    same_person_m: float = 1.0
     ignore_given_up_s: float = 120.0  # sightings toward an abandoned approach's target, ignored this long
     confirm: ConfirmConfig = field(default_factory=ConfirmConfig)  # is a person in front on arrival
     near_m: float = 2.5  # nearer than this, look at the whole frame
@@ -143,6 +149,8 @@ class Found:
     encounter_id: str
     position: tuple[float, float]
     t: float
+    # The person's torso colours, one per sighting on the way (arrays: not compared).
+    looks: tuple[Appearance, ...] = field(default=(), compare=False)
 
 
 class SearchMission:
@@ -184,6 +192,8 @@ class SearchMission:
         self.done = False
         self._cmd = STOP
         self._best: tuple[Sighting, CameraFrame, Pose] | None = None
+        self._looks: list[Appearance] = []  # of the person approached, kept with them on arrival
+        self._told_apart: list[Found] = []  # reached people the approached one looked unlike
         self._track: list[PoseSample] = []
         self._last_report = -math.inf
         self.t = 0.0
@@ -257,7 +267,7 @@ class SearchMission:
             self._arrive(pose, ranged.range_m)
             cmd = STOP
         elif cmd is None:
-            self._best = None
+            self._forget_target()
             cmd = self._search_command(pose, ranged.range_m, frame.horizontal_fov_rad)
         self._cmd = cmd
         self.backend.command(cmd)
@@ -317,7 +327,7 @@ class SearchMission:
         )
         self.state = next_search(self.state)  # an approach under way is dropped: the order comes first
         self._driver.drop_goal()
-        self._best = None
+        self._forget_target()
         self._report(force=True)
 
     def _drive_back(self, pose: Pose, range_m: float | None) -> None:
@@ -395,25 +405,44 @@ class SearchMission:
         else:
             region = self.detector.next_search_region()
         sighting = self.detector.detect(frame.rgb, frame.horizontal_fov_rad, region)
-        if sighting is None or self._already_found(pose, sighting):
+        if sighting is None:
             return None
+        if self._already_found(pose, sighting):
+            if self.state.phase is Phase.APPROACH and (them := self._told_apart_alike(sighting)) is not None:
+                self._it_was_them(them)
+            return None
+        if self.state.phase is Phase.SEARCH:  # this sighting starts an approach
+            self._told_apart = [f for f in self.found if self._on_line(pose, sighting, [f.position])]
+            if self._told_apart:
+                log.info(
+                    "robot %s: a person on the line to %s looks unlike them: approaching",
+                    self._robot_id,
+                    ", ".join(f.encounter_id for f in self._told_apart),
+                )
         if (
             self._best is None
             or sighting.box_px[3] - sighting.box_px[1] >= self._best[0].box_px[3] - self._best[0].box_px[1]
         ):
             self._best = (sighting, frame, pose)  # the largest view makes the best snapshot
+        if sighting.appearance is not None and len(self._looks) < KEPT_VIEWS:
+            self._looks.append(sighting.appearance)
         return sighting
 
     def _already_found(self, pose: Pose, sighting: Sighting) -> bool:
         """A sighting whose line of sight passes near a person already reached, by this robot or a
-        peer, is that person; one toward a target just given up is not worth starting again."""
+        peer, is that person, unless it looks unlike every view this robot kept of them
+        (perception/appearance.py); one toward a target just given up is not worth starting again."""
         recent = [g.position for g in self._given_up if self.t - g.t < self.config.ignore_given_up_s]
-        reached = [f.position for f in self.found] + (self._peers.positions() if self._peers else []) + recent
+        peers = self._peers.positions() if self._peers else []
+        alike = [f.position for f in self.found if not looks_different(f.looks, sighting.appearance)]
+        return self._on_line(pose, sighting, alike + peers + recent)
+
+    def _on_line(self, pose: Pose, sighting: Sighting, people: list[tuple[float, float]]) -> bool:
         return sight_passes_near(
             (pose.x_m, pose.y_m),
             pose.yaw_rad + sighting.bearing_rad,
             max(sighting.range_from_image_m or 0.0, 4.0),
-            reached,
+            people,
             self.config.revisit_radius_m,
         )
 
@@ -452,6 +481,9 @@ class SearchMission:
         self.backend.command(STOP)
         reach = range_m if range_m is not None else self.config.approach.arrive_range_m
         x, y = victim_position(pose, reach)
+        if (known := self._back_beside((x, y))) is not None:
+            self._not_again(known, (x, y))
+            return
         self._arrivals += 1
         encounter_id = f"{self._robot_id}-p{self._arrivals}"
         seen = self._person_in_front(range_m)
@@ -484,12 +516,60 @@ class SearchMission:
         self._cmd = STOP  # it stands beside the victim from here on
         watched = BodyWatch(self.backend, self._sensor_lost, self._sensor_back, self.config.camera_retry_s)
         self.handler.handle(watched, encounter, publish, self._next_seq)
-        self._settle_arrival(seen, held, Found(encounter_id, (x, y), self.t))
+        self._settle_arrival(seen, held, Found(encounter_id, (x, y), self.t, tuple(self._looks)))
         self.calibrate()  # still beside the victim: re-learn the wandering gyro bias
         self.frame_rate.pause()
         self.state = next_search(self.state)
         self._driver.drop_goal()
+        self._forget_target()
+
+    def _forget_target(self) -> None:
         self._best = None
+        self._looks = []
+        self._told_apart = []
+
+    def _told_apart_alike(self, sighting: Sighting) -> Found | None:
+        looks = sighting.appearance
+        alike = [f for f in self._told_apart if looks is not None and not looks_different(f.looks, looks)]
+        return alike[0] if alike else None
+
+    def _it_was_them(self, known: Found) -> None:
+        """An approach begun because the target looked unlike someone reached ends as soon as a
+        view of it looks like them (the same person seen from another side often looks unlike the
+        views kept from one, bench_appearance). The approach's views were theirs: kept with them,
+        a sighting from this side no longer sets out again."""
+        log.info(
+            "robot %s: the person approached looks like %s after all: searching on",
+            self._robot_id,
+            known.encounter_id,
+        )
+        self._keep_views(known)
+        self.state = next_search(self.state)
+        self._forget_target()
+
+    def _keep_views(self, known: Found) -> None:
+        index = self.found.index(known)
+        self.found[index] = replace(known, looks=(*known.looks, *self._looks)[-MAX_LOOKS:])
+
+    def _back_beside(self, where: tuple[float, float]) -> Found | None:
+        """The reached person this arrival is beside, when the approach set out only because the
+        target looked unlike them: a person seen from another side can look unlike their views."""
+        near = [f for f in self._told_apart if math.dist(f.position, where) < self.config.same_person_m]
+        return min(near, key=lambda f: math.dist(f.position, where), default=None)
+
+    def _not_again(self, known: Found, where: tuple[float, float]) -> None:
+        """Not interviewed twice: this side's views are kept with them, and the search goes on."""
+        log.info(
+            "robot %s: back beside %s, %.1f m from where they were reported; they only looked unlike "
+            "themselves from here: not asked again",
+            self._robot_id,
+            known.encounter_id,
+            math.dist(known.position, where),
+        )
+        self._keep_views(known)
+        self.state = next_search(self.state)
+        self._driver.drop_goal()
+        self._forget_target()
 
     def _person_in_front(self, echo_m: float | None) -> bool:
         """The camera's word: the target seen just before the arrival, else a person ahead in the

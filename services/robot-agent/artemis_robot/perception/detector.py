@@ -16,13 +16,14 @@ The model is ``pose_landmark_full.tflite`` inside the mediapipe 0.10.21 wheel (m
 so nothing is downloaded.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import cv2
 import numpy as np
 import numpy.typing as npt
 
+from artemis_robot.perception.appearance import Appearance, torso_colours
 from artemis_robot.perception.geometry import SHOULDER_WIDTH_M, bearing_from_column, range_from_size
 from artemis_shared.messages import Landmark
 
@@ -47,6 +48,7 @@ class Sighting:
     landmarks: list[Landmark]  # 33, normalised to the whole frame
     box_px: tuple[int, int, int, int]  # x0, y0, x1, y1 around the landmarks
     region: str
+    appearance: Appearance | None = None  # torso colours, to tell people apart (appearance.py)
 
 
 def region_for_bearing(bearing_rad: float, near: bool, horizontal_fov_rad: float) -> str:
@@ -146,7 +148,8 @@ class PersonDetector:
         if result.pose_landmarks is None:
             return None
         landmarks = _to_frame(result.pose_landmarks, REGIONS[region])
-        return sighting_from_landmarks(landmarks, w, h, horizontal_fov_rad, region)
+        sighting = sighting_from_landmarks(landmarks, w, h, horizontal_fov_rad, region)
+        return replace(sighting, appearance=torso_colours(rgb, landmarks))
 
     def detect_any(self, rgb: npt.NDArray[np.uint8], horizontal_fov_rad: float) -> Sighting | None:
         """Every region in turn until one holds a person (for benchmarks and single photos)."""
