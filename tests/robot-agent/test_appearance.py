@@ -45,7 +45,7 @@ def test_torso_colours_tell_shirts_apart_and_say_nothing_of_a_torso_too_small() 
     assert math.isclose(float(red.sum()), 1.0, rel_tol=1e-5)
     assert distance(red, _looks((205, 32, 28))) < 0.1
     assert distance(red, navy) > 0.9
-    assert torso_colours(_shirt((200, 30, 30), size=12), TORSO_LANDMARKS) is None  # 7 x 7 px after shrinking
+    assert torso_colours(_shirt((200, 30, 30), size=12), TORSO_LANDMARKS) is None  # 5 x 5 px after shrinking
 
 
 def test_a_view_is_different_only_from_every_kept_view_and_only_with_evidence() -> None:
