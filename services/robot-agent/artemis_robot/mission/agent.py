@@ -530,8 +530,9 @@ class SearchMission:
 
     def _told_apart_alike(self, sighting: Sighting) -> Found | None:
         looks = sighting.appearance
-        alike = [f for f in self._told_apart if looks is not None and not looks_different(f.looks, looks)]
-        return alike[0] if alike else None
+        if looks is None:
+            return None
+        return next((f for f in self._told_apart if not looks_different(f.looks, looks)), None)
 
     def _it_was_them(self, known: Found) -> None:
         """An approach begun because the target looked unlike someone reached ends as soon as a
@@ -543,13 +544,14 @@ class SearchMission:
             self._robot_id,
             known.encounter_id,
         )
-        self._keep_views(known)
-        self.state = next_search(self.state)
-        self._forget_target()
+        self._search_on_as_them(known)
 
-    def _keep_views(self, known: Found) -> None:
+    def _search_on_as_them(self, known: Found) -> None:
+        """The approach was to ``known``: its views are kept with them, and the search goes on."""
         index = self.found.index(known)
         self.found[index] = replace(known, looks=(*known.looks, *self._looks)[-MAX_LOOKS:])
+        self.state = next_search(self.state)
+        self._forget_target()
 
     def _back_beside(self, where: tuple[float, float]) -> Found | None:
         """The reached person this arrival is beside, when the approach set out only because the
@@ -566,10 +568,8 @@ class SearchMission:
             known.encounter_id,
             math.dist(known.position, where),
         )
-        self._keep_views(known)
-        self.state = next_search(self.state)
+        self._search_on_as_them(known)
         self._driver.drop_goal()
-        self._forget_target()
 
     def _person_in_front(self, echo_m: float | None) -> bool:
         """The camera's word: the target seen just before the arrival, else a person ahead in the
