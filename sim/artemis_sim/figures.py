@@ -1,9 +1,14 @@
 """Victim figures: real person photos (shipped inside registry packages) on simple bodies.
 
-Each figure is a photo panel (head and torso) plus a plain box for the rest of the body, posed
+Each figure is a photo block (head and torso) plus a plain box for the rest of the body, posed
 standing, sitting or lying (the lying photo is turned 90 degrees, as a person on the ground looks to
 a low camera). The photos are public-domain/CC0 images that ship in scikit-image and matplotlib, so
 nothing is fetched at run time.
+
+The block is as deep as a torso and MuJoCo puts the photo on each of its faces, so a figure seen
+side-on shows a narrow view of the photo, as a person shows their profile. The 4 cm panel it
+replaced vanished edge-on: BlazePose found it in none of 180 side-on views at 2-6 m, where it now
+finds 7-37% of standing and sitting figures, but only 3-7% of lying ones (seen from head or feet).
 """
 
 import math
@@ -19,6 +24,7 @@ from artemis_sim.scene import SceneVictim
 
 PHOTOS = ("astronaut", "grace_hopper", "cameraman")
 ARM_LENGTH_M = 0.55
+TORSO_HALF_DEPTH_M = 0.12  # chest depth of an adult, about 0.24 m
 
 
 @cache
@@ -73,16 +79,16 @@ def figure_parts(victim: SceneVictim) -> list[Part]:
     s = victim.scale
     if victim.posture == "standing":
         return [
-            Part("panel", (0, 0, 1.34 * s), (0.02, 0.28 * s, 0.34 * s), "photo"),
+            Part("panel", (0, 0, 1.34 * s), (TORSO_HALF_DEPTH_M, 0.28 * s, 0.34 * s), "photo"),
             Part("legs", (0, 0, 0.5 * s), (0.1, 0.17 * s, 0.5 * s), "cloth"),
         ]
     if victim.posture == "sitting":
         return [
-            Part("panel", (0, 0, 0.79 * s), (0.02, 0.28 * s, 0.34 * s), "photo"),
+            Part("panel", (0, 0, 0.79 * s), (TORSO_HALF_DEPTH_M, 0.28 * s, 0.34 * s), "photo"),
             Part("legs", (0.2 * s, 0, 0.22 * s), (0.25 * s, 0.2 * s, 0.22 * s), "cloth"),
         ]
     return [  # lying: the panel is the upper body seen side-on, the legs continue along the ground
-        Part("panel", (0, 0, 0.3 * s), (0.02, 0.34 * s, 0.28 * s), "photo"),
+        Part("panel", (0, 0, 0.3 * s), (TORSO_HALF_DEPTH_M, 0.34 * s, 0.28 * s), "photo"),
         Part("legs", (0, 0.78 * s, 0.14 * s), (0.1, 0.44 * s, 0.14 * s), "cloth"),
     ]
 

@@ -122,3 +122,36 @@ def test_victim_in_front_ignores_people_behind(world: World) -> None:
     x, y, yaw = world.pose("r1")
     assert world.victim_in_front("r1", max_range_m=4.0) is not None
     assert abs(yaw) < 0.1 and x < 4 and not math.isnan(y)
+
+
+def _upper_body_width_px(turn_rad: float) -> int:
+    """Widest row of the top third of a standing figure 3 m ahead, against the empty site."""
+    frames = []
+    for victims in (
+        [],
+        [
+            SceneVictim(
+                victim_id="v",
+                x_m=4.3,
+                y_m=5,
+                posture="standing",
+                walks=False,
+                responsive=True,
+                facing_rad=math.remainder(math.pi + turn_rad, math.tau),
+            )
+        ],
+    ):
+        scene = Scene(name="side", seed=0, width_m=10, height_m=10, rubble=[], victims=victims)
+        w = World(scene, [RobotStart("r1", 1.0, 5.0, 0.0)])
+        frames.append(w.render("r1").astype(int))
+        w.close()
+    figure = np.abs(frames[1] - frames[0]).sum(axis=2) > 30
+    rows = np.flatnonzero(figure.any(axis=1))
+    top = figure[rows[0] : rows[0] + (rows[-1] - rows[0]) // 3]
+    return int(top.sum(axis=1).max())
+
+
+def test_a_figure_seen_side_on_still_shows_a_torso() -> None:
+    # A person does not vanish edge-on: seen from the side the torso is ~0.24 m of a 0.56 m front.
+    front, side = _upper_body_width_px(0.0), _upper_body_width_px(math.pi / 2)
+    assert side >= 0.3 * front, (side, front)
