@@ -21,10 +21,11 @@ ignores sightings toward it for a while, as for an abandoned approach, so a real
 still be approached again. Missing a real unresponsive person is far worse than a false report,
 so one consistent sighting is enough and the range test is loose: BlazePose's range from the
 shoulders of a lying person close by is off by metres (0.5-6.4 m at an echo of 0.7-0.9 m). On
-rendered frames of the simulator's figures at an echo of 0.7-0.9 m it found 4 of 9 lying, 6 of 9
-sitting and none of 9 standing figures; at 1.0-1.3 m 8, 8 and 1 of 9: hence the backing away, and
-the other witnesses (a standing person's face is above the view close by; NHAMCS records of the
-most urgent patients often lack every vital, so the simulator's sensor has none to give).
+rendered frames of the simulator's figures facing the robot at an echo of 0.7-0.9 m, the whole
+frame finds 9 of 9 lying, 7 of 9 sitting and 1 of 9 standing figures; at 1.0-1.3 m 7, 7 and 5 of 9
+(``python bench/run.py detection``): hence the backing away, and the other witnesses (a standing
+person's face is above the view close by; NHAMCS records of the most urgent patients often lack
+every vital, so the simulator's sensor has none to give).
 """
 
 import math

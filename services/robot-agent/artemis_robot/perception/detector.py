@@ -36,6 +36,12 @@ REGIONS: dict[str, tuple[float, float, float, float]] = {
 }
 _UPPER_BODY = (0, 2, 5, 7, 8, 11, 12)  # nose, eyes, ears, shoulders: what a portrait always shows
 SNAPSHOT_MAX_PX = 320
+# MediaPipe's default. Lower finds more of the simulator's figures (a study of 720 rendered views,
+# one region per search frame: 17% found at 0.5, about twice that at 0.1), and rendered rubble
+# never fools it at any threshold; but on real photos of nobody it reported a person in 4 of 256
+# region calls at 0.5 and 15 at 0.3 (bench_detection). The simulator cannot judge false alarms, and
+# a robot sent to rubble every few seconds finds nobody, so the default stays.
+DETECTION_CONFIDENCE = 0.5
 
 
 @dataclass(frozen=True)
@@ -123,7 +129,7 @@ def snapshot_jpeg(rgb: npt.NDArray[np.uint8], box_px: tuple[int, int, int, int],
 class PersonDetector:
     """BlazePose over the regions of a frame. Close it (MediaPipe complains at exit otherwise)."""
 
-    def __init__(self, min_detection_confidence: float = 0.5) -> None:
+    def __init__(self, min_detection_confidence: float = DETECTION_CONFIDENCE) -> None:
         import mediapipe as mp  # heavy import, only where perception really runs
 
         self._pose = mp.solutions.pose.Pose(
