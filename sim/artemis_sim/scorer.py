@@ -1,7 +1,10 @@
 """Score a run the way field triage is judged (DARPA Triage Challenge style).
 
 Reports are matched to the scene's ground truth by distance, nearest pairs first, each true victim
-and each report used at most once, within ``max_match_m``. Then, per matched victim: time to find,
+and each report used at most once, within ``max_match_m``, and never to a victim whose record's age
+differs from the age the report states by more than ``AGE_TOLERANCE_YEARS`` (the interview asks it
+and has it confirmed): a second report of one person, placed near someone nobody reached, is not a
+find of them but a false report. Then, per matched victim: time to find,
 location error (and whether it lies within the uncertainty the robots stated, and within twice it),
 vitals within tolerance (heart rate ±5 bpm, respiratory rate ±3/min), acuity exact / under- /
 over-triage against the record's true label, and whether the complaint category matches. And the
@@ -22,6 +25,7 @@ from artemis_sim.scene import Scene, SceneVictim
 
 HR_TOLERANCE_BPM = 5.0
 RR_TOLERANCE_PER_MIN = 3.0
+AGE_TOLERANCE_YEARS = 2.0  # ages are said in whole years; an infant's record may say 0.4
 
 
 @dataclass(frozen=True)
@@ -38,6 +42,7 @@ class ReportedVictim:
     complaint_category: str | None
     location_uncertainty_m: float | None = None  # the robots' own guess, as the hub combines it
     possible_duplicates: tuple[int, ...] = ()  # the hub's offer: other reports that may be this one
+    age_years: float | None = None  # as the interview got it (None: not asked, not heard, not said)
 
 
 class VictimScore(BaseModel):
@@ -78,9 +83,12 @@ class RunScore(BaseModel):
 
 
 def match(truth: list[SceneVictim], reports: list[ReportedVictim], max_match_m: float) -> dict[str, int]:
-    """Truth id -> reported id: globally nearest pairs first, each side used once."""
+    """Truth id -> reported id: globally nearest pairs first, each side used once, ages agreeing."""
     pairs = sorted(
-        (math.dist((t.x_m, t.y_m), (r.x_m, r.y_m)), t.victim_id, r.victim_id) for t in truth for r in reports
+        (math.dist((t.x_m, t.y_m), (r.x_m, r.y_m)), t.victim_id, r.victim_id)
+        for t in truth
+        for r in reports
+        if not _ages_disagree(t, r)
     )
     matched: dict[str, int] = {}
     used: set[int] = set()
@@ -89,6 +97,13 @@ def match(truth: list[SceneVictim], reports: list[ReportedVictim], max_match_m: 
             matched[truth_id] = report_id
             used.add(report_id)
     return matched
+
+
+def _ages_disagree(victim: SceneVictim, report: ReportedVictim) -> bool:
+    true_age = victim.record.age_years if victim.record else None
+    if true_age is None or report.age_years is None:
+        return False
+    return abs(true_age - report.age_years) > AGE_TOLERANCE_YEARS
 
 
 def _within(reported: float | None, true: float | None, tolerance: float) -> bool | None:
@@ -221,6 +236,7 @@ def reported_from_hub(detail: dict[str, Any]) -> ReportedVictim:
         complaint_category=detail.get("complaint_category"),
         location_uncertainty_m=detail.get("location_uncertainty_m"),
         possible_duplicates=tuple(d["victim_id"] for d in detail.get("possible_duplicates", [])),
+        age_years=detail.get("age_years"),
     )
 
 

@@ -8,9 +8,16 @@ from artemis_sim.scorer import ReportedVictim, match, score_run
 T0 = datetime(2026, 1, 1, tzinfo=UTC)
 
 
-def _victim(name: str, x: float, y: float, acuity: int, hr: float = 100, rr: float = 20) -> SceneVictim:
+def _victim(
+    name: str, x: float, y: float, acuity: int, hr: float = 100, rr: float = 20, age: float | None = None
+) -> SceneVictim:
     record = PatientRecord(
-        source="test", acuity=acuity, heart_rate_bpm=hr, resp_rate_per_min=rr, complaint="chest pain"
+        source="test",
+        acuity=acuity,
+        age_years=age,
+        heart_rate_bpm=hr,
+        resp_rate_per_min=rr,
+        complaint="chest pain",
     )
     return SceneVictim(
         victim_id=name, x_m=x, y_m=y, posture="lying", walks=False, responsive=True, record=record
@@ -28,6 +35,7 @@ def _report(
     category: str | None = None,
     uncertainty: float | None = None,
     duplicates: tuple[int, ...] = (),
+    age: float | None = None,
 ) -> ReportedVictim:
     return ReportedVictim(
         victim_id=ident,
@@ -40,6 +48,7 @@ def _report(
         complaint_category=category,
         location_uncertainty_m=uncertainty,
         possible_duplicates=duplicates,
+        age_years=age,
     )
 
 
@@ -97,3 +106,20 @@ def test_the_hubs_duplicate_hints_are_scored_against_who_is_really_there() -> No
     assert (run.found, run.false_reports) == (3, 2)
     assert run.false_reports_offered_as_duplicates == "1/2 (50%)"
     assert run.two_people_offered_as_one == 1  # the pair (1, 2), counted once for both directions
+
+
+def test_a_second_report_of_one_person_is_no_find_of_someone_else_near_by() -> None:
+    # Session 23's scenario: robot-2 reported v2 (46, confirmed) again 2.1 m from robot-1's report,
+    # 4.9 m from v1 (36), whom nobody reached; by distance alone that was a find of v1.
+    scene = _scene(_victim("v1", 12.0, 12.2, 3, age=36), _victim("v2", 12.2, 6.3, 3, age=46))
+    reports = [
+        _report(3, 11.8, 6.5, 200, 2, age=46, duplicates=(5,)),
+        _report(5, 13.9, 7.6, 480, 2, age=46, duplicates=(3,)),
+    ]
+    run = score_run(scene, reports, T0)
+    assert (run.found, run.false_reports) == (1, 1)
+    assert run.false_reports_offered_as_duplicates == "1/1 (100%)"
+    assert run.two_people_offered_as_one == 0
+    # Ages within the tolerance, or not known on either side, still match by distance alone.
+    assert match(scene.victims, [_report(7, 13.9, 7.6, 1, None, age=37)], 5) == {"v1": 7}
+    assert match(scene.victims, [_report(8, 13.9, 7.6, 1, None)], 5) == {"v2": 8}
