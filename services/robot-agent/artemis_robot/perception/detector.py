@@ -39,8 +39,8 @@ SNAPSHOT_MAX_PX = 320
 # MediaPipe's default. Lower finds more of the simulator's figures (a study of 720 rendered views,
 # one region per search frame: 17% found at 0.5, about twice that at 0.1), and rendered rubble
 # never fools it at any threshold; but on real photos of nobody it reported a person in 4 of 256
-# region calls at 0.5 and 15 at 0.3 (bench_detection). The simulator cannot judge false alarms, and
-# a robot sent to rubble every few seconds finds nobody, so the default stays.
+# region calls at 0.5 and 15 at 0.3 (bench_detection): nearly four times the approaches to nobody.
+# The simulator cannot judge false alarms, so it must not choose this threshold: the default stays.
 DETECTION_CONFIDENCE = 0.5
 
 
