@@ -3,6 +3,7 @@ the MuJoCo world, hub and triage-api as real processes on 127.0.0.1, for a bound
 (ARTEMIS_BENCH_SCENARIO_S, default 600 s); then the scorer's figures (found, time to each and to the
 level-1/2 victims, location error, HR/RR within tolerance, acuity exact/under/over, complaints)."""
 
+import json
 import os
 import secrets
 import shutil
@@ -34,7 +35,11 @@ def run() -> dict[str, Any]:
     hub, children = site(work, work / "scene.json", robot_starts(scene, 3), f"admin:bench:{token}")
     try:
         time.sleep(duration)
+        scored = datetime.now(UTC)
         score = score_from_hub(scene, f"http://127.0.0.1:{hub}", token, started)
+        # For bench/rescore_scenario.py: which reports this scoring could see, and the clock it used.
+        times = {"started_at": started.isoformat(), "scored_at": scored.isoformat(), "duration_s": duration}
+        (work / "run.json").write_text(json.dumps(times))
     finally:
         stop(children)
     write(score, RESULTS, f"ARTEMIS scenario: 3 robots, {len(scene.victims)} victims, {duration:.0f} s")
