@@ -69,9 +69,18 @@ LOWER_CONFIDENCE = 0.3
 
 
 def _render(posture: str, photo: str, distance: float, turn: float) -> tuple[Any, float]:
+    world = _world_at(posture, photo, 0.33 + distance, turn)
+    try:
+        return world.render("r1"), world.camera_fov_rad()
+    finally:
+        world.close()
+
+
+def _world_at(posture: str, photo: str, centre_m: float, turn: float = 0.0) -> World:
+    """One figure centre_m ahead of the robot's centre, turned this far from facing it."""
     victim = SceneVictim(
         victim_id="v",
-        x_m=1.0 + 0.33 + distance,
+        x_m=1.0 + centre_m,
         y_m=10.0,
         posture=posture,
         walks=False,
@@ -80,11 +89,7 @@ def _render(posture: str, photo: str, distance: float, turn: float) -> tuple[Any
         facing_rad=math.remainder(math.pi + turn, math.tau),
     )
     scene = Scene(name="bench", seed=0, width_m=30, height_m=20, rubble=[], victims=[victim])
-    world = World(scene, [RobotStart("r1", 1.0, 10.0, 0.0)])
-    try:
-        return world.render("r1"), world.camera_fov_rad()
-    finally:
-        world.close()
+    return World(scene, [RobotStart("r1", 1.0, 10.0, 0.0)])
 
 
 class Detectors:
@@ -129,28 +134,12 @@ def hog_false_alarms(detectors: Detectors, frames: int) -> int:
     return alarms
 
 
-def _world_at(posture: str, photo: str, centre_m: float) -> World:
-    victim = SceneVictim(
-        victim_id="v",
-        x_m=1.0 + centre_m,
-        y_m=10.0,
-        posture=posture,
-        walks=False,
-        responsive=True,
-        photo=photo,
-        facing_rad=math.pi,
-    )
-    scene = Scene(name="arrival", seed=0, width_m=30, height_m=20, rubble=[], victims=[victim])
-    world = World(scene, [RobotStart("r1", 1.0, 10.0, 0.0)])
-    world.step(0.05)  # the rangers read after a step
-    return world
-
-
 def _centre_for_echo(posture: str) -> list[tuple[float, float]]:
     """(figure distance, noiseless echo) pairs: the legs of a sitting figure echo before its torso."""
     pairs = []
     for k in range(37):
         world = _world_at(posture, PHOTOS[0], 0.6 + 0.05 * k)
+        world.step(0.05)  # the rangers read after a step
         echo = world.true_range_m("r1")
         world.close()
         if echo is not None:
