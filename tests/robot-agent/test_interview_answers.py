@@ -59,6 +59,15 @@ def test_a_garbled_age_is_no_answer_rather_than_a_wrong_one() -> None:
         ("I cannot", False),
         ("I don't think so", False),
         ("Yes, but I can't stand", False),  # negation wins
+        ("Uh, yes.", True),
+        ("Right.", True),
+        ("Yes, that's right.", True),
+        # To "Can you walk?": a yes word inside the answer is no yes, or START sends them to Minor.
+        ("My right leg is broken", None),
+        ("I'm okay but my leg is stuck", None),
+        ("I can barely stand", None),
+        ("I can try", None),
+        ("Okay, my leg hurts", None),
         ("hmm", None),
         (None, None),
     ],
@@ -76,6 +85,14 @@ def test_complaint_uses_the_shared_mapper() -> None:
     assert complaint(None) is None
     other = complaint("the purple elephant")
     assert other is not None and other.category == "other"
+
+
+def test_a_score_given_beside_no_pain_words_is_the_score() -> None:
+    assert pain_score("It's not hurting too bad, maybe a four") == 4
+    assert pain_score("no pain in my arm but my leg is an eight") == 8
+    assert pain_score("I'd say eight, not hurt that bad") == 8
+    assert pain_score("It doesn't hurt.") == pain_score("It doesn\u2019t hurt.") == 0  # Whisper's apostrophes
+    assert pain_score("It doesn't hurt, five or six") is None  # two scores: ask again, not 0
 
 
 def test_a_cry_is_not_a_zero() -> None:

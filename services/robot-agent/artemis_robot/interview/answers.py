@@ -25,7 +25,20 @@ _TENS = {
 }  # fmt: skip
 _WORD = re.compile(r"[a-z]+|\d+(?:\.\d+)?")
 _NEGATIVE = re.compile(r"\b(no|nope|nah|not|never|cannot|can ?t|cant|couldn ?t|unable|don ?t)\b")
-_POSITIVE = re.compile(r"\b(yes|yeah|yep|yup|sure|okay|ok|alright|i can|i do|i will|correct|right)\b")
+# A yes must open the answer, and the weak ones ("okay", "right") must be all of it: matched anywhere,
+# "My right leg is broken", said to "Can you walk?", was a yes, and START's first step made it Minor.
+_FILLER = r"^(?:(?:uh|um|er|erm|well|oh|ah|hmm)\s+)*"
+_YES_OPENING = re.compile(
+    _FILLER + r"(yes|yeah|yep|yup|correct|of course|i can|i do|i will|that s right|that is right)\b"
+)
+_YES_ALONE = re.compile(
+    _FILLER + r"(sure|okay|ok|alright|all right|right)( (sure|okay|ok|alright|all right|right))*$"
+)
+# A qualified yes ("yes but slowly", "I can barely stand") is no answer: the robot asks again, and an
+# answer never made plain leaves walking unknown, which START never sends to Minor.
+_HEDGE = re.compile(
+    r"\b(but|barely|hardly|only|maybe|perhaps|sort of|kind of|a bit|a little|try|think so|except)\b"
+)
 
 
 # A number Whisper believes less than this is a guess: "To 10?" for "two out of ten" (0.003),
@@ -37,7 +50,7 @@ NUMBER_FLOOR = 0.1
 
 
 def _words(text: str) -> list[str]:
-    return _WORD.findall(text.lower().replace("'", " "))
+    return _WORD.findall(text.lower().replace("'", " ").replace("\u2019", " "))
 
 
 def numbers_in(text: str) -> list[float]:
@@ -88,15 +101,22 @@ _SCORE_SLASH_TEN = re.compile(r"\b(\d{1,2})\s*[./]\s*10\b")
 _OUT_OF_TEN = re.compile(r"\b(out of|of|over) (10|ten)\b")
 
 
+_NO_PAIN = re.compile(r"\bno pain\b|\b(doesn|does not|don|do not|isn|is not) ?t? hurt|\bnot hurt")
+
+
 def pain_score(text: str | None) -> int | None:
-    """Pain on the 0-10 numeric rating scale; "no pain" is 0; "eight out of ten" is 8."""
+    """Pain on the 0-10 numeric rating scale; "eight out of ten" is 8; "no pain" with no number is 0.
+
+    A number wins over the words: "not hurting too bad, maybe a four" is 4, not 0.
+    """
     if text is None:
         return None
-    said = text.lower()
-    if re.search(r"\bno pain\b|\bdoesn ?t hurt\b|\bnot hurt", said):
+    said = _SCORE_SLASH_TEN.sub(r"\1", text.lower())  # Whisper writes "eight out of ten" as 8/10 or 8.10
+    said = _OUT_OF_TEN.sub(" ", said)
+    score = one_whole_number(said, 0, 10)
+    if score is None and not numbers_in(said) and _NO_PAIN.search(" ".join(_words(said))):
         return 0
-    said = _SCORE_SLASH_TEN.sub(r"\1", said)  # Whisper writes "eight out of ten" as 8/10 or 8.10
-    return one_whole_number(_OUT_OF_TEN.sub(" ", said), 0, 10)
+    return score
 
 
 def age_years(text: str | None) -> int | None:
@@ -104,15 +124,15 @@ def age_years(text: str | None) -> int | None:
 
 
 def yes_no(text: str | None) -> bool | None:
-    """True for yes, False for no (negation wins: "yes, but I can't" is no), None otherwise."""
+    """True for a plain yes, False for no (negation wins: "yes, but I can't" is no), None otherwise."""
     if text is None:
         return None
     spoken = " ".join(_words(text))
     if _NEGATIVE.search(spoken):
         return False
-    if _POSITIVE.search(spoken):
-        return True
-    return None
+    if _HEDGE.search(spoken):
+        return None
+    return True if _YES_OPENING.search(spoken) or _YES_ALONE.search(spoken) else None
 
 
 @dataclass(frozen=True)
