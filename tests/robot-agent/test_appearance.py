@@ -198,8 +198,9 @@ def test_an_approach_begun_on_looks_that_ends_beside_that_person_does_not_ask_th
 def test_an_approach_begun_on_looks_that_ends_beside_someone_else_reports_them() -> None:
     red = _looks((200, 30, 30))
     body, agent = _arrive_told_apart(Found("earlier", (3.5, 1.0), 0.0, (red,)))  # 1.5 m beyond
-    assert [f.encounter_id for f in agent.found] == ["earlier", "r1-p1"]
-    assert [m for kind, m in body.events if kind == "published" and isinstance(m, PersonDetection)]
+    detections = [m for kind, m in body.events if kind == "published" and isinstance(m, PersonDetection)]
+    assert [f.encounter_id for f in agent.found] == ["earlier", *(d.encounter_id for d in detections)]
+    assert len(detections) == 1
 
 
 def test_an_approach_begun_on_looks_ends_when_the_target_looks_like_that_person_after_all() -> None:

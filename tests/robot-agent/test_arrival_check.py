@@ -9,6 +9,7 @@ or nobody. Time is the body's frame clock, never the wall clock.
 import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -29,6 +30,7 @@ from artemis_robot.mission.agent import AgentConfig, SearchMission
 from artemis_robot.mission.assessment import Assessment
 from artemis_robot.mission.confirm import ConfirmConfig, pulse_measured, sighting_fits, worth_reporting
 from artemis_robot.perception.detector import Sighting
+from artemis_robot.reporting.outbox import Outbox
 from artemis_robot.search.coverage import CoverageMap
 from artemis_robot.search.planners import FarthestPointPlanner
 from artemis_robot.speech.recognition import Recognition
@@ -135,7 +137,10 @@ def sensor(record: PatientRecord | None, fails: bool = False) -> SimVitalsSensor
 
 
 def run_to_arrival(
-    sees: Callable[[Body, str], bool], vitals: SimVitalsSensor, echo_after_m: float = 2.0
+    sees: Callable[[Body, str], bool],
+    vitals: SimVitalsSensor,
+    echo_after_m: float = 2.0,
+    next_seq: Callable[[], int] | None = None,
 ) -> tuple[SearchMission, Body, Eyes, list[RobotMessage]]:
     body = Body(echo_after_m)
     eyes = Eyes(body, sees)
@@ -149,7 +154,7 @@ def run_to_arrival(
         CoverageMap(10.0, 10.0),
         ("demo", "r1"),
         published.append,
-        lambda: next(seq),
+        next_seq or (lambda: next(seq)),
         start=Pose(1.0, 5.0, 0.0),
         config=CONFIG,
     )
@@ -204,9 +209,25 @@ def test_an_unresponsive_person_the_camera_lost_near_by_is_reported_on_the_pulse
     (report,) = of(VictimReport, published)
     assert isinstance(report, VictimReport) and report.mental_status is MentalStatus.UNRESPONSIVE
     assert report.vitals and pulse_measured(report.vitals)
-    assert report.encounter_id == "r1-p1" and len(agent.found) == 1
+    (detection,) = of(PersonDetection, published)
+    assert report.encounter_id == detection.encounter_id == f"r1-p{detection.seq}" and len(agent.found) == 1
     kinds = [m.kind for m in published if m.kind in ("detection", "vitals", "report")]
     assert kinds == ["detection", "vitals", "report"]  # held back, then sent in order
+
+
+def test_a_restarted_robot_never_names_a_new_person_as_one_it_found_before(tmp_path: Path) -> None:
+    """The hub knows an encounter by robot and id: a reused id would file the new person under the old."""
+    names = []
+    for _lifetime in range(2):  # the same outbox file, opened again as after a restart
+        outbox = Outbox(tmp_path / "r1.outbox.sqlite", max_messages=1000)
+        try:
+            _agent, _body, _eyes, published = run_to_arrival(
+                seen_at_start, sensor(RECORD), next_seq=outbox.next_seq
+            )
+        finally:
+            outbox.close()
+        names += [m.encounter_id for m in of(VictimReport, published) if isinstance(m, VictimReport)]
+    assert len(names) == 2 and names[0] != names[1]
 
 
 def test_an_unresponsive_person_seen_only_from_farther_back_is_reported_without_a_pulse() -> None:

@@ -188,7 +188,6 @@ class SearchMission:
         self.state = ApproachState()
         self.found: list[Found] = []
         self._given_up: list[Found] = []  # targets of abandoned approaches and of non-persons, with when
-        self._arrivals = 0  # encounter ids count every arrival, so an unreported one's id is never reused
         self.done = False
         self._cmd = STOP
         self._best: tuple[Sighting, CameraFrame, Pose] | None = None
@@ -484,13 +483,16 @@ class SearchMission:
         if (known := self._back_beside((x, y))) is not None:
             self._not_again(known, (x, y))
             return
-        self._arrivals += 1
-        encounter_id = f"{self._robot_id}-p{self._arrivals}"
+        # Named by its detection's seq, which the outbox keeps across restarts: a count kept in memory
+        # began again at p1 after a restart, and the hub, which knows an encounter by robot and id,
+        # filed the next person found under the first one's record.
+        seq = self._next_seq()
+        encounter_id = f"{self._robot_id}-p{seq}"
         seen = self._person_in_front(range_m)
         held: list[RobotMessage] = []
         # What the camera did not confirm waits for the interview's and the vitals' word.
         publish = self._publish if seen else held.append
-        detection = self._detection(encounter_id, pose, reach, (x, y))
+        detection = self._detection(encounter_id, seq, pose, reach, (x, y))
         publish(detection)
         encounter = Encounter(
             encounter_id=encounter_id,
@@ -625,7 +627,7 @@ class SearchMission:
         self.found.append(arrival)
 
     def _detection(
-        self, encounter_id: str, pose: Pose, range_m: float, where: tuple[float, float]
+        self, encounter_id: str, seq: int, pose: Pose, range_m: float, where: tuple[float, float]
     ) -> PersonDetection:
         snapshot, landmarks, confidence = None, None, 0.0
         if self._best is not None:
@@ -635,7 +637,7 @@ class SearchMission:
         return PersonDetection(
             incident_id=self._incident_id,
             robot_id=self._robot_id,
-            seq=self._next_seq(),
+            seq=seq,
             encounter_id=encounter_id,
             detector="blazepose",
             bearing_rad=0.0,  # on arrival the person is straight ahead (Algorithm 1)
