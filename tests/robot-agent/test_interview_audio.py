@@ -219,6 +219,38 @@ class BrokenSensor:
         raise OSError("sensor cable cut")
 
 
+class ImpossibleSensor:
+    """A sensor's bad day: an oximeter reading over 100%, and a cuff's diastolic above its systolic."""
+
+    name = "impossible-sensor"
+
+    def read(self, _encounter: Encounter) -> Any:
+        from artemis_shared.messages import Measurement
+
+        values = {
+            "heart_rate_bpm": 130.0,
+            "spo2_pct": 101.0,
+            "systolic_bp_mmhg": 76.0,
+            "diastolic_bp_mmhg": 78.0,
+        }
+        return {vital: Measurement(value=value) for vital, value in values.items()}
+
+
+def test_an_impossible_vital_costs_that_vital_not_the_report(talking_backend: Any, pacing: Pacing) -> None:
+    from artemis_robot.speech.stt import SttSettings, make_recognizer
+    from artemis_shared.messages import AbsentReason
+
+    never_used = make_recognizer(SttSettings(engine="google", allow_online=True))  # the victim is silent
+    handler = Assessment("inc", never_used, ImpossibleSensor(), pacing=pacing)
+    sink = Sink()
+    handler.handle(talking_backend(lambda _q: None, obeys=False), encounter(), sink.publish, sink.next_seq)
+    (report,) = sink.of(VictimReport)
+    (vitals,) = report.vitals
+    assert vitals.heart_rate_bpm is not None and vitals.heart_rate_bpm.value == 130.0
+    for refused in (vitals.spo2_pct, vitals.systolic_bp_mmhg, vitals.diastolic_bp_mmhg):
+        assert refused is not None and refused.absent_reason is AbsentReason.ERROR
+
+
 def test_a_broken_vitals_sensor_still_gives_a_report(talking_backend: Any, pacing: Pacing) -> None:
     from artemis_robot.speech.stt import SttSettings, make_recognizer
     from artemis_shared.messages import AbsentReason

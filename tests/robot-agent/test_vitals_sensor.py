@@ -28,6 +28,13 @@ def encounter(x: float = 4.0, y: float = 1.0) -> Encounter:
     return Encounter("e1", detection, pose, SitePoint(x_m=x, y_m=y), 0.5)
 
 
+@given(st.integers(0, 10_000))
+def test_the_simulated_cuff_never_reads_a_diastolic_above_its_systolic(seed: int) -> None:
+    narrow = RECORD.model_copy(update={"systolic_bp_mmhg": 80.0, "diastolic_bp_mmhg": 72.0})
+    signs = SimVitalsSensor(lambda _e: narrow, NO_FAILURES, seed=seed).read(encounter())
+    VitalsReading(incident_id="inc", robot_id="r1", seq=1, encounter_id="e1", sensor="sim", **signs)
+
+
 def test_every_contract_vital_has_a_noise_model() -> None:
     assert set(NoiseModel().per_vital) == set(VITAL_LIMITS)
 

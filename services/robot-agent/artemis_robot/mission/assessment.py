@@ -23,7 +23,7 @@ from artemis_robot.interview.runner import REAL_TIME, Pacing, PoseProbe, run_int
 from artemis_robot.interview.script import CLOSING, CLOSING_SILENT, SCRIPT, Question
 from artemis_robot.mission.encounter import Encounter, NextSeq, Publish
 from artemis_robot.speech.stt import SpeechRecognizer, SttSettings, make_recognizer
-from artemis_robot.vitals.sensor import SimVitalsSensor, TruthLookup, VitalsSensor, nearest_record
+from artemis_robot.vitals.sensor import SimVitalsSensor, TruthLookup, VitalsSensor, accepted, nearest_record
 from artemis_shared import complaints
 from artemis_shared.limits import VITAL_LIMITS
 from artemis_shared.messages import (
@@ -138,7 +138,15 @@ class Assessment:
             signs = {vital: Measurement(absent_reason=AbsentReason.ERROR) for vital in VITAL_LIMITS}
         if not signs:
             return []
-        return [VitalsReading(**envelope.fields(), sensor=self._vitals.name, **signs)]
+        kept, refused = accepted(signs)
+        if refused:
+            log.warning(
+                "vitals sensor %s gave %s for %s, which the contract refuses: sent as failed readings",
+                self._vitals.name,
+                {v: getattr(signs.get(v), "value", None) for v in refused},
+                encounter.encounter_id,
+            )
+        return [VitalsReading(**envelope.fields(), sensor=self._vitals.name, **kept)]
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ from typing import Protocol
 
 from artemis_robot.mission.encounter import Encounter
 from artemis_robot.vitals.noise import NoiseModel
+from artemis_shared.limits import VITAL_LIMITS
 from artemis_shared.messages import AbsentReason, Measurement
 from artemis_sim.scene import PatientRecord, Scene
 
@@ -27,6 +28,33 @@ class VitalsSensor(Protocol):
 
 
 TruthLookup = Callable[[Encounter], PatientRecord | None]
+FAILED = Measurement(absent_reason=AbsentReason.ERROR)
+
+
+def _value(signs: VitalSigns, vital: str) -> float | None:
+    reading = signs.get(vital)
+    return None if reading is None else reading.value
+
+
+def accepted(signs: VitalSigns) -> tuple[dict[str, Measurement], list[str]]:
+    """The readings as the contract takes them, and the vitals it would refuse, now failed readings.
+
+    A sensor's impossible number (SpO2 101, a diastolic above the systolic) made the whole
+    ``VitalsReading`` invalid, and the error ended the mission before the victim's report went out:
+    one bad value must cost that vital only.
+    """
+    kept = {vital: reading for vital, reading in signs.items() if vital in VITAL_LIMITS}
+    refused = [
+        vital
+        for vital in kept
+        if (value := _value(kept, vital)) is not None
+        and not VITAL_LIMITS[vital].low <= value <= VITAL_LIMITS[vital].high
+    ]
+    systolic, diastolic = _value(kept, "systolic_bp_mmhg"), _value(kept, "diastolic_bp_mmhg")
+    if systolic is not None and diastolic is not None and diastolic > systolic:
+        refused += [v for v in ("systolic_bp_mmhg", "diastolic_bp_mmhg") if v not in refused]
+    refused += [vital for vital in signs if vital not in VITAL_LIMITS]
+    return {**kept, **{vital: FAILED for vital in refused if vital in VITAL_LIMITS}}, refused
 
 
 class SimVitalsSensor:
@@ -45,7 +73,7 @@ class SimVitalsSensor:
             return {v: Measurement(absent_reason=AbsentReason.UNKNOWN) for v in self._noise.per_vital}
         if self._rng.random() < self._noise.sensor_failure_p:
             return {v: Measurement(absent_reason=AbsentReason.ERROR) for v in self._noise.per_vital}
-        return {v: self._read_one(v, getattr(record, v)) for v in self._noise.per_vital}
+        return _one_cuff({v: self._read_one(v, getattr(record, v)) for v in self._noise.per_vital})
 
     def _read_one(self, vital: str, truth: float | None) -> Measurement:
         if truth is None:  # the record never had it: the simulator cannot invent it
@@ -53,6 +81,15 @@ class SimVitalsSensor:
         if self._rng.random() < self._noise.vital_failure_p:
             return Measurement(absent_reason=AbsentReason.ERROR)
         return Measurement(value=self._noise.read(vital, truth, self._rng))
+
+
+def _one_cuff(signs: dict[str, Measurement]) -> dict[str, Measurement]:
+    """A cuff reads both pressures off one oscillation curve, so its diastolic never tops its
+    systolic; the two noises drawn apart did so in 5% of reads at 80/72."""
+    systolic, diastolic = _value(signs, "systolic_bp_mmhg"), _value(signs, "diastolic_bp_mmhg")
+    if systolic is not None and diastolic is not None and diastolic > systolic:
+        signs["diastolic_bp_mmhg"] = Measurement(value=systolic)
+    return signs
 
 
 def record_beside(scene: Scene, victim_in_front: Callable[[], str | None]) -> TruthLookup:
