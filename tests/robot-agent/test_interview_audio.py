@@ -219,6 +219,64 @@ class BrokenSensor:
         raise OSError("sensor cable cut")
 
 
+class Heard:
+    """A recogniser that hears these words in turn, so no Whisper is needed."""
+
+    name = "heard"
+
+    def __init__(self, texts: list[str]) -> None:
+        self._texts = texts
+
+    def recognise(self, _clip: Any, context: str | None = None) -> Any:
+        from artemis_robot.speech.recognition import Recognition
+
+        return Recognition(self._texts.pop(0) if self._texts else None, 0.9, self.name)
+
+
+def test_a_microphone_that_dies_mid_interview_keeps_what_was_heard(
+    talking_backend: Any, pacing: Pacing
+) -> None:
+    backend = talking_backend(lambda _q: None)
+    listened = backend.listen
+
+    def listen(seconds: float) -> Any:
+        if len(backend.said) > 3:
+            raise OSError("arecord: audio device lost")
+        return listened(seconds)
+
+    backend.listen = listen
+    handler = Assessment(
+        "inc", Heard(["Yes.", "My leg is broken.", "Eight out of ten."]), None, pacing=pacing
+    )
+    sink = Sink()
+    handler.handle(backend, encounter(), sink.publish, sink.next_seq)
+    (report,) = sink.of(VictimReport)
+    assert report.interview is InterviewStatus.CUT_SHORT and len(report.transcripts) == 3
+    assert report.complaint is not None and report.complaint.category == "limb_injury"
+    assert report.pain_0_10 == 8
+    assert report.mental_status is None  # a broken microphone tells nothing of responsiveness
+
+
+def test_a_speaker_that_fails_on_the_last_words_does_not_end_the_mission(
+    talking_backend: Any, pacing: Pacing
+) -> None:
+    from artemis_robot.interview.script import CLOSING, CLOSING_SILENT
+
+    backend = talking_backend(lambda _q: None)
+    spoke = backend.speak
+
+    def speak(text: str) -> float:
+        if text in (CLOSING, CLOSING_SILENT):
+            raise OSError("espeak-ng: no audio device")
+        return float(spoke(text))
+
+    backend.speak = speak
+    handler = Assessment("inc", Heard([]), None, pacing=pacing)
+    sink = Sink()
+    handler.handle(backend, encounter(), sink.publish, sink.next_seq)  # must not raise
+    assert len(sink.of(VictimReport)) == 1 and handler.last is not None
+
+
 class ImpossibleSensor:
     """A sensor's bad day: an oximeter reading over 100%, and a cuff's diastolic above its systolic."""
 

@@ -108,25 +108,31 @@ class Assessment:
         report = _report(envelope, encounter, outcome, transcripts, readings)
         publish(report)
         if outcome is not None:
-            backend.speak(CLOSING if outcome.spoke else CLOSING_SILENT)
             self.last = AssessmentResult(report, outcome)
+            _close(backend, outcome, encounter)
 
     def _interview(
         self, backend: RobotBackend, encounter: Encounter, on_exchange: Callable[[Exchange], None]
     ) -> InterviewOutcome | None:
+        interview = Interview(self._script, self._max_interview_s)
         try:
             return run_interview(
                 backend,
                 self._recognizer,
-                Interview(self._script, self._max_interview_s),
+                interview,
                 pose_probe=self._pose_probe,
                 on_exchange=on_exchange,
                 pacing=self._pacing,
                 stopping=self._stopping,
             )
         except Exception:  # a dead speaker or microphone must not cost the victim their report
-            log.exception("the interview of %s failed; reporting without it", encounter.encounter_id)
-            return None
+            log.exception(
+                "the interview of %s failed; reporting what was heard before", encounter.encounter_id
+            )
+        if not interview.outcome.exchanges:
+            return None  # not held: says nothing about the victim
+        interview.cut_short()  # its answers, and no verdict on responsiveness from a broken microphone
+        return interview.outcome
 
     def _read_vitals(self, envelope: "_Envelope", encounter: Encounter) -> list[VitalsReading]:
         if self._vitals is None:
@@ -147,6 +153,14 @@ class Assessment:
                 encounter.encounter_id,
             )
         return [VitalsReading(**envelope.fields(), sensor=self._vitals.name, **kept)]
+
+
+def _close(backend: RobotBackend, outcome: InterviewOutcome, encounter: Encounter) -> None:
+    """The last words, after the report is out: a speaker failing now must not end the mission."""
+    try:
+        backend.speak(CLOSING if outcome.spoke else CLOSING_SILENT)
+    except Exception:
+        log.exception("could not say the closing words to %s", encounter.encounter_id)
 
 
 @dataclass(frozen=True)
