@@ -9,6 +9,7 @@ or nobody. Time is the body's frame clock, never the wall clock.
 import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from datetime import UTC, datetime, timedelta
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +27,8 @@ from artemis_robot.control.approach import STOP, Phase
 from artemis_robot.interview.runner import Pacing
 from artemis_robot.localisation.dead_reckoning import Pose
 from artemis_robot.localisation.victim import victim_position
-from artemis_robot.mission.agent import AgentConfig, SearchMission
+from artemis_robot.mission import agent as agent_module
+from artemis_robot.mission.agent import TRACK_BATCH_MAX, AgentConfig, SearchMission
 from artemis_robot.mission.assessment import Assessment
 from artemis_robot.mission.confirm import ConfirmConfig, pulse_measured, sighting_fits, worth_reporting
 from artemis_robot.perception.detector import Sighting
@@ -44,6 +46,7 @@ from artemis_shared.messages import (
     PersonDetection,
     RobotMessage,
     SitePoint,
+    TrackSample,
     VictimReport,
     VitalsReading,
 )
@@ -228,6 +231,20 @@ def test_a_restarted_robot_never_names_a_new_person_as_one_it_found_before(tmp_p
             outbox.close()
         names += [m.encounter_id for m in of(VictimReport, published) if isinstance(m, VictimReport)]
     assert len(names) == 2 and names[0] != names[1]
+
+
+def test_a_wall_clock_stepped_back_leaves_the_track_in_time_order(monkeypatch: pytest.MonkeyPatch) -> None:
+    """NTP stepping a robot's clock back between two samples made the batch invalid, ending the mission."""
+    start, calls = datetime(2026, 12, 22, 12, 0, tzinfo=UTC), itertools.count()
+    monkeypatch.setattr(agent_module, "utc_now", lambda: start - timedelta(seconds=next(calls)))
+    agent, _body, _eyes, published = run_to_arrival(seen_at_start, sensor(RECORD))
+    times = [sample.t for track in of(TrackSample, published) for sample in track.samples]  # type: ignore[attr-defined]
+    assert len(times) > 1 and times == sorted(times)
+    agent._report(force=True)
+    for _ in range(TRACK_BATCH_MAX + 10):  # a long pause between reports: more than one batch holds
+        agent._note_track(agent.reckoner.pose)
+    agent._report(force=True)
+    assert [len(t.samples) for t in of(TrackSample, published)][-2:] == [TRACK_BATCH_MAX, 10]  # type: ignore[attr-defined]
 
 
 def test_an_unresponsive_person_seen_only_from_farther_back_is_reported_without_a_pulse() -> None:

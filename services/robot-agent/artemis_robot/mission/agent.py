@@ -26,6 +26,7 @@ import math
 import threading
 import time
 from dataclasses import dataclass, field, replace
+from datetime import datetime
 from typing import Any
 
 from artemis_robot.backend.base import (
@@ -93,6 +94,7 @@ from artemis_shared.timeutil import utc_now
 
 log = logging.getLogger(__name__)
 MAX_LOOKS = 3 * KEPT_VIEWS  # of one reached person, the newest kept: from three sides
+TRACK_BATCH_MAX = 2000  # samples a TrackSample may carry (its contract's max_length)
 _MODES = {
     Phase.SEARCH: RobotMode.SEARCHING,
     Phase.APPROACH: RobotMode.APPROACHING,
@@ -194,6 +196,7 @@ class SearchMission:
         self._looks: list[Appearance] = []  # of the person approached, kept with them on arrival
         self._told_apart: list[Found] = []  # reached people the approached one looked unlike
         self._track: list[PoseSample] = []
+        self._track_t: datetime | None = None  # the last sample's time
         self._last_report = -math.inf
         self.t = 0.0
         self._clock = MissionClock()
@@ -270,7 +273,7 @@ class SearchMission:
             cmd = self._search_command(pose, ranged.range_m, frame.horizontal_fov_rad)
         self._cmd = cmd
         self.backend.command(cmd)
-        self._track.append(PoseSample(t=utc_now(), pose=self._pose2d(pose), source="fused"))
+        self._note_track(pose)
         self._report()
 
     # --- parts of a tick -------------------------------------------------------------------
@@ -295,7 +298,7 @@ class SearchMission:
         self.held_ticks += 1
         self._cmd = STOP
         self.backend.command(STOP)
-        self._track.append(PoseSample(t=utc_now(), pose=self._pose2d(pose), source="fused"))
+        self._note_track(pose)
         self._report()
 
     def _going_back(self, pose: Pose) -> bool:
@@ -335,7 +338,7 @@ class SearchMission:
         before = (trip.arrived, trip.lost)
         self._cmd = trip.command(self.t, pose, range_m, self.coverage)
         self.backend.command(self._cmd)
-        self._track.append(PoseSample(t=utc_now(), pose=self._pose2d(pose), source="fused"))
+        self._note_track(pose)
         if (trip.arrived, trip.lost) != before:
             what = "back at its start" if trip.arrived else "no known way back" if trip.lost else "on its way"
             log.info("robot %s %s, at (%.1f, %.1f)", self._robot_id, what, pose.x_m, pose.y_m)
@@ -652,6 +655,14 @@ class SearchMission:
 
     # --- reporting ----------------------------------------------------------------------------
 
+    def _note_track(self, pose: Pose) -> None:
+        """A track sample, never dated before the last one: a wall clock stepped back (NTP on a Go1,
+        which keeps no time while off) made the batch out of time order, and the refused message
+        ended the mission."""
+        now = utc_now()
+        self._track_t = now if self._track_t is None else max(now, self._track_t)
+        self._track.append(PoseSample(t=self._track_t, pose=self._pose2d(pose), source="fused"))
+
     @staticmethod
     def _pose2d(pose: Pose) -> Pose2D:
         return Pose2D(x_m=pose.x_m, y_m=pose.y_m, yaw_rad=math.remainder(pose.yaw_rad, math.tau))
@@ -665,9 +676,11 @@ class SearchMission:
         self._last_report = self.t
         if self._share is not None:
             self._share.exchange()
-        if self._track:
-            self._publish(TrackSample(**self._envelope(), samples=self._track))
-            self._track = []
+        for first in range(0, len(self._track), TRACK_BATCH_MAX):  # a long pause between reports
+            self._publish(
+                TrackSample(**self._envelope(), samples=self._track[first : first + TRACK_BATCH_MAX])
+            )
+        self._track = []
         battery = self._battery()
         self._publish(
             RobotStatus(
