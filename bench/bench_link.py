@@ -131,7 +131,7 @@ def _stored(db: Path) -> tuple[int, int]:
 
 def _created(state: Path, robot_id: str) -> tuple[int, int]:
     """(messages created = next seq, still unacknowledged) from a robot's outbox."""
-    with sqlite3.connect(state / f"{robot_id}.outbox.sqlite", timeout=5) as conn:
+    with sqlite3.connect(state / "demo" / f"{robot_id}.outbox.sqlite", timeout=5) as conn:
         (next_seq,) = conn.execute("SELECT next_seq FROM counter").fetchone()
         (pending,) = conn.execute("SELECT COUNT(*) FROM outbox").fetchone()
     return int(next_seq), int(pending)

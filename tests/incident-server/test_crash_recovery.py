@@ -81,4 +81,6 @@ def test_kill_9_of_the_hub_mid_ingest_loses_nothing_acknowledged(
     assert robot.wait(timeout=90) == 0, "the robot exits only when every message is acknowledged"
     seqs = _stored_seqs(db)
     assert stored_at_crash > 0 and len(seqs) > stored_at_crash
-    assert seqs == list(range(_used_seqs(tmp_path / "r1.outbox.sqlite")))  # all of them, each exactly once
+    assert seqs == list(
+        range(_used_seqs(tmp_path / "demo" / "r1.outbox.sqlite"))
+    )  # all of them, each exactly once

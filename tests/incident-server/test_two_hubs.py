@@ -97,7 +97,7 @@ def test_two_hubs_store_once_and_both_stream_everything(
         rows, distinct = db.execute(
             "SELECT count(*), count(DISTINCT message_id) FROM robot_message"
         ).fetchone()
-    with sqlite3.connect(tmp_path / "r1.outbox.sqlite") as outbox:
+    with sqlite3.connect(tmp_path / "demo" / "r1.outbox.sqlite") as outbox:
         (sent,) = outbox.execute("SELECT next_seq FROM counter").fetchone()
     assert rows == distinct == sent  # every message the robot sent, once
     assert stored[0]["stored"] + stored[1]["stored"] == sent  # stored by one hub or the other, never both

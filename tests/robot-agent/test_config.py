@@ -1,6 +1,8 @@
 """Robot settings: Zenoh settings from the environment keep the robot's other defaults; a search area
 is given whole or not at all."""
 
+from pathlib import Path
+
 import pytest
 
 from artemis_robot.config import HAND_PLACED_SD_M, HAND_POINTED_SD_RAD, RobotSettings
@@ -45,3 +47,11 @@ def test_a_start_set_down_by_hand_is_uncertain_unless_told_otherwise_and_the_sim
     assert surveyed.start_sd() == (0.05, 0.0)
     with pytest.raises(ValueError, match="start_uncertainty_m"):
         RobotSettings.model_validate({"start_uncertainty_m": -1})
+
+
+def test_each_incident_has_its_own_outbox(tmp_path: Path) -> None:
+    """The last incident's unacknowledged messages must not be resent to, or hold up, the next one."""
+    first = RobotSettings(robot_id="robot-1", incident_id="flood-0612", state_dir=tmp_path)
+    second = first.model_copy(update={"incident_id": "fire-0613"})
+    assert first.outbox_path() != second.outbox_path()
+    assert first.outbox_path().name == second.outbox_path().name == "robot-1.outbox.sqlite"

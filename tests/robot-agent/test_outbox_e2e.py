@@ -60,7 +60,7 @@ class Site:
 
     def robot_outbox(self) -> tuple[set[int], int]:
         """(seqs still unacknowledged, next seq) from the robot's outbox file."""
-        with sqlite3.connect(self.state / "r1.outbox.sqlite", timeout=5) as db:
+        with sqlite3.connect(self.state / "demo" / "r1.outbox.sqlite", timeout=5) as db:
             pending = {int(s) for (s,) in db.execute("SELECT seq FROM outbox")}
             (next_seq,) = db.execute("SELECT next_seq FROM counter").fetchone()
         return pending, int(next_seq)

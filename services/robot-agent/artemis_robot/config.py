@@ -139,4 +139,7 @@ class RobotSettings(BaseSettings):
         return position, heading
 
     def outbox_path(self) -> Path:
-        return self.state_dir / f"{self.robot_id}.outbox.sqlite"
+        """One outbox per incident: with one per robot, the last incident's unacknowledged messages
+        were resent for ever to a hub long gone, and a stop waited for their acknowledgement in vain.
+        They stay in that incident's file, for the day its hub is back."""
+        return self.state_dir / self.incident_id / f"{self.robot_id}.outbox.sqlite"
