@@ -9,6 +9,7 @@ from typing import Any
 import pytest
 from helpers.processes import wait_until
 
+from artemis_robot.reporting import link as link_module
 from artemis_robot.reporting.link import HubLink
 from artemis_robot.reporting.outbox import Outbox, OutboxFullError
 from artemis_shared.messages import HubAck, RobotStatus
@@ -76,6 +77,31 @@ def test_an_ack_after_a_silence_sends_the_backlog_before_its_back_off(
         wait_until(lambda: len(zenoh.puts) >= sent_before + 2, 10, "the backlog to be sent again")
         assert zenoh.puts[sent_before][1] < scheduled, "the backlog waited out its back-off"
         assert outbox.pending_count() == 2 and link.acked == 1
+    finally:
+        link.stop()
+        outbox.close()
+
+
+def test_a_wall_clock_stepped_back_does_not_hold_the_backlog_back(
+    tmp_path: Path, status_factory: Callable[..., RobotStatus], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    class SteppedClock:
+        step_s = 0.0
+        monotonic = staticmethod(time.monotonic)
+
+        def time(self) -> float:
+            return time.time() - self.step_s
+
+    clock = SteppedClock()
+    monkeypatch.setattr(link_module, "time", clock)
+    zenoh, outbox = FakeZenoh(), Outbox(tmp_path / "o.sqlite", 100)
+    link = HubLink(zenoh, outbox, "inc", "r1", first_retry_s=30.0, max_retry_s=60.0)
+    link.start()
+    try:
+        link.publish(status_factory(0))
+        wait_until(lambda: len(zenoh.puts) == 1, 10, "the first send")
+        clock.step_s = 3600.0  # NTP steps the clock back an hour: the retry is now 3630 s away
+        wait_until(lambda: len(zenoh.puts) >= 2, 10, "the message to be sent again")
     finally:
         link.stop()
         outbox.close()

@@ -15,6 +15,9 @@ from artemis_shared.messages import HubAck, RobotMessage
 log = logging.getLogger(__name__)
 
 
+CLOCK_STEP_S = 1.0  # the wall clock moving back against the monotonic one by more than this is a step
+
+
 def retry_delay(attempts: int, first_s: float, cap_s: float) -> float:
     """Exponential back-off: first_s, 2*first_s, 4*first_s ... capped at cap_s."""
     return float(min(first_s * 2 ** min(attempts, 30), cap_s))
@@ -82,12 +85,27 @@ class HubLink:
         self._last_ack = now
 
     def _run(self) -> None:
+        wall_ahead = time.time() - time.monotonic()
         while not self._stop.is_set():
+            wall_ahead = self._after_a_clock_step(wall_ahead)
             due = self._outbox.due(time.time())
             if due:
                 self._send(due)
             self._wake.wait(timeout=0.2)
             self._wake.clear()
+
+    def _after_a_clock_step(self, wall_ahead_before: float) -> float:
+        """Retries are dated by the wall clock, since the outbox keeps them across restarts; a clock
+        stepped back (NTP on a Go1, which keeps no time while off) held every retry back by the step."""
+        wall_ahead = time.time() - time.monotonic()
+        if wall_ahead < wall_ahead_before - CLOCK_STEP_S:
+            log.warning(
+                "the wall clock stepped back %.0f s: resending the backlog now",
+                wall_ahead_before - wall_ahead,
+            )
+            if self._outbox.resend_all(time.time()):
+                self._wake.set()
+        return wall_ahead
 
     def _send(self, due: list[Pending]) -> None:
         now = time.time()
