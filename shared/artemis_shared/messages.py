@@ -325,13 +325,21 @@ class VictimReport(RobotMessage):
 
     @model_validator(mode="after")
     def _parts_are_about_this_person(self) -> Self:
-        parts: list[PersonDetection | VitalsReading | Transcript] = [*self.vitals, *self.transcripts]
-        if self.detection is not None:
-            parts.append(self.detection)
-        for part in parts:
+        for field_name, part in self._bundled_parts():
             if part.encounter_id != self.encounter_id or part.robot_id != self.robot_id:
                 raise ValueError(f"{part.kind} {part.message_id} belongs to another encounter")
+            # Each part was sent before its report. One sharing the report's message_id would be
+            # stored in its place (stored once per id) and the report acked yet never stored.
+            if part.seq >= self.seq:
+                raise ValueError(f"{field_name}.seq must be lower than the report's seq {self.seq}")
         return self
+
+    def _bundled_parts(self) -> list[tuple[str, PersonDetection | VitalsReading | Transcript]]:
+        parts: list[tuple[str, PersonDetection | VitalsReading | Transcript]] = [
+            (f"vitals[{i}]", reading) for i, reading in enumerate(self.vitals)
+        ]
+        parts += [(f"transcripts[{i}]", heard) for i, heard in enumerate(self.transcripts)]
+        return parts + ([("detection", self.detection)] if self.detection is not None else [])
 
 
 AnyRobotMessage = Annotated[

@@ -7,7 +7,12 @@ from pydantic import AfterValidator, AwareDatetime
 
 
 def _to_utc(value: datetime) -> datetime:
-    return value.astimezone(UTC)
+    # Near datetime.min/max the shift to UTC leaves the representable range and Python raises
+    # OverflowError, which pydantic would pass through unnamed (a 500, a dead ingest thread).
+    try:
+        return value.astimezone(UTC)
+    except OverflowError as exc:
+        raise ValueError("the time is out of range once converted to UTC") from exc
 
 
 UtcDatetime = Annotated[AwareDatetime, AfterValidator(_to_utc)]

@@ -1,12 +1,14 @@
 """The hub's REST API on both databases: roles, responder actions, history, audit, FHIR, route."""
 
+import json
 from collections.abc import Iterator
+from contextlib import contextmanager
 from datetime import UTC, datetime, timedelta
 from typing import Any
 
 import pytest
 from fastapi.testclient import TestClient
-from helpers.hub import ADMIN, EMS, JPEG, RESPONDER, ROBOT, TOKENS, bearer, detection, report, vitals
+from helpers.hub import ADMIN, EMS, JPEG, POSE, RESPONDER, ROBOT, TOKENS, bearer, detection, report, vitals
 from helpers.processes import free_port
 from sqlalchemy import select
 
@@ -14,20 +16,26 @@ from artemis_hub.config import HubSettings
 from artemis_hub.event.models import AuditEntry
 from artemis_hub.main import create_app
 from artemis_hub.victim.models import Merge
-from artemis_shared.messages import RobotMessage, Snapshot
+from artemis_shared.messages import RobotMessage, RobotStatus, Snapshot
 from artemis_shared.zenoh_session import ZenohSettings
 
 
-@pytest.fixture
-def client(database_url: str) -> Iterator[TestClient]:
+@contextmanager
+def _hub(database_url: str, tokens: str = TOKENS) -> Iterator[TestClient]:
     settings = HubSettings(
         database_url=database_url,
-        tokens=TOKENS,
+        tokens=tokens,
         incident_id="inc",
         triage_url=f"http://127.0.0.1:{free_port()}",  # nothing listens: victims wait for triage
         zenoh=ZenohSettings(listen=[f"tcp/127.0.0.1:{free_port()}"]),
     )
     with TestClient(create_app(settings)) as test_client:  # the lifespan runs: ingest and triage workers too
+        yield test_client
+
+
+@pytest.fixture
+def client(database_url: str) -> Iterator[TestClient]:
+    with _hub(database_url) as test_client:
         yield test_client
 
 
@@ -91,6 +99,22 @@ def test_a_robot_token_may_not_speak_for_another_robot(client: TestClient) -> No
         "/api/v1/ingest", content=body, headers=bearer(ROBOT) | {"content-type": "application/json"}
     )
     assert response.status_code == 403
+
+
+def test_a_report_whose_bundled_part_shares_its_seq_is_refused_not_acked(client: TestClient) -> None:
+    sighting = json.loads(detection("r1", "a", 7, 5, 5).model_dump_json())
+    message = json.loads(report("r1", "a", 8, 5, 5, age_years=40).model_dump_json())
+    message |= {"seq": 7, "message_id": "r1:7", "detection": sighting}  # stored in place of the report
+    response = client.post("/api/v1/ingest", json=[message], headers=bearer(ROBOT))
+    assert response.status_code == 422 and "detection.seq" in response.text
+    assert client.get("/api/v1/victims", headers=bearer(RESPONDER)).json()["items"] == []
+
+
+def test_a_time_out_of_range_once_in_utc_is_refused_naming_the_field(client: TestClient) -> None:
+    message = json.loads(detection("r1", "a", 1, 3, 3).model_dump_json())
+    message["created_at"] = "0001-01-01T00:00:00+01:00"  # before datetime.min in UTC
+    response = client.post("/api/v1/ingest", json=[message], headers=bearer(ADMIN))
+    assert response.status_code == 422 and "created_at" in response.text
 
 
 def test_victims_are_listed_most_urgent_first_then_by_time(client: TestClient) -> None:
@@ -309,6 +333,35 @@ def test_reads_and_writes_are_audited(client: TestClient) -> None:
     assert ("county-ems", "read", 1) in seen
     assert ("anonymous", "denied", 2) in seen
     assert ("r1", "write", None) in seen
+
+
+@pytest.mark.parametrize("victim_id", ["²", "9" * 11, "9" * 5000])  # not ASCII, beyond 32 bits, beyond int()
+def test_a_victim_id_no_victim_can_have_is_refused_and_audited_without_one(
+    client: TestClient, victim_id: str
+) -> None:
+    assert client.get(f"/api/v1/victims/{victim_id}", headers=bearer(RESPONDER)).status_code == 422
+    with client.app.state.session_factory() as session:  # type: ignore[attr-defined]
+        entry = session.scalars(select(AuditEntry).order_by(AuditEntry.id.desc()).limit(1)).one()
+    assert (entry.actor, entry.status_code, entry.victim_id) == ("medic-1", 422, None)
+
+
+def test_a_track_since_a_time_without_its_offset_is_refused_naming_it(client: TestClient) -> None:
+    ingest(
+        client, RobotStatus(incident_id="inc", robot_id="r1", seq=1, pose=POSE, battery_pct=50, mode="idle")
+    )
+    track = "/api/v1/robots/r1/track"
+    naive = client.get(track, params={"since": "2024-01-01T00:00:00"}, headers=bearer(RESPONDER))
+    assert naive.status_code == 422 and "since" in naive.text  # a naive time names no instant
+    aware = client.get(track, params={"since": "2024-01-01T00:00:00+02:00"}, headers=bearer(RESPONDER))
+    assert aware.status_code == 200
+
+
+def test_an_empty_batch_is_answered_whatever_the_senders_name(database_url: str) -> None:
+    tokens = f"{TOKENS},admin:Incident Command:command-post-token-0123456789"
+    with _hub(database_url, tokens) as hub:  # a name that is no robot id, so no ack may name it
+        sent = hub.post("/api/v1/ingest", json=[], headers=bearer("command-post-token-0123456789"))
+        assert sent.status_code == 204
+        assert hub.post("/api/v1/ingest", json=[], headers=bearer(ROBOT)).status_code == 204
 
 
 def test_route_visits_the_most_urgent_first(client: TestClient) -> None:

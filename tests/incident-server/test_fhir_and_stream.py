@@ -1,5 +1,7 @@
 """EMS interop (FHIR R4 validated with fhir.resources R4B) and the websocket change stream."""
 
+import queue
+import threading
 from collections.abc import Iterator
 from typing import Any
 
@@ -156,6 +158,18 @@ def test_the_stream_pushes_changes_and_resumes_without_missing_any(client: TestC
         (2, "unassessed"),
         (1, "reached"),
     ]
+
+
+def test_a_tablet_resuming_past_the_hubs_last_seq_follows_from_now(client: TestClient) -> None:
+    ingest(client, detection("r1", "a", 1, 3, 3))
+    # the tablet had seen seq 1000 of this hub before its database was replaced
+    with client.websocket_connect(f"/api/v1/stream?after=1000&token={RESPONDER}") as ws:
+        hello = ws.receive_json()
+        received: queue.Queue[dict[str, Any]] = queue.Queue()
+        threading.Thread(target=lambda: received.put(ws.receive_json()), daemon=True).start()
+        ingest(client, detection("r1", "b", 2, 30, 30))  # a new victim, live
+        event = received.get(timeout=5)  # without a bound, a test that fails would hang here
+    assert event["kind"] == "victim" and event["seq"] > hello["last_seq"]
 
 
 def test_the_stream_refuses_a_missing_or_robot_token(client: TestClient) -> None:

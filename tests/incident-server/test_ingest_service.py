@@ -82,6 +82,15 @@ def test_out_of_order_encounter_messages_make_one_victim_located_by_its_report(
         assert len(victim.observations) == 1
 
 
+def test_a_late_older_report_moves_no_one_back(session_factory: sessionmaker[Session]) -> None:
+    _store(session_factory, [report("r1", "e1", 12, 20, 20, location_uncertainty_m=0.5)])
+    _store(session_factory, [report("r1", "e1", 10, 5, 5, location_uncertainty_m=8.0)])
+    with session_factory() as session:
+        found = summary(session, session.scalars(select(Victim)).one())
+    # the newer report's place and uncertainty, together (not its uncertainty at the older place)
+    assert (found.x_m, found.y_m, found.location_uncertainty_m) == (20, 20, 0.5)
+
+
 def test_a_report_alone_carries_its_lost_parts(session_factory: sessionmaker[Session]) -> None:
     sighting = detection("r1", "e1", 1, 2, 2, snapshot=Snapshot(jpeg=JPEG))
     reading = vitals("r1", "e1", 2, heart_rate_bpm=120)

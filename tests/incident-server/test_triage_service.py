@@ -5,12 +5,13 @@ from datetime import UTC, datetime, timedelta
 from typing import Any, cast
 
 from helpers.hub import report, vitals
-from sqlalchemy import select
+from sqlalchemy import select, update
 from sqlalchemy.orm import Session, sessionmaker
 
 from artemis_hub.assessment.models import Assessment
 from artemis_hub.database.core import transaction
 from artemis_hub.ingest.service import store_batch
+from artemis_hub.observation.models import VitalsRecord
 from artemis_hub.triage.client import TriageUnavailableError
 from artemis_hub.triage.service import triage_pending
 from artemis_hub.triage.worker import TriageWorker
@@ -80,6 +81,37 @@ def test_request_takes_the_latest_value_of_each_vital(session_factory: sessionma
             chief_complaint="chest pain",
             mental_status="verbal",
         )
+
+
+def test_blood_pressure_is_one_pair_from_the_newest_reading_that_has_it(
+    session_factory: sessionmaker[Session],
+) -> None:
+    full = vitals("r1", "e1", 1, systolic_bp_mmhg=120, diastolic_bp_mmhg=80, heart_rate_bpm=90)
+    systolic_only = vitals("r1", "e1", 2, systolic_bp_mmhg=70)  # 70 over the older 80 is no pressure
+    _ingest(
+        session_factory,
+        full.model_copy(update={"created_at": T0}),
+        systolic_only.model_copy(update={"created_at": T0 + timedelta(minutes=1)}),
+    )
+    with session_factory() as session:
+        request = triage_request(session, session.scalars(select(Victim)).one())
+    assert request == TriageRequest(heart_rate_bpm=90, systolic_bp_mmhg=70)
+
+
+def test_a_victim_whose_stored_inputs_are_refused_is_marked_and_the_others_are_triaged(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _three_victims(session_factory)
+    with transaction(session_factory) as session:  # as stored before a contract check existed
+        session.execute(
+            update(VitalsRecord).where(VitalsRecord.message_id == "r1:1").values(heart_rate_bpm=900)
+        )
+    client = ScriptedTriage(ANSWER)
+    assert triage_pending(session_factory, client, "inc").assessed == 2
+    with session_factory() as session:
+        refused = session.scalars(select(Victim).where(Victim.acuity.is_(None))).one()
+        assert (refused.state, refused.needs_triage) == (VictimState.UNASSESSED, False)
+        assert refused.triage_error is not None and "heart_rate_bpm" in refused.triage_error
 
 
 def test_unreachable_triage_leaves_the_victim_awaiting_and_retried(

@@ -1,6 +1,7 @@
 """Contract tests: every message round-trips, impossible values are refused with the field named."""
 
 import base64
+import re
 from datetime import UTC, datetime, timedelta, timezone
 
 import pytest
@@ -141,6 +142,15 @@ def test_timestamps_are_normalised_to_utc_and_naive_ones_refused() -> None:
         RobotStatus(**BASE, seq=1, pose=POSE, battery_pct=50, mode="idle", created_at=datetime(2026, 1, 1))
 
 
+@pytest.mark.parametrize("created_at", ["9999-12-31T23:59:59-01:00", "0001-01-01T00:00:00+01:00"])
+def test_a_time_out_of_range_in_utc_is_refused_naming_the_field(created_at: str) -> None:
+    status = RobotStatus(**BASE, seq=1, pose=POSE, battery_pct=50, mode="idle")
+    raw = status.model_dump(mode="json") | {"created_at": created_at}
+    with pytest.raises(ValidationError) as caught:  # not an OverflowError, which nothing catches
+        RobotStatus.model_validate(raw)
+    assert caught.value.errors()[0]["loc"] == ("created_at",)
+
+
 @pytest.mark.parametrize(
     ("field", "value"),
     [
@@ -225,6 +235,17 @@ def test_a_report_cannot_bundle_another_persons_vitals() -> None:
     with pytest.raises(ValidationError, match="belongs to another encounter"):
         VictimReport(
             **BASE, seq=10, encounter_id="go1-a-e1", location=SitePoint(x_m=0, y_m=0), vitals=[other]
+        )
+
+
+@pytest.mark.parametrize(("part", "field"), [("detection", "detection"), ("vitals", "vitals[0]")])
+def test_a_bundled_part_with_a_seq_not_below_the_reports_is_refused_naming_it(part: str, field: str) -> None:
+    bundled = {"detection": _detection(seq=10), "vitals": [_vitals(seq=10)]}[part]
+    with pytest.raises(
+        ValidationError, match=rf"{re.escape(field)}\.seq must be lower than the report's seq 10"
+    ):
+        VictimReport(
+            **BASE, seq=10, encounter_id="go1-a-e1", location=SitePoint(x_m=0, y_m=0), **{part: bundled}
         )
 
 

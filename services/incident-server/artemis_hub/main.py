@@ -2,6 +2,7 @@
 
 import asyncio
 import logging
+import re
 from collections.abc import AsyncIterator, Awaitable, Callable, Sequence
 from contextlib import asynccontextmanager
 from typing import Any
@@ -12,6 +13,7 @@ from sqlalchemy import text
 from artemis_hub.config import HubSettings
 from artemis_hub.database.core import make_engine, make_session_factory, transaction
 from artemis_hub.database.migrate import upgrade
+from artemis_hub.deps import MAX_ID
 from artemis_hub.event.service import audit
 from artemis_hub.event.signal import ChangeSignal
 from artemis_hub.event.views import router as event_router
@@ -80,10 +82,16 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         close_session(zenoh_session)
 
 
+# ASCII digits only (str.isdigit takes "²", which int() refuses), and few enough for int() at all
+_ROW_ID = re.compile(r"[0-9]{1,10}")
+
+
 def _victim_id(path: str) -> int | None:
+    """The victim a path names, if it is an id a victim may have (the audit column is 32-bit)."""
     parts = path.split("/")
-    if len(parts) > 4 and parts[3] == "victims" and parts[4].isdigit():
-        return int(parts[4])
+    if len(parts) > 4 and parts[3] == "victims" and _ROW_ID.fullmatch(parts[4]):
+        victim_id = int(parts[4])
+        return victim_id if victim_id <= MAX_ID else None
     return None
 
 

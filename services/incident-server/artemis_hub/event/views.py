@@ -3,7 +3,9 @@
 Protocol: connect to /api/v1/stream?after=<seq>&token=<token> (browsers cannot set headers on a
 websocket). The server first sends {"kind": "hello", "last_seq": N}; then every event with
 seq > after as {"seq", "kind", "at", "payload"}, in order, forever. A client that reconnects with the
-last seq it processed misses nothing; one that starts fresh loads the REST state, then follows.
+last seq it processed misses nothing; one that starts fresh loads the REST state, then follows. A
+client whose `after` exceeds last_seq (the hub's database was replaced) gets the events after
+last_seq: it should reload the REST state.
 """
 
 import asyncio
@@ -70,9 +72,10 @@ async def stream(
     factory, signal = app.state.session_factory, app.state.change_signal
     last = await run_in_threadpool(_hello, factory, settings, who.name, who.role.value)
     await websocket.send_json({"kind": "hello", "last_seq": last})
-    sender = asyncio.create_task(
-        _follow(websocket, factory, settings, signal, last if after is None else after)
-    )
+    # An `after` beyond the last seq is from a database since replaced: following from it would
+    # hold back every new event until the seqs caught up, so that client follows from now on.
+    start = last if after is None or after > last else after
+    sender = asyncio.create_task(_follow(websocket, factory, settings, signal, start))
     listener = asyncio.create_task(_until_closed(websocket))
     _done, pending = await asyncio.wait({sender, listener}, return_when=asyncio.FIRST_COMPLETED)
     for task in pending:

@@ -2,7 +2,7 @@
 
 from typing import Annotated
 
-from fastapi import APIRouter, Body, HTTPException, Request
+from fastapi import APIRouter, Body, HTTPException, Request, Response
 
 from artemis_hub.auth.models import Role
 from artemis_hub.database.core import transaction
@@ -14,15 +14,24 @@ router = APIRouter(tags=["ingest"])
 MAX_HTTP_BATCH = 1000
 
 
-@router.post("/ingest", response_model=HubAck, responses={413: {"description": "more than 1000 messages"}})
+@router.post(
+    "/ingest",
+    response_model=HubAck,
+    responses={
+        204: {"description": "an empty batch: nothing to store or acknowledge"},
+        413: {"description": "more than 1000 messages"},
+    },
+)
 def ingest(
     messages: Annotated[list[AnyRobotMessage], Body(max_length=MAX_HTTP_BATCH)],
     request: Request,
     factory: FactoryDep,
     settings: SettingsDep,
     who: Ingester,
-) -> HubAck:
+) -> HubAck | Response:
     """Store messages of one robot; the reply is sent only after the commit, so it is the ack."""
+    if not messages:  # nothing to ack, and no robot to name (a token's name need not be a robot id)
+        return Response(status_code=204)
     robot_ids = {m.robot_id for m in messages}
     if len(robot_ids) > 1:
         raise HTTPException(422, "one robot's messages per request")
@@ -32,7 +41,7 @@ def ingest(
         store_batch(session, settings.incident_id, messages, settings.merge_policy())
     request.app.state.change_signal.notify_threadsafe()
     own = [m.seq for m in messages if m.incident_id == settings.incident_id]
-    return HubAck(robot_id=next(iter(robot_ids), who.name), seqs=sorted(set(own)), hub_id=settings.hub_id)
+    return HubAck(robot_id=robot_ids.pop(), seqs=sorted(set(own)), hub_id=settings.hub_id)
 
 
 @router.get("/hub/stats")

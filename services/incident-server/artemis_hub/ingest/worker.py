@@ -36,6 +36,7 @@ class IngestStats:
     rejected: int = 0
     dropped: int = 0
     failed_commits: int = 0
+    failed_batches: int = 0
     batches: int = 0
     last_rejection: str | None = None
     lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
@@ -95,7 +96,17 @@ class IngestWorker:
         while not self._stop.is_set():
             raw = self._gather()
             if raw:
-                self._process(raw)
+                self._process_guarded(raw)
+
+    def _process_guarded(self, raw: Sequence[tuple[str, bytes]]) -> None:
+        """One batch's unforeseen error must not end the only writer thread: ingest would stop for good."""
+        try:
+            self._process(raw)
+        except Exception:
+            # whatever was not committed was not acked either, so its robots send it again
+            log.exception("ingest batch of %d messages failed; the writer goes on", len(raw))
+            with self.stats.lock:
+                self.stats.failed_batches += 1
 
     def _gather(self) -> list[tuple[str, bytes]]:
         try:
@@ -136,10 +147,17 @@ class IngestWorker:
             return decode_message(key, payload), payload.decode()
         except (ValidationError, ValueError) as exc:
             log.warning("rejected message on %s: %s", key, exc)
-            with self.stats.lock:
-                self.stats.rejected += 1
-                self.stats.last_rejection = f"{key}: {str(exc)[:300]}"
+            self._count_rejection(key, exc)
             return None
+        except Exception as exc:  # a contract bug: refuse this message alone, not its whole batch
+            log.exception("unexpected error decoding a message on %s", key)
+            self._count_rejection(key, exc)
+            return None
+
+    def _count_rejection(self, key: str, exc: Exception) -> None:
+        with self.stats.lock:
+            self.stats.rejected += 1
+            self.stats.last_rejection = f"{key}: {str(exc)[:300]}"
 
     def _commit(self, messages: Sequence[RobotMessage], sent: Mapping[str, str]) -> None:
         with transaction(self._factory) as session:

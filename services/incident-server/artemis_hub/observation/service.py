@@ -21,6 +21,9 @@ _VITALS = (
     "diastolic_bp_mmhg",
     "temperature_c",
 )
+# One measurement: a newer systolic paired with an older diastolic could be no real pressure at all
+# (diastolic above systolic), so the newest reading with either supplies both.
+_BLOOD_PRESSURE = ("systolic_bp_mmhg", "diastolic_bp_mmhg")
 EncounterMessage = PersonDetection | VitalsReading | Transcript | VictimReport
 
 
@@ -161,21 +164,26 @@ def _table(model: type[VitalsRecord] | type[TranscriptRecord]) -> Table:
 
 def record_report(session: Session, observation: Observation, report: VictimReport) -> bool:
     """Keep the newest report (by seq); its bundled parts are stored by the ingest like any message."""
-    if report.seq > observation.report_seq:
-        observation.report = report.model_dump(mode="json", exclude={"detection", "vitals", "transcripts"})
-        observation.report_seq = report.seq
+    if report.seq < observation.report_seq:
+        # An older report arriving late: the newer one's position stands, as its uncertainty does.
+        return False
+    observation.report = report.model_dump(mode="json", exclude={"detection", "vitals", "transcripts"})
+    observation.report_seq = report.seq
     return _place(observation, report.location, "report")
 
 
 def latest_vitals(session: Session, observation_ids: list[int]) -> dict[str, tuple[datetime, float]]:
-    """The newest value of each vital across observations."""
+    """The newest value of each vital across observations; blood pressure as one pair."""
     rows = session.scalars(
         select(VitalsRecord)
         .where(VitalsRecord.observation_id.in_(observation_ids))
-        .order_by(VitalsRecord.created_at)
+        .order_by(VitalsRecord.created_at, VitalsRecord.id)
     )
     latest: dict[str, tuple[datetime, float]] = {}
     for row in rows:
+        if any(getattr(row, name) is not None for name in _BLOOD_PRESSURE):
+            for name in _BLOOD_PRESSURE:
+                latest.pop(name, None)
         for name in _VITALS:
             value = getattr(row, name)
             if value is not None:

@@ -1,6 +1,5 @@
 """REST: the fleet as last heard, and each robot's track (the path responders may follow)."""
 
-from datetime import datetime
 from typing import Annotated
 
 from fastapi import APIRouter, Body, Depends, HTTPException, Query
@@ -11,6 +10,7 @@ from artemis_hub.event.models import EventKind
 from artemis_hub.event.service import emit, lock_event_order
 from artemis_hub.robot.models import OrderChange, OrderRequest, RobotRead, TrackPointRead
 from artemis_hub.robot.service import find, list_robots, order, read, standing_order, track
+from artemis_shared.timeutil import UtcDatetime
 
 router = APIRouter(prefix="/robots", tags=["robots"])
 OrderBody = Annotated[OrderRequest | None, Body()]
@@ -35,7 +35,8 @@ def read_track(
     session: SessionDep,
     settings: SettingsDep,
     _who: Reader,
-    since: Annotated[datetime | None, Query(description="only points after this time")] = None,
+    # aware, as every stored time is: a naive one names no instant (and the database refuses it)
+    since: Annotated[UtcDatetime | None, Query(description="only points after this time")] = None,
     limit: Annotated[int, Query(ge=1, le=20_000)] = 5000,
 ) -> list[TrackPointRead]:
     if find(session, settings.incident_id, robot_id) is None:

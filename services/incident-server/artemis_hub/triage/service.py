@@ -6,6 +6,7 @@ that ingest needs; a victim whose inputs change during the call is simply triage
 
 from dataclasses import dataclass
 
+from pydantic import ValidationError
 from sqlalchemy.orm import Session, sessionmaker
 
 from artemis_hub.assessment.models import Assessment
@@ -22,14 +23,36 @@ Pending = tuple[int, int, TriageRequest | None]
 
 def _pending(factory: sessionmaker[Session], incident_id: str) -> list[Pending]:
     with factory() as session:
-        victims = victims_needing_triage(session, incident_id)
-        pending = [(v.id, v.inputs_version, triage_request(session, v)) for v in victims]
+        pending, refused = _requests(session, victims_needing_triage(session, incident_id))
         unchanged = {
             victim_id for victim_id, _v, request in pending if _same_as_last(session, victim_id, request)
         }
+    for victim_id, version, why in refused:  # waits for new inputs, not for a retry
+        _finish(factory, victim_id, version, None, (VictimState.UNASSESSED, why))
     for victim_id, version, _request in [p for p in pending if p[0] in unchanged]:
         _finish(factory, victim_id, version, None, None)
     return [p for p in pending if p[0] not in unchanged]
+
+
+def _requests(session: Session, victims: list[Victim]) -> tuple[list[Pending], list[tuple[int, int, str]]]:
+    """Each victim's request, and the victims whose stored inputs the contract refuses: one such
+    victim must not abort the pass, which would leave every other victim untriaged on every retry."""
+    pending: list[Pending] = []
+    refused: list[tuple[int, int, str]] = []
+    for victim in victims:
+        try:
+            pending.append((victim.id, victim.inputs_version, triage_request(session, victim)))
+        except ValidationError as exc:
+            refused.append((victim.id, victim.inputs_version, _refusal(exc)))
+    return pending, refused
+
+
+def _refusal(exc: ValidationError) -> str:
+    problems = "; ".join(
+        f"{'.'.join(str(part) for part in error['loc']) or 'request'}: {error['msg']}"
+        for error in exc.errors()
+    )
+    return f"triage inputs refused: {problems}"[:500]  # the width of victim.triage_error
 
 
 def _same_as_last(session: Session, victim_id: int, request: TriageRequest | None) -> bool:
