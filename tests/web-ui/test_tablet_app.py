@@ -4,6 +4,7 @@ One hub and one web relay serve the whole module; the tests run in file order an
 other's data (a live victim, an override), which is how a shift on one tablet goes too.
 """
 
+import json
 import re
 from dataclasses import dataclass
 from typing import Any
@@ -19,6 +20,8 @@ pytestmark = [pytest.mark.browser, pytest.mark.e2e, pytest.mark.timeout(90)]
 LANDSCAPE = (1280, 800)
 PORTRAIT = (800, 1280)
 LIVE = "● LIVE"
+# A responder has been there (format.js RESPONDER_STATES): the list puts these after those waiting.
+HANDLED = {"reached", "treated", "transported", "deceased", "not_found"}
 
 
 @dataclass
@@ -74,6 +77,11 @@ def wait_list(page: Any, site: Any, check: Any, what: str, timeout_s: float = 5)
     except pytest.fail.Exception:
         hub = [(v["id"], v["acuity"], v["state"]) for v in site.victims()]
         pytest.fail(f"{what}: the tablet lists {list_ids(page)}, the hub has {hub}")
+
+
+def tablet_order(victims: list[dict[str, Any]]) -> list[int]:
+    """The hub's order (most urgent first) with those already handled moved after those waiting."""
+    return [v["id"] for v in sorted(victims, key=lambda v: v["state"] in HANDLED)]  # a stable sort
 
 
 def small_targets(page: Any) -> list[str]:
@@ -244,7 +252,7 @@ def test_it_reconnects_after_the_hub_restarts_and_misses_nothing(
     # It resumed from the last event it had applied rather than starting from "now".
     first, *_, last = traffic.sockets
     assert "after=" not in first and re.search(r"[?&]after=[1-9][0-9]*", last), traffic.sockets
-    assert list_ids(page) == [v["id"] for v in site.victims()]
+    assert list_ids(page) == tablet_order(site.victims())
     shoot(page, "06-reconnected-1280x800")
 
 
@@ -574,3 +582,200 @@ def test_a_report_that_may_be_someone_already_listed_is_flagged_and_settled_from
     detail.locator("text=Show on map").click()
     shoot(page, "18-settled-on-the-map-1280x800")
     assert page.locator(f'.victim-row[data-victim-id="{again}"] [data-testid=row-dup]').count() == 0
+
+
+# ---- faults a site's Wi-Fi and a busy incident bring -----------------------------------------
+
+
+def _ask(site: Any, path: str, body: dict[str, Any]) -> None:
+    """What a responder on another tablet does, straight at the hub."""
+    response = site.http.post(f"/api/v1{path}", json=body, headers=bearer(RESPONDER))
+    assert response.status_code == 200, response.text
+
+
+def _settle(page: Any) -> None:
+    """Let the page run what is already queued for it (a websocket message sent to it just now)."""
+    page.evaluate("() => new Promise((done) => setTimeout(done, 100))")
+
+
+def test_a_link_that_goes_silent_stops_saying_live(site: Any, seeded: Seeded, new_page: Any) -> None:
+    # A dead Wi-Fi link: the open websocket stays "open" and says nothing, a request is never
+    # answered nor refused, and a new socket opens onto nobody.
+    page = new_page(*LANDSCAPE)
+    dead = False
+    unanswered: list[Any] = []
+    mocked: list[Any] = []
+
+    def rest(route: Any) -> None:
+        if dead:
+            unanswered.append(route)
+        else:
+            route.continue_()
+
+    def stream(ws: Any) -> None:
+        if dead:
+            mocked.append(ws)  # no hello, ever
+        else:
+            ws.connect_to_server()
+
+    page.route("**/api/v1/**", rest)
+    page.route_web_socket(re.compile(r"/api/v1/stream"), stream)
+    open_app(page, site)
+    dead = True
+    # The liveness probe runs every 15 s; its question gets 5 s. Bounded here, not timed.
+    page.locator("#stale", has_text="Not live").wait_for(timeout=40_000)
+    assert unanswered, "the probe's question never reached the (dead) link"
+    connection = page.locator("#connection")
+    assert connection.inner_text() != LIVE and connection.get_attribute("data-state") == "connecting"
+    assert "Last update received" in page.locator("#stale").inner_text()
+
+    # The link comes back: the socket that went nowhere is dropped, the next one is heard.
+    dead = False
+    mocked[-1].close()
+    page.locator("#connection", has_text=LIVE).wait_for(timeout=20_000)
+    page.locator("#stale").wait_for(state="hidden")
+
+
+def test_events_held_back_by_a_failed_load_are_not_replayed_on_newer_data(
+    site: Any, seeded: Seeded, new_page: Any
+) -> None:
+    gone = site.victim("r1", "kim", 1, 10, complaint="my ankle hurts")
+    keeper = site.victim("r2", "lee", 10, 19, complaint="my ankle hurts")
+    page = new_page(*LANDSCAPE)
+    held: list[Any] = []
+    relays: list[dict[str, bool]] = []
+    forwarded: list[dict[str, Any]] = []
+
+    def robots(route: Any) -> None:
+        if held:
+            route.continue_()
+        else:
+            held.append(route)  # the first load waits on it, buffering what the stream says
+
+    def stream(ws: Any) -> None:
+        relay = {"on": True}
+        relays.append(relay)
+
+        def hub_says(message: str | bytes) -> None:
+            if relay["on"]:
+                ws.send(message)
+                forwarded.append(json.loads(message))
+
+        ws.connect_to_server().on_message(hub_says)
+
+    def heard(victim_id: int) -> bool:
+        page.evaluate("true")  # lets Playwright run the relay above
+        return any(e["kind"] == "victim" and e["payload"]["id"] == victim_id for e in forwarded)
+
+    page.route("**/api/v1/robots", robots)
+    page.route_web_socket(re.compile(r"/api/v1/stream"), stream)
+    page.goto(f"{site.web_url}/#token={RESPONDER}")
+    wait_until(lambda: page.evaluate("true") and held, 10, "the first load to ask for the robots")
+    site.override(gone, 2, "immediate", "news the first load buffers")
+    wait_until(lambda: heard(gone), 10, "the stream to tell the loading tablet of the override")
+    _settle(page)
+    # The link goes quiet; meanwhile a responder elsewhere merges the two reports.
+    relays[-1]["on"] = False
+    _ask(site, f"/victims/{keeper}/merge", {"other_victim_id": gone, "reason": "same person, same boots"})
+    held[0].fulfill(status=500, json={"detail": "the link failed mid-load"})
+
+    # The app loads everything afresh on a new connection: the merge is in it, the old news is not.
+    page.locator(f'.victim-row[data-victim-id="{keeper}"]').wait_for()
+    page.locator("#connection", has_text=LIVE).wait_for()
+    assert len(relays) >= 2
+    assert gone not in list_ids(page), "a victim merged away came back from a buffered event"
+    assert page.locator(f'#map .victim[data-victim-id="{gone}"]').count() == 0
+
+
+def test_a_photo_that_arrives_late_does_not_show_on_the_next_victims_detail(
+    site: Any, seeded: Seeded, new_page: Any
+) -> None:
+    pictured = site.victim("r1", "mona", 29, 18, complaint="my hip hurts", snapshot=True)
+    plain = site.victim("r2", "nils", 11, 0, complaint="my wrist hurts")
+    page = new_page(*LANDSCAPE)
+    photos: list[Any] = []
+    page.route("**/snapshot.jpg", photos.append)  # a slow link: the photo is on its way
+    open_app(page, site)
+    page.click(f'.victim-row[data-victim-id="{pictured}"]')
+    detail = page.locator("#detail")
+    wait_until(lambda: page.evaluate("true") and photos, 10, "the photo to be asked for")
+    page.click(f'.victim-row[data-victim-id="{plain}"]')  # the responder moves on
+    detail.locator(".snapshot.none", has_text="No photo").wait_for()
+    with page.expect_request_finished(lambda r: "snapshot.jpg" in r.url):
+        photos[0].continue_()
+    _settle(page)
+    detail.locator("text=Change acuity…").click()  # any redraw of this detail
+    detail.locator("text=Cancel change").wait_for()
+    assert page.locator("#detail-title").inner_text() == f"Victim #{plain}"
+    assert detail.locator("img.snapshot").count() == 0, "the other victim's photo is shown"
+    assert detail.locator(".snapshot.none").inner_text() == "No photo"
+
+
+def test_when_the_open_victim_is_merged_away_the_detail_says_so_and_the_selection_follows(
+    site: Any, seeded: Seeded, new_page: Any
+) -> None:
+    absorbed = site.victim("r1", "otto", 29, 14, complaint="my neck hurts")
+    survivor = site.victim("r2", "pia", 15, 19, complaint="my neck hurts")
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    page.click(f'.victim-row[data-victim-id="{absorbed}"]')
+    page.locator("#detail-title", has_text=f"Victim #{absorbed}").wait_for()
+    page.locator("#detail .detail-body").wait_for()
+    # Another tablet's responder decides the two reports are one person.
+    _ask(
+        site, f"/victims/{survivor}/merge", {"other_victim_id": absorbed, "reason": "same person, same coat"}
+    )
+    page.locator("#detail-title", has_text=f"Victim #{survivor}").wait_for()
+    page.locator("#detail .message", has_text=f"Victim #{absorbed} was merged into #{survivor}.").wait_for()
+    page.locator("#detail .detail-body").wait_for()
+    assert page.locator("#detail .message").is_visible()
+    selected = page.locator(".victim-row.selected").evaluate_all(
+        "rs => rs.map(r => Number(r.dataset.victimId))"
+    )
+    assert selected == [survivor]
+    assert page.locator(f'#map .victim.selected[data-victim-id="{survivor}"]').count() == 1
+
+
+def test_victims_a_responder_has_reached_go_after_those_still_waiting(
+    site: Any, seeded: Seeded, new_page: Any
+) -> None:
+    treated = site.victim("r1", "rosa", 0, 14, complaint="I am bleeding")
+    site.override(treated, 1, "immediate", "heavy bleeding")
+    _ask(site, f"/victims/{treated}/state", {"state": "treated", "note": "tourniquet on"})
+    waiting = site.victim("r2", "sam", 17, 10)  # untriaged: last of those waiting
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    wait_list(page, site, lambda ids: treated in ids and waiting in ids, "both victims in the list")
+    ids = list_ids(page)
+    assert ids.index(waiting) < ids.index(treated), "an ESI 1 already treated stands above one nobody reached"
+    assert ids == tablet_order(site.victims())
+    # Within each group the most urgent first, as before: seeded b (ESI 1, waiting) heads the list.
+    assert ids[0] == seeded.b
+
+
+def test_a_tap_on_a_row_survives_a_redraw_of_the_list_and_so_does_keyboard_focus(
+    site: Any, seeded: Seeded, new_page: Any
+) -> None:
+    target = site.victim("r1", "tom", 0, 6, complaint="my shoulder hurts")
+    site.override(target, 2, "immediate", "shoulder dislocated, pale")
+    other = site.victim("r2", "uma", 5, 9)  # untriaged, below target, and stays below it
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    row = page.locator(f'.victim-row[data-victim-id="{target}"]')
+    row.scroll_into_view_if_needed()
+    box = row.bounding_box()
+    assert box is not None
+    page.mouse.move(box["x"] + 40, box["y"] + box["height"] / 2)
+    page.mouse.down()
+    site.override(other, 5, "minor", "walking, talking")  # a robot's or a responder's news
+    page.locator(f'.victim-row[data-victim-id="{other}"]', has_text="ESI 5").wait_for()  # redrawn
+    page.mouse.up()
+    page.locator("#detail-title", has_text=f"Victim #{target}").wait_for()
+    page.click("#detail .close")
+
+    row.focus()
+    site.override(other, 4, "minor", "walking, limping")
+    page.locator(f'.victim-row[data-victim-id="{other}"]', has_text="ESI 4").wait_for()
+    assert page.evaluate("document.activeElement.dataset.victimId") == str(target)
+    page.keyboard.press("Enter")
+    page.locator("#detail-title", has_text=f"Victim #{target}").wait_for()

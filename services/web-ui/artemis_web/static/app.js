@@ -13,6 +13,8 @@ import { Alerts } from "./js/alerts.js";
 import { RobotStrip } from "./js/robots.js";
 
 const PROBE_EVERY_MS = 15_000; // a dead Wi-Fi link can leave a websocket looking open for minutes
+// The probe's answer is a few hundred bytes: none within this on a link said to be live means it is not.
+const PROBE_TIMEOUT_MS = 5_000;
 
 takeTokenFromAddress();
 const token = getToken();
@@ -74,6 +76,10 @@ function startApp(token) {
       list.select(null);
       map.select(null);
     },
+    onFollow: (id) => {
+      list.select(id);
+      map.select(id);
+    },
     onShowOnMap: (v) => {
       // The detail covers the map (a sheet in portrait, the map's pane in landscape): hide it,
       // keep the selection, which the map rings (and circles with the robot's uncertainty).
@@ -111,8 +117,10 @@ function startApp(token) {
   const setConnection = (state, text) => {
     connection.dataset.state = state;
     connection.textContent = text;
-    // Out-of-date data must look out of date, not only a small pill in the corner.
-    stale.hidden = state === "live" || state === "connecting";
+    // Out-of-date data must look out of date, not only a small pill in the corner. Connecting
+    // again after a failed probe can take minutes on a dead link: what is shown is old meanwhile.
+    const loaded = store.lastChangeAt !== null;
+    stale.hidden = state === "live" || (state === "connecting" && !loaded);
     const asOf = store.lastChangeAt ? ` Last update received ${clockTime(store.lastChangeAt)}.` : "";
     stale.textContent = `Not live: the list and map may be out of date.${asOf} Reconnecting by itself.`;
     document.body.classList.toggle("not-live", !stale.hidden);
@@ -156,10 +164,10 @@ function startApp(token) {
   setInterval(async () => {
     if (connection.dataset.state !== "live") return;
     try {
-      await getJson("/robots");
+      await getJson("/robots", undefined, { timeoutMs: PROBE_TIMEOUT_MS });
     } catch (error) {
       if (error instanceof ApiError && error.unauthorised) return unauthorised(error.message);
-      stream.restart();
+      stream.restart(); // no answer in time counts as no answer: the socket is likely dead too
     }
   }, PROBE_EVERY_MS);
 }

@@ -1,11 +1,16 @@
 // REST calls to the hub through this server's same-origin relay (/api/v1/…).
 
 const TOKEN_KEY = "artemis-token";
+// A dead Wi-Fi link neither answers nor fails: without a limit a request (and whatever awaits it,
+// the liveness probe, a load) hangs for minutes while the app still says "live". Long enough for a
+// 20,000-point track page (~1.5 MB) over a poor site link.
+const REQUEST_TIMEOUT_MS = 30_000;
 
 export class ApiError extends Error {
-  constructor(status, detail) {
+  constructor(status, detail, { timedOut = false } = {}) {
     super(detail);
     this.status = status;
+    this.timedOut = timedOut; // no answer in time: the link may be dead, the hub may have acted
   }
   get unauthorised() {
     return this.status === 401 || this.status === 403;
@@ -39,9 +44,11 @@ export function takeTokenFromAddress() {
   }
 }
 
-async function request(method, path, body, token = getToken()) {
+async function request(method, path, body, token = getToken(), timeoutMs = REQUEST_TIMEOUT_MS) {
   const headers = { Authorization: `Bearer ${token}` };
   if (body !== undefined) headers["Content-Type"] = "application/json";
+  // The same signal bounds reading the body too (fetch rejects a body read once it fires).
+  const signal = AbortSignal.timeout(timeoutMs);
   let response;
   try {
     response = await fetch(`/api/v1${path}`, {
@@ -49,14 +56,20 @@ async function request(method, path, body, token = getToken()) {
       headers,
       body: body === undefined ? undefined : JSON.stringify(body),
       cache: "no-store",
+      signal,
     });
   } catch (error) {
-    throw new ApiError(0, `web server unreachable (${error.message})`);
+    throw unreachable(error, timeoutMs);
   }
   const date = Date.parse(response.headers.get("date") ?? "");
   if (Number.isFinite(date)) clockOffsetMs = date + 500 - Date.now(); // Date has 1 s resolution
   if (!response.ok) throw new ApiError(response.status, await errorDetail(response));
   return response;
+}
+
+function unreachable(error, timeoutMs) {
+  if (error.name === "TimeoutError") return new ApiError(0, `no answer from the web server in ${timeoutMs / 1000} s`, { timedOut: true });
+  return new ApiError(0, `web server unreachable (${error.message})`);
 }
 
 async function errorDetail(response) {
@@ -70,8 +83,9 @@ async function errorDetail(response) {
   return `the hub answered ${response.status}`;
 }
 
-export async function getJson(path, token) {
-  return (await request("GET", path, undefined, token)).json();
+/** options.timeoutMs: a shorter limit than REQUEST_TIMEOUT_MS, for a question that must be quick. */
+export async function getJson(path, token, { timeoutMs } = {}) {
+  return (await request("GET", path, undefined, token, timeoutMs)).json();
 }
 
 export async function postJson(path, body) {

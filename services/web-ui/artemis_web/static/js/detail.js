@@ -24,16 +24,18 @@ const SOURCES = {
 };
 
 export class VictimDetail {
-  constructor(root, store, { onClose, onShowOnMap, onUnauthorised }) {
+  constructor(root, store, { onClose, onFollow, onShowOnMap, onUnauthorised }) {
     this.root = root;
     this.store = store;
     this.onClose = onClose;
+    this.onFollow = onFollow; // the detail moved to another victim by itself: the selection follows
     this.onShowOnMap = onShowOnMap;
     this.onUnauthorised = onUnauthorised;
     this.victimId = null;
     this.data = null;
     this.snapshotUrl = null;
     this.snapshotPath = null;
+    this.snapshotLoad = null; // the photo on its way for snapshotPath
     this.overrideOpen = false;
     this.pendingState = null;
     // What the responder has typed or chosen survives re-renders (a stream event for this victim
@@ -61,7 +63,8 @@ export class VictimDetail {
     }, 3000);
   }
 
-  async open(victimId) {
+  /** message: what to say at the top of the new victim's detail (why it was opened). */
+  async open(victimId, message = null) {
     if (victimId !== this.victimId) {
       this.overrideOpen = false;
       this.pendingState = null;
@@ -69,7 +72,7 @@ export class VictimDetail {
       this.dupReason = "";
       this.mergeOther = "";
       this.stateNote = "";
-      this.message = null;
+      this.message = message;
       this.data = null;
     }
     this.victimId = victimId;
@@ -90,10 +93,7 @@ export class VictimDetail {
     try {
       const data = await getJson(`/victims/${id}`);
       if (serial !== this.loadSerial || id !== this.victimId) return; // a newer load won
-      if (data.merged_into_id) {
-        this.message = { text: `Victim #${id} was merged into #${data.merged_into_id}.`, error: false };
-        return this.open(data.merged_into_id);
-      }
+      if (data.merged_into_id) return this.follow(id, data.merged_into_id);
       const unchanged = this.data && JSON.stringify(this.data) === JSON.stringify(data);
       this.data = data;
       await this.loadSnapshot(data.snapshot_url);
@@ -105,17 +105,34 @@ export class VictimDetail {
     if (serial === this.loadSerial) this.render();
   }
 
-  async loadSnapshot(path) {
-    if (path === this.snapshotPath) return;
+  // Someone merged the open report into another (on another tablet, or a robot's second report):
+  // the person is now that victim. Say so above its detail, and move the list's and map's choice too.
+  follow(from, into) {
+    this.onFollow(into);
+    return this.open(into, { text: `Victim #${from} was merged into #${into}.`, error: false });
+  }
+
+  // A reload while the photo is on its way waits for the same answer rather than asking again.
+  loadSnapshot(path) {
+    if (path !== this.snapshotPath) this.snapshotLoad = this.fetchSnapshot(path);
+    return this.snapshotLoad;
+  }
+
+  async fetchSnapshot(path) {
     if (this.snapshotUrl) URL.revokeObjectURL(this.snapshotUrl);
     this.snapshotUrl = null;
     this.snapshotPath = path;
     if (!path) return;
+    let url;
     try {
-      this.snapshotUrl = await blobUrl(path);
+      url = await blobUrl(path);
     } catch {
-      this.snapshotUrl = null; // the rest of the detail matters more than the photo
+      return; // the rest of the detail matters more than the photo
     }
+    // Answers arrive in any order: a photo for a victim left meanwhile must not show on the next
+    // one's detail (nor a second copy of this one replace the first).
+    if (path !== this.snapshotPath || this.snapshotUrl) return URL.revokeObjectURL(url);
+    this.snapshotUrl = url;
   }
 
   async act(path, body, done) {
@@ -129,8 +146,7 @@ export class VictimDetail {
       this.mergeOther = "";
       this.stateNote = "";
     } catch (error) {
-      const text = error instanceof ApiError && error.status === 403 ? "This token may only read: sign in with a responder token to act." : error.message;
-      this.message = { text: `Not saved: ${text}`, error: true };
+      this.message = { text: notSaved(error), error: true };
     }
     this.dirty = true; // the message changed even if the victim did not
     await this.reload();
@@ -560,6 +576,13 @@ function stateChangeItem(c) {
     h("span", {}, `by ${c.actor}`),
     c.note ? h("span", { class: "history-reason" }, `Note: ${c.note}`) : null,
   );
+}
+
+function notSaved(error) {
+  if (error instanceof ApiError && error.status === 403) return "Not saved: This token may only read: sign in with a responder token to act.";
+  // The hub may have acted on it before the link went quiet: the reload below shows what it has.
+  if (error instanceof ApiError && error.timedOut) return `Maybe not saved: ${error.message}. Check the detail below before trying again.`;
+  return `Not saved: ${error.message}`;
 }
 
 function yesNo(value) {

@@ -90,8 +90,16 @@ export function duration(seconds) {
   return `${Math.floor(m / 60)} h ${m % 60} min`;
 }
 
-/** Most urgent first, untriaged last, then the earliest found: the hub's own order (#5). */
+/** Whether a responder has been to this victim (or found no one there): nobody need go again. */
+export const isHandled = (victim) => RESPONDER_STATES.includes(victim.state);
+
+/**
+ * Those still waiting for a responder first, handled ones after: an ESI 1 already treated must not
+ * stand above an ESI 3 nobody has reached. Within each, the hub's own order (#5): most urgent
+ * first, untriaged last, then the earliest found.
+ */
 export function byUrgency(a, b) {
+  if (isHandled(a) !== isHandled(b)) return isHandled(a) ? 1 : -1;
   const aa = a.acuity ?? 99;
   const bb = b.acuity ?? 99;
   if (aa !== bb) return aa - bb;

@@ -1,4 +1,5 @@
-// The incident commander's board (counts per START category) and the victim list, most urgent first.
+// The incident commander's board (counts per START category) and the victim list: those still
+// waiting for a responder first, most urgent first, then those already handled.
 
 import { h } from "./dom.js";
 import { STATES, byUrgency, duration, interviewWarning, isCasualty, place, tagOf } from "./format.js";
@@ -17,6 +18,12 @@ export class VictimList {
     this.onSelect = onSelect;
     this.filter = "all";
     this.selectedId = null;
+    // Rows and chips are kept and updated in place (keyed by victim id, as the fleet strip does): a
+    // redraw between finger-down and finger-up would otherwise eat the tap, and keyboard focus.
+    this.rows = new Map(); // victim id -> {item, button, tag, main, title, what, dup, meta}
+    this.empty = h("li", { class: "empty" });
+    this.chips = new Map(FILTERS.map((f) => [f, this.chip(f)]));
+    filterEl.replaceChildren(...this.chips.values());
     store.subscribe((change) => change.victims && this.render());
     // "found 3 min ago" keeps moving without events.
     setInterval(() => this.render(), 15_000);
@@ -33,9 +40,10 @@ export class VictimList {
     this.renderFilters(victims);
     const shown = this.filter === "all" ? victims : victims.filter((v) => v.state === this.filter);
     const now = hubNow();
-    this.listEl.replaceChildren(
-      ...(shown.length ? shown.map((v) => this.row(v, now)) : [h("li", { class: "empty" }, victims.length ? "No victim in this state." : "No victims reported yet.")]),
-    );
+    for (const id of this.rows.keys()) if (!this.store.victims.has(id)) this.rows.delete(id);
+    for (const v of shown) this.updateRow(this.rows.get(v.id) ?? this.createRow(v.id), v, now);
+    setText(this.empty, victims.length ? "No victim in this state." : "No victims reported yet.");
+    placeInOrder(this.listEl, shown.length ? shown.map((v) => this.rows.get(v.id).item) : [this.empty]);
   }
 
   renderBoard(all) {
@@ -89,61 +97,68 @@ export class VictimList {
     const counts = Object.fromEntries(FILTERS.map((f) => [f, 0]));
     counts.all = victims.length;
     for (const v of victims) counts[v.state] = (counts[v.state] ?? 0) + 1;
-    this.filterEl.replaceChildren(
-      ...FILTERS.map((f) =>
-        h(
-          "button",
-          {
-            type: "button",
-            class: `chip${f === this.filter ? " active" : ""}`,
-            "aria-pressed": f === this.filter ? "true" : "false",
-            "data-filter": f,
-            title: f === "all" ? "All victims" : STATES[f],
-            onclick: () => {
-              this.filter = f;
-              this.render();
-            },
-          },
-          h("span", {}, CHIP_LABELS[f] ?? STATES[f]),
-          h("b", {}, String(counts[f])),
-        ),
-      ),
-    );
+    for (const [f, chip] of this.chips) {
+      chip.classList.toggle("active", f === this.filter);
+      chip.setAttribute("aria-pressed", f === this.filter ? "true" : "false");
+      setText(chip.lastChild, String(counts[f]));
+    }
   }
 
-  duplicateFlag(v) {
-    const others = this.store.duplicates.get(v.id);
-    if (!others?.length) return null;
-    return h("span", { class: "row-dup", "data-testid": "row-dup" }, `May be reported twice: ${others.map((id) => `#${id}`).join(", ")}`);
+  chip(f) {
+    const onclick = () => {
+      this.filter = f;
+      this.render();
+    };
+    const title = f === "all" ? "All victims" : STATES[f];
+    return h("button", { type: "button", class: "chip", "data-filter": f, title, onclick }, h("span", {}, CHIP_LABELS[f] ?? STATES[f]), h("b", {}));
   }
 
-  row(v, now) {
+  createRow(id) {
+    const view = {
+      tag: h("span", { "aria-hidden": "true" }),
+      title: h("span"),
+      what: h("span", { class: "row-what" }),
+      dup: h("span", { class: "row-dup", "data-testid": "row-dup" }),
+      meta: h("span", { class: "row-meta" }),
+    };
+    view.main = h("span", { class: "row-main" }, h("span", { class: "row-title" }, h("strong", {}, `#${id}`), view.title), view.what, view.meta);
+    view.button = h("button", { type: "button", class: "victim-row", "data-victim-id": id, onclick: () => this.onSelect(id) }, view.tag, view.main);
+    view.item = h("li", {}, view.button);
+    this.rows.set(id, view);
+    return view;
+  }
+
+  updateRow(view, v, now) {
     const tag = tagOf(v);
     const found = (now - Date.parse(v.found_at)) / 1000;
     const said = v.complaint || (v.triage_error ? `no acuity: ${v.triage_error}` : "no complaint recorded");
     const warning = interviewWarning(v);
-    const what = warning ? `${said} · ${warning}` : said;
-    return h(
-      "li",
-      {},
-      h(
-        "button",
-        {
-          type: "button",
-          class: `victim-row${v.id === this.selectedId ? " selected" : ""}`,
-          "data-victim-id": v.id,
-          onclick: () => this.onSelect(v.id),
-        },
-        h("span", { class: `tag tag-${tag.colour}`, "aria-hidden": "true" }, tag.short),
-        h(
-          "span",
-          { class: "row-main" },
-          h("span", { class: "row-title" }, h("strong", {}, `#${v.id}`), ` ${tag.label}`, v.acuity ? ` · ESI ${v.acuity}` : "", v.acuity_source === "responder" ? " · by responder" : ""),
-          h("span", { class: "row-what" }, what),
-          this.duplicateFlag(v),
-          h("span", { class: "row-meta" }, `${STATES[v.state]} · ${place(v)} · found ${duration(found)} ago`),
-        ),
-      ),
-    );
+    view.button.className = `victim-row${v.id === this.selectedId ? " selected" : ""}`;
+    view.tag.className = `tag tag-${tag.colour}`;
+    setText(view.tag, tag.short);
+    setText(view.title, ` ${tag.label}${v.acuity ? ` · ESI ${v.acuity}` : ""}${v.acuity_source === "responder" ? " · by responder" : ""}`);
+    setText(view.what, warning ? `${said} · ${warning}` : said);
+    this.updateDuplicateFlag(view, v);
+    setText(view.meta, `${STATES[v.state]} · ${place(v)} · found ${duration(found)} ago`);
   }
+
+  // Shown only while the hub pairs this report with another: absent, not empty, otherwise.
+  updateDuplicateFlag(view, v) {
+    const others = this.store.duplicates.get(v.id) ?? [];
+    setText(view.dup, others.length ? `May be reported twice: ${others.map((id) => `#${id}`).join(", ")}` : "");
+    if (!others.length) view.dup.remove();
+    else if (!view.dup.isConnected) view.main.insertBefore(view.dup, view.meta);
+  }
+}
+
+/** Make parent's children exactly nodes, in order, moving only those out of place. */
+function placeInOrder(parent, nodes) {
+  nodes.forEach((node, i) => {
+    if (parent.children[i] !== node) parent.insertBefore(node, parent.children[i] ?? null);
+  });
+  while (parent.children.length > nodes.length) parent.lastElementChild.remove();
+}
+
+function setText(node, text) {
+  if (node.textContent !== text) node.textContent = text;
 }

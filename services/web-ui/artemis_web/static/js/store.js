@@ -29,6 +29,9 @@ export class Store {
 
   /** Fresh state from REST. Events arriving meanwhile are buffered and applied on top, in order. */
   async load() {
+    // Whatever an earlier, failed load buffered is older than the state about to be read: applied on
+    // top of it, it would turn back the clock (a victim merged since would be listed alive again).
+    this.buffer = [];
     this.loading = true;
     try {
       const [victims, robots] = await Promise.all([allVictims(), getJson("/robots")]);
