@@ -198,6 +198,19 @@ def test_a_place_where_a_responder_found_no_one_leaves_the_route_and_takes_no_ne
     assert patient["active"] is False and patient["deceasedBoolean"] is False
 
 
+def test_someone_found_where_a_victim_was_taken_away_is_someone_new(client: TestClient) -> None:
+    """Merged into the transported victim, the new find would vanish from the board and the route."""
+    seed(client)  # victim 1 at (5, 5)
+    headers = bearer(RESPONDER)
+    response = client.post("/api/v1/victims/1/state", json={"state": "transported"}, headers=headers)
+    assert response.status_code == 200 and response.json()["state"] == "transported"
+    ingest(client, detection("r2", "later", 1, 5.3, 5.1))
+    (later,) = [
+        v for v in client.get("/api/v1/victims", headers=headers).json()["items"] if v["robots"] == ["r2"]
+    ]
+    assert later["id"] != 1 and later["merged_into_id"] is None
+
+
 def test_a_responder_mark_can_be_undone_and_the_victim_waits_again(client: TestClient) -> None:
     seed(client)
     headers = bearer(RESPONDER)

@@ -20,12 +20,10 @@ from sqlalchemy.orm import Session
 from artemis_hub.observation.models import Observation
 from artemis_hub.victim.identity import could_be_one_place, stated_ages, why_two_people
 from artemis_hub.victim.merge import kept_apart_from, kept_apart_pairs
-from artemis_hub.victim.models import DuplicatePair, PossibleDuplicate, Victim, VictimState
+from artemis_hub.victim.models import NOT_HERE, DuplicatePair, PossibleDuplicate, Victim
 from artemis_hub.victim.service import combined_uncertainty_m, location_uncertainty_m
 
 SHOWN_AT_MOST = 3
-# Gone from the site, or never there: whoever a robot reports at that place now is someone else.
-_NOT_HERE = (VictimState.TRANSPORTED, VictimState.NOT_FOUND)
 # The grid cells beside a cell that come after it, so each pair of neighbouring cells is paired once.
 _HALF_OF_THE_NEIGHBOURS = ((1, -1), (1, 0), (1, 1), (0, 1))
 _STATED_SIGMA = Observation.report["location_uncertainty_m"].as_float()  # the report's own guess
@@ -87,7 +85,7 @@ def possible_duplicates(session: Session, victim: Victim, floor_m: float) -> lis
     none a responder or the hub has kept apart from it, none whose age disagrees."""
     if victim.merged_into_id is not None or victim.x_m is None or victim.y_m is None:
         return []
-    if victim.state in _NOT_HERE:
+    if victim.state in NOT_HERE:
         return []
     apart = kept_apart_from(session, victim.id)
     here = _Report.of(victim)
@@ -190,7 +188,7 @@ def _is_live(incident_id: str) -> tuple[ColumnElement[bool], ...]:
         Victim.merged_into_id.is_(None),
         Victim.x_m.is_not(None),
         Victim.y_m.is_not(None),
-        Victim.state.not_in([s.value for s in _NOT_HERE]),
+        Victim.state.not_in([s.value for s in NOT_HERE]),
     )
 
 

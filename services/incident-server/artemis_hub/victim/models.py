@@ -27,6 +27,9 @@ class VictimState(StrEnum):
     NOT_FOUND = "not_found"
 
 
+# Gone from the site, or never there: whoever a robot reports at that place now is someone else.
+NOT_HERE = (VictimState.TRANSPORTED, VictimState.NOT_FOUND)
+
 RESPONDER_STATES = (
     VictimState.REACHED,
     VictimState.TREATED,

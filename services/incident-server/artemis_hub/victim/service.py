@@ -14,6 +14,7 @@ from artemis_hub.event.service import emit
 from artemis_hub.observation.models import DetectionRecord, Observation, TranscriptRecord, VitalsRecord
 from artemis_hub.observation.service import latest_vitals
 from artemis_hub.victim.models import (
+    NOT_HERE,
     PRE_TRIAGE_STATES,
     RESPONDER_STATES,
     AssessmentRead,
@@ -273,7 +274,8 @@ def nearby_candidates(
 ) -> list[tuple[float, Victim]]:
     """Other live victims within radius_m, seen by a robot within the window of our last sighting,
     that none of our robots has seen (one robot's two encounters are two people). A place where a
-    responder found no one is no candidate: whoever a robot finds there now is someone new."""
+    responder found no one, or someone since taken away, is no candidate: whoever a robot finds
+    there now is someone new (merged into the transported victim, they would vanish from the board)."""
     if victim.x_m is None or victim.y_m is None:
         return []
     ours = {o.robot_id for o in victim.observations}
@@ -284,7 +286,7 @@ def nearby_candidates(
             Victim.id != victim.id,
             Victim.merged_into_id.is_(None),
             Victim.x_m.is_not(None),
-            Victim.state != VictimState.NOT_FOUND,
+            Victim.state.not_in(NOT_HERE),
         )
         .options(selectinload(Victim.observations))
     )
