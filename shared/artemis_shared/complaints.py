@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import importlib
 import re
+import unicodedata
 from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import cache
@@ -1023,11 +1024,18 @@ _ASCII_WORD_BYTES: Final = bytes(
 )
 
 
+# Apostrophes as phones and speech engines write them: split at one ("won’t" as "won t"), the
+# complaint named no category, and "he won’t wake up" was answered less urgently than "won't".
+_APOSTROPHES: Final = str.maketrans("", "", "'\u2019\u2018\u02bc")
+
+
 def _plain_words(text: str) -> str:
     lowered = text.lower()
     if lowered.isascii():
         return b" ".join(lowered.encode("ascii").translate(_ASCII_WORD_BYTES, b"'").split()).decode("ascii")
-    return _WORD_RE.sub(" ", lowered.replace("'", "")).strip()
+    # NFKC first: fullwidth letters (an East Asian keyboard) become the letters they are
+    folded = unicodedata.normalize("NFKC", text).lower().translate(_APOSTROPHES)
+    return _WORD_RE.sub(" ", folded).strip()
 
 
 def normalise(text: str) -> str:

@@ -58,6 +58,18 @@ def test_no_complaint_is_unknown(text: str | None) -> None:
     assert categories(text) == [UNKNOWN]
 
 
+@pytest.mark.parametrize(
+    ("typed", "plain"),
+    [
+        ("he won\u2019t wake up", "he won't wake up"),  # a phone's apostrophe
+        ("I can\u2019t breathe", "I can't breathe"),
+        ("\uff43\uff48\uff45\uff53\uff54 \uff50\uff41\uff49\uff4e", "chest pain"),  # fullwidth letters
+    ],
+)
+def test_a_complaint_typed_on_a_phone_reads_as_typed_in_ascii(typed: str, plain: str) -> None:
+    assert complaints.primary(typed) == complaints.primary(plain) != complaints.OTHER
+
+
 def test_unrecognised_text_is_other() -> None:
     assert categories("hello can you help me") == [OTHER]
 

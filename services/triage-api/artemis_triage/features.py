@@ -88,9 +88,11 @@ def complaint_category(fields: Mapping[str, Any]) -> str:
 def raw_continuous(fields: Mapping[str, Any]) -> list[float]:
     """The continuous inputs in ``CONTINUOUS`` order, NaN where missing, before clipping."""
     values = {name: _number(fields.get(name)) for name in CONTINUOUS[:-1]}
-    sbp = values["systolic_bp_mmhg"]
-    # Shock index = HR / SBP; a classic single number for hidden shock in trauma.
-    values["shock_index"] = values["heart_rate_bpm"] / sbp if sbp > 0 else math.nan
+    sbp, hr = values["systolic_bp_mmhg"], values["heart_rate_bpm"]
+    # Shock index = HR / SBP; a classic single number for hidden shock in trauma. No measurable
+    # pressure with a pulse is the most shocked reading (clipped to the top), not a missing one:
+    # imputed, a child's SBP 0 read as normal and came out less urgent than an SBP of 1.
+    values["shock_index"] = hr / sbp if sbp > 0 else (math.inf if sbp == 0 and hr > 0 else math.nan)
     return [values[name] for name in CONTINUOUS]
 
 
@@ -182,13 +184,20 @@ def fit(rows: Iterable[Mapping[str, Any]]) -> dict[str, Any]:
     spec: dict[str, Any] = {
         "version": SPEC_VERSION,
         "continuous": [_column_stats(raw[:, i], name) for i, name in enumerate(CONTINUOUS)],
+        **vocabulary(),
+    }
+    spec["feature_names"] = feature_names(spec)
+    return spec
+
+
+def vocabulary() -> dict[str, Any]:
+    """What this code encodes categories and flags by, as a spec records it (JSON: no infinity)."""
+    return {
         "complaint_categories": list(complaints.CATEGORY_NAMES),
         "sex_levels": list(SEXES),
         "mental_status_levels": list(MENTAL),
         "danger_zone": [list(band) for band in DANGER_ZONE[:-1]] + [[None, *DANGER_ZONE[-1][1:]]],
     }
-    spec["feature_names"] = feature_names(spec)
-    return spec
 
 
 def decide(probabilities: npt.ArrayLike, decision: Mapping[str, Any]) -> npt.NDArray[np.int64]:

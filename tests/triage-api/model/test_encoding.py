@@ -50,6 +50,19 @@ def test_single_request_goes_through_features_encode_unchanged(spec: dict[str, A
     assert np.array_equal(encode_one(request, spec)[0], direct)
 
 
+def test_no_measurable_pressure_with_a_pulse_is_the_most_shocked_reading(spec: dict[str, Any]) -> None:
+    """Imputed as missing, a child's SBP 0 read as normal: less urgent than an SBP of 1."""
+    index = features.feature_names(spec).index("z_shock_index")
+    readings = [
+        TriageRequest(age_years=5, heart_rate_bpm=120, systolic_bp_mmhg=sbp) for sbp in (0.0, 1.0, 40.0)
+    ]
+    shock = encode_batch(readings, spec)[:, index]
+    assert shock[0] == shock[1] == shock[2] == shock.max()  # all at the clip's top
+    no_pulse = encode_one(TriageRequest(heart_rate_bpm=0, systolic_bp_mmhg=0), spec)[0, index]
+    unknown = encode_one(TriageRequest(heart_rate_bpm=80), spec)[0, index]
+    assert no_pulse == unknown  # 0/0 says nothing: the pulse rule speaks for it
+
+
 def ktas_requests(limit: int) -> list[TriageRequest]:
     ktas = pytest.importorskip("artemis_triage.training.ktas")
     frame = ktas.load().head(limit)

@@ -8,6 +8,7 @@ from typing import Any
 import pytest
 from fastapi.testclient import TestClient
 
+from artemis_triage import features
 from artemis_triage.config import TriageSettings
 from artemis_triage.main import create_app
 from artemis_triage.model.registry import load_model
@@ -94,6 +95,23 @@ def test_feature_list_that_this_code_does_not_build(model_dir: Path, tmp_path: P
     folder = copy_of(model_dir, tmp_path)
     edit_metadata(folder, preprocessing={**spec, "feature_names": spec["feature_names"][::-1]})
     assert_not_ready(folder, "feature_names differ")
+
+
+@pytest.mark.parametrize(
+    ("key", "changed"),
+    [
+        ("complaint_categories", lambda c: [*c[:-1], "no_such_category"]),
+        ("danger_zone", lambda _zone: [[1.0, 1.0, 1.0], [None, 100.0, 20.0]]),
+    ],
+)
+def test_a_vocabulary_this_code_does_not_encode_is_refused(
+    model_dir: Path, tmp_path: Path, spec: dict, key: str, changed: Any
+) -> None:
+    """Feature names are built from the file's own categories: a renamed one slipped through."""
+    folder = copy_of(model_dir, tmp_path)
+    edited = {**spec, key: changed(spec[key])}
+    edit_metadata(folder, preprocessing={**edited, "feature_names": features.feature_names(edited)})
+    assert_not_ready(folder, "not valid model metadata", key)
 
 
 def test_unreadable_metadata(model_dir: Path, tmp_path: Path) -> None:

@@ -67,6 +67,11 @@ class ModelMetadata(_Lenient):
             raise ValueError(f"incomplete: {exc!r} missing") from exc
         if spec.get("feature_names") != built:
             raise ValueError("feature_names differ from the vector features.py builds")
+        # The names above are built from the file's own categories, so they cannot catch a renamed
+        # one: a request naming it would have been encoded as no complaint at all.
+        differing = [key for key, ours in features.vocabulary().items() if spec.get(key) != ours]
+        if differing:
+            raise ValueError(f"{', '.join(differing)} differ from what features.py encodes")
         return spec
 
     @property
