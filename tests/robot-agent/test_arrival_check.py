@@ -7,6 +7,7 @@ or nobody. Time is the body's frame clock, never the wall clock.
 """
 
 import itertools
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from datetime import UTC, datetime, timedelta
@@ -231,6 +232,26 @@ def test_a_restarted_robot_never_names_a_new_person_as_one_it_found_before(tmp_p
             outbox.close()
         names += [m.encounter_id for m in of(VictimReport, published) if isinstance(m, VictimReport)]
     assert len(names) == 2 and names[0] != names[1]
+
+
+def test_a_mission_that_fails_mid_walk_leaves_the_body_standing() -> None:
+    """The reporting's shutdown after an error may wait seconds: the body must not walk on meanwhile."""
+    body = Body(echo_after_m=99.0)
+
+    def broken(_body: Body, _region: str) -> bool:
+        if not _body.standing:  # on the move
+            raise RuntimeError("the detector failed")
+        return False
+
+    handler = Assessment("demo", Silence(), None, pacing=fake_pacing())
+    agent = SearchMission(
+        body, FarthestPointPlanner(), Eyes(body, broken), handler,  # type: ignore[arg-type]
+        CoverageMap(10.0, 10.0), ("demo", "r1"), lambda _m: None, itertools.count().__next__,
+        start=Pose(1.0, 5.0, 0.0), config=CONFIG,
+    )  # fmt: skip
+    with pytest.raises(RuntimeError, match="detector failed"):
+        agent.run(threading.Event())
+    assert any(c != STOP for c in body.commands) and body.commands[-1] == STOP
 
 
 def test_a_wall_clock_stepped_back_leaves_the_track_in_time_order(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -30,6 +30,8 @@ sdk = pytest.importorskip("unitree_legged_sdk.robot_interface")
 from helpers.go1_search import Go1WithBlankCamera, blank_search  # noqa: E402  (needs the SDK, above)
 
 from artemis_robot.backend.go1 import (  # noqa: E402
+    GO1_MAX_SPEED_M_S,
+    GO1_MAX_YAW_RATE_RAD_S,
     HIGH_CMD_BYTES,
     HIGH_STATE_BYTES,
     STAND_MODE,
@@ -37,6 +39,7 @@ from artemis_robot.backend.go1 import (  # noqa: E402
     WALK_MODE,
     Go1Backend,
     Go1StateTimeoutError,
+    within_limits,
 )
 
 LIFETIME_S = 15.0  # the fake controller stops by itself after this, whatever the test does
@@ -404,6 +407,40 @@ def test_a_silent_controller_is_sent_a_stand_and_not_walked_on_when_it_answers_a
         until(lambda: fake.commands[-1].vx > 0.29)  # a fresh command is
     finally:
         backend.close()
+
+
+def test_an_agent_that_stops_commanding_leaves_the_go1_standing_not_walking_blind(fake: FakeGo1) -> None:
+    """A loop blocked on a camera read, or gone, must not leave its last walk re-sent at 100 Hz."""
+    backend = Go1Backend(
+        "go1-test", robot_ip="127.0.0.1", robot_port=fake.port, local_port=0, command_hold_s=0.3
+    )
+    try:
+        backend.command(VelocityCommand(0.4, 0.0, 0.0))
+        until(lambda: bool(fake.commands) and fake.commands[-1].vx > 0.39)
+        until(lambda: fake.commands[-1].mode == STAND_MODE)  # no new command for 0.3 s
+        assert (fake.commands[-1].vx, fake.commands[-1].yaw) == (0.0, 0.0)
+        backend.command(VelocityCommand(0.4, 0.0, 0.0))  # the agent again: it walks again
+        until(lambda: fake.commands[-1].vx > 0.39)
+    finally:
+        backend.close()
+
+
+@pytest.mark.parametrize(
+    ("asked", "sent"),
+    [
+        (
+            VelocityCommand(9.0, -4.0, 7.0),
+            VelocityCommand(GO1_MAX_SPEED_M_S, -GO1_MAX_SPEED_M_S, GO1_MAX_YAW_RATE_RAD_S),
+        ),
+        (VelocityCommand(math.nan, 0.0, 0.2), VelocityCommand(0.0, 0.0, 0.0)),
+        (VelocityCommand(0.3, 0.0, math.inf), VelocityCommand(0.0, 0.0, 0.0)),
+        (VelocityCommand(0.45, 0.1, -1.0), VelocityCommand(0.45, 0.1, -1.0)),  # the agent's own: as asked
+    ],
+)
+def test_a_go1_is_never_sent_more_than_its_caps_or_anything_not_a_number(
+    asked: VelocityCommand, sent: VelocityCommand
+) -> None:
+    assert within_limits(asked) == sent
 
 
 def statuses(published: list[RobotMessage]) -> list[RobotStatus]:

@@ -34,9 +34,16 @@ on, nor keep stepping in place (walk mode at zero speed may), nor stand down or 
 in rubble may not get up). The agent's velocity is zeroed too, so when state returns the robot moves again
 only when the agent, which then hears it, commands it afresh.
 
+The agent commands every tick. When it stops doing so for ``command_hold_s`` (a loop blocked on a
+camera read, a hang, a crash on the way out) the Go1 is sent the stand too: the exchange thread
+would otherwise re-send the last walk command, blind, for as long as the controller answers. And a
+command is clamped to hard caps above every controller's own limits (``GO1_MAX_SPEED_M_S``,
+``GO1_MAX_YAW_RATE_RAD_S``); one that is not a number stands the robot.
+
 Tested only against a fake Go1 controller on 127.0.0.1 (tests/robot-agent/test_go1_backend.py).
 """
 
+import math
 import shutil
 import subprocess
 import threading
@@ -61,6 +68,11 @@ HIGHLEVEL = 0xEE
 HIGH_STATE_BYTES, HIGH_CMD_BYTES = 1087, 129  # the SDK's HIGH_STATE_LENGTH / HIGH_CMD_LENGTH
 STAND_MODE, WALK_MODE, TROT_GAIT = 0, 2, 1  # HighCmd.mode 0: idle in the default stand
 GO1_RANGE_MAX_M = 1.5  # rangeObstacle reports up to about this; beyond it is "nothing"
+# Above the agent's own limits (cruise 0.6, approach 0.45, sidestep 0.3 m/s; yaw 1.0 rad/s), so they
+# never bind in normal running: only a fault upstream could ask for more near people and rubble.
+GO1_MAX_SPEED_M_S, GO1_MAX_YAW_RATE_RAD_S = 1.0, 1.5
+# As the simulator's camera timeout: no fresh command for this long, and the robot stands.
+COMMAND_HOLD_S = 1.0
 CAMERA_FOV_RAD = 1.74  # the Go1 head fisheye stereo pair, about 100 degrees after rectification
 _DRAIN_MAX = 64  # Recv takes one datagram a call; read at most this many per exchange
 
@@ -122,6 +134,22 @@ def decode_state(state: Any, t: float) -> Go1State:
     )
 
 
+def within_limits(cmd: VelocityCommand) -> VelocityCommand:
+    """The command clamped to the Go1's hard caps; a stand when any part is not a finite number."""
+    parts = (cmd.vx_m_s, cmd.vy_m_s, cmd.yaw_rate_rad_s)
+    if not all(math.isfinite(part) for part in parts):
+        return VelocityCommand(0.0, 0.0, 0.0)
+
+    def capped(value: float, cap: float) -> float:
+        return max(-cap, min(cap, value))
+
+    return VelocityCommand(
+        capped(cmd.vx_m_s, GO1_MAX_SPEED_M_S),
+        capped(cmd.vy_m_s, GO1_MAX_SPEED_M_S),
+        capped(cmd.yaw_rate_rad_s, GO1_MAX_YAW_RATE_RAD_S),
+    )
+
+
 class Go1Backend:
     def __init__(
         self,
@@ -134,6 +162,7 @@ class Go1Backend:
         camera_fov_rad: float = CAMERA_FOV_RAD,
         rate_hz: float = 100.0,
         state_timeout_s: float = 0.5,
+        command_hold_s: float = COMMAND_HOLD_S,
     ) -> None:
         from unitree_legged_sdk import robot_interface as sdk  # type: ignore[import-untyped]  # only where a Go1 is really driven
 
@@ -156,6 +185,8 @@ class Go1Backend:
         self._camera_source = camera_source
         self._capture: Any = None
         self._fov = camera_fov_rad
+        self._command_hold_s = command_hold_s
+        self._commanded_at = time.monotonic()
         self.command(VelocityCommand(0.0, 0.0, 0.0))
         self._thread = threading.Thread(target=self._exchange, name="go1-udp", daemon=True)
         self._thread.start()
@@ -188,6 +219,8 @@ class Go1Backend:
         module's docstring)."""
         if self._heard():
             self._silent = False
+            if time.monotonic() - self._commanded_at > self._command_hold_s:
+                return self._stand  # the agent has stopped commanding: not the last walk, blind
             return self._cmd
         if not self._silent:  # it just went quiet: forget the motion, lest hearing it again restart it
             self._silent = True
@@ -251,8 +284,10 @@ class Go1Backend:
         """Walk at ``cmd``; an all-zero command stands the robot (mode 0) instead: in walk mode at
         zero speed a Go1 may keep stepping in place, and it stands still beside a victim for a
         whole interview, and while the agent starts."""
+        cmd = within_limits(cmd)
         moving = (cmd.vx_m_s, cmd.vy_m_s, cmd.yaw_rate_rad_s) != (0.0, 0.0, 0.0)
         with self._lock:
+            self._commanded_at = time.monotonic()
             self._cmd.mode = WALK_MODE if moving else STAND_MODE
             self._cmd.gaitType = TROT_GAIT if moving else 0
             self._cmd.velocity = [cmd.vx_m_s, cmd.vy_m_s]

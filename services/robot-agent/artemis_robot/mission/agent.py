@@ -226,10 +226,20 @@ class SearchMission:
         self._stop = stop
         self.calibrate()
         t_start = self.t = self.reckoner._t or 0.0
-        while not stop.is_set() and not self._finished(t_start):
-            self.tick()
-        self.backend.command(STOP)
+        try:
+            while not stop.is_set() and not self._finished(t_start):
+                self.tick()
+        finally:
+            self._stand_still()
         self._report(force=True)
+
+    def _stand_still(self) -> None:
+        """The body's last command: a stand, on an error too (the reporting's shutdown that follows
+        may wait seconds for acknowledgements, and a body keeps its last command meanwhile)."""
+        try:
+            self.backend.command(STOP)
+        except Exception:  # the body itself failing: what it was raising matters more
+            log.exception("robot %s: could not command the stand", self._robot_id)
 
     def _finished(self, t_start: float) -> bool:
         held_s = self._held_s + (self.t - self._held_since if self._held else 0.0)
