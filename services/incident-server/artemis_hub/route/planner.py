@@ -2,8 +2,9 @@
 
 Within a group the order is an open shortest Hamiltonian path from the current position, solved
 exactly by Held-Karp dynamic programming (the paper's formulation, O(N^2 2^N)) up to
-``EXACT_LIMIT`` victims; larger groups use nearest neighbour improved by 2-opt, which is not
-guaranteed optimal. Distances are straight lines in the site frame.
+``EXACT_LIMIT`` victims; larger groups use nearest neighbour (strips beyond ``SWEEP_LIMIT``) improved
+by 2-opt within a fixed budget of work, which is not guaranteed optimal. Distances are straight lines
+in the site frame.
 """
 
 import math
@@ -15,7 +16,14 @@ import numpy as np
 import numpy.typing as npt
 
 Point = tuple[float, float]
-EXACT_LIMIT = 15
+# Held-Karp's work grows 2^N N^2: numpy does 13 points in a twentieth of a second, 15 in a fifth, and
+# six urgency groups each of the limit must not hold the hub (its ingest waits on the GIL) for long.
+EXACT_LIMIT = 13
+# Nearest neighbour weighs every point left at each step (N^2): beyond this, strips (N log N) instead.
+SWEEP_LIMIT = 2_000
+# The 2-opt's work in one route, in segment ends weighed (see two_opt), shared by the large groups.
+TWO_OPT_BUDGET = 1_000_000
+STEP_COST = 100  # a segment start's numpy calls, in segment ends' worth of time
 
 
 @dataclass(frozen=True)
@@ -30,13 +38,17 @@ def plan_route(start: Point, stops: Sequence[Stop]) -> tuple[list[Stop], str]:
     order: list[Stop] = []
     method = "exact"
     here = start
-    for _priority, group in groupby(sorted(stops, key=lambda s: s.priority), key=lambda s: s.priority):
-        members = list(group)
+    groups = [list(g) for _p, g in groupby(sorted(stops, key=lambda s: s.priority), key=lambda s: s.priority)]
+    large = sum(len(g) for g in groups if len(g) > EXACT_LIMIT)
+    for members in groups:
+        points = [m.at for m in members]
         if len(members) > EXACT_LIMIT:
             method = "heuristic"
-            path = two_opt(here, nearest_neighbour(here, [m.at for m in members]), [m.at for m in members])
+            share = TWO_OPT_BUDGET * len(members) // large  # the whole route's work stays bounded
+            first = nearest_neighbour if len(members) <= SWEEP_LIMIT else strip_sweep
+            path = two_opt(here, first(here, points), points, budget=share)
         else:
-            path = held_karp(here, [m.at for m in members])
+            path = held_karp(here, points)
         order.extend(members[i] for i in path)
         here = order[-1].at if order else here
     return order, method
@@ -54,7 +66,9 @@ def held_karp(start: Point, points: Sequence[Point]) -> list[int]:
     """Exact shortest open path from start through every point (bitmask dynamic programming).
 
     cost[mask, k] is the shortest path from start that visits exactly the points in mask and ends at
-    k; it is pulled from the best cost[mask without k, j] + d(j, k). numpy does the inner minimum.
+    k; it is pulled from the best cost[mask without k, j] + d(j, k). numpy does every mask of one size
+    at once (a Python loop per mask took 1.7 s at 15 points, holding the GIL from the ingest); the
+    sums and the first-minimum choice are the per-mask loop's, so the order is the same.
     """
     n = len(points)
     if n == 0:
@@ -65,14 +79,15 @@ def held_karp(start: Point, points: Sequence[Point]) -> list[int]:
     came_from = np.full((1 << n, n), -1, dtype=np.int64)
     for k in range(n):
         cost[1 << k, k] = math.dist(start, points[k])
-    for mask in range(1, 1 << n):
-        members = [k for k in range(n) if mask >> k & 1]
-        if len(members) < 2:
-            continue
-        for k in members:
-            via = cost[mask ^ (1 << k)] + between[:, k]
-            j = int(np.argmin(via))
-            cost[mask, k], came_from[mask, k] = via[j], j
+    masks = np.arange(1 << n, dtype=np.int64)
+    sizes = sum((masks >> k) & 1 for k in range(n))
+    for size in range(2, n + 1):  # a mask's cost needs only masks one smaller
+        layer = masks[sizes == size]
+        for k in range(n):
+            ending = layer[(layer >> k) & 1 == 1]
+            via = cost[ending ^ (1 << k)] + between[:, k]
+            j = np.argmin(via, axis=1)
+            cost[ending, k], came_from[ending, k] = via[np.arange(len(ending)), j], j
     return _unwind(cost, came_from, n)
 
 
@@ -89,25 +104,79 @@ def _unwind(cost: npt.NDArray[np.float64], came_from: npt.NDArray[np.int64], n: 
 
 
 def nearest_neighbour(start: Point, points: Sequence[Point]) -> list[int]:
-    left, order, here = set(range(len(points))), [], start
-    while left:
-        nearest = min(left, key=lambda i: (math.dist(here, points[i]), i))
-        order.append(nearest)
-        left.remove(nearest)
-        here = points[nearest]
+    """Always the nearest point not yet visited. numpy weighs all of them at each step, and a visited
+    point's place goes to the last unvisited one, so no step copies the rest."""
+    coords = np.asarray(points, dtype=float).reshape(-1, 2)
+    xs, ys, left = coords[:, 0].copy(), coords[:, 1].copy(), np.arange(len(points))
+    order, (x, y) = [], start
+    for count in range(len(points), 0, -1):
+        gap_x, gap_y = xs[:count] - x, ys[:count] - y
+        pick = int(np.argmin(gap_x * gap_x + gap_y * gap_y))  # squared: the same nearest
+        order.append(int(left[pick]))
+        x, y = xs[pick], ys[pick]
+        last = count - 1
+        xs[pick], ys[pick], left[pick] = xs[last], ys[last], left[last]
     return order
 
 
-def two_opt(start: Point, order: list[int], points: Sequence[Point], max_rounds: int = 50) -> list[int]:
-    """Reverse segments while that shortens the open path (a local optimum, bounded in rounds)."""
-    best = list(order)
+def strip_sweep(start: Point, points: Sequence[Point]) -> list[int]:
+    """Across the site in strips of about two points' spacing, every other strip walked back, from
+    whichever end is nearer start: a walk 2-opt can shorten, found by one sort."""
+    coords = np.asarray(points, dtype=float).reshape(-1, 2)
+    low, high = coords[:, 1].min(), coords[:, 1].max()
+    strips = max(1, math.ceil(math.sqrt(len(points) / 2)))
+    strip = np.minimum((coords[:, 1] - low) / max(high - low, 1e-9) * strips, strips - 1).astype(np.int64)
+    order: list[int] = np.lexsort((np.where(strip % 2 == 0, 1.0, -1.0) * coords[:, 0], strip)).tolist()
+    if math.dist(start, points[order[-1]]) < math.dist(start, points[order[0]]):
+        order.reverse()
+    return order
+
+
+def two_opt(
+    start: Point,
+    order: list[int],
+    points: Sequence[Point],
+    max_rounds: int = 50,
+    budget: int = TWO_OPT_BUDGET,
+) -> list[int]:
+    """Reverse segments while that shortens the open path: a local optimum, or as near one as budget
+    allows. Each segment start weighs every segment end at once from the four edges a reversal
+    changes; budget counts those (plus STEP_COST a start), so a large group cannot hold the hub."""
+    coords = np.asarray(points, dtype=float).reshape(-1, 2)
+    best = np.asarray(order, dtype=np.int64)
+    path = coords[best]
+    origin = np.asarray(start, dtype=float)
     for _ in range(max_rounds):
         improved = False
         for i in range(len(best) - 1):
-            for j in range(i + 1, len(best)):
-                candidate = best[:i] + best[i : j + 1][::-1] + best[j + 1 :]
-                if path_length(start, points, candidate) < path_length(start, points, best) - 1e-9:
-                    best, improved = candidate, True
+            budget -= len(best) - i + STEP_COST
+            if budget < 0:
+                return _indices(best)
+            j = _best_reversal(origin if i == 0 else path[i - 1], path, i)
+            if j is not None:
+                best[i : j + 1], path[i : j + 1] = best[i : j + 1][::-1].copy(), path[i : j + 1][::-1].copy()
+                improved = True
         if not improved:
             break
-    return best
+    return _indices(best)
+
+
+def _best_reversal(before: npt.NDArray[np.float64], path: npt.NDArray[np.float64], i: int) -> int | None:
+    """The end j of the reversal of path[i..j] that shortens the path most, if any does.
+
+    Reversing swaps the edges before-path[i] and path[j]-path[j + 1] for before-path[j] and
+    path[i]-path[j + 1]; the last point has no edge after it."""
+    ends, after = path[i + 1 :], path[i + 2 :]
+    change = _dist(before, ends) - _dist(before, path[i])
+    change[:-1] += _dist(path[i], after) - _dist(ends[:-1], after)
+    j = int(np.argmin(change))
+    return i + 1 + j if change[j] < -1e-9 else None
+
+
+def _indices(order: npt.NDArray[np.int64]) -> list[int]:
+    return [int(i) for i in order]
+
+
+def _dist(here: npt.NDArray[np.float64], there: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    gap = there - here
+    return np.hypot(gap[..., 0], gap[..., 1])

@@ -99,7 +99,7 @@ def separate_two_people(session: Session, victim: Victim) -> list[Victim]:
     for record in _active_merges_into(session, victim.id, actor=HUB_ACTOR):
         moved = [o for o in victim.observations if o.id in record.observation_ids]
         rest = [o for o in victim.observations if o.id not in record.observation_ids]
-        reason = _why_two_people(moved, rest)
+        reason = _why_two_people(moved, rest) if moved and rest else None  # else undo_merge refuses
         if reason:
             freed.append(undo_merge(session, record, actor=HUB_ACTOR, reason=f"{reason}: two people")[1])
             session.refresh(victim, attribute_names=["observations"])
@@ -163,7 +163,7 @@ def undo_merge(
         session.get_one(Victim, record.survivor_id),
         session.get_one(Victim, record.absorbed_id),
     )
-    for observation in session.scalars(select(Observation).where(Observation.id.in_(record.observation_ids))):
+    for observation in _still_held(survivor, record):
         observation.victim_id = absorbed.id
     session.flush()
     session.expire(survivor, ["observations"])
@@ -185,6 +185,20 @@ def undo_merge(
         },
     )
     return survivor, absorbed
+
+
+def _still_held(survivor: Victim, record: Merge) -> list[Observation]:
+    """What the merge brought in that the survivor holds now: a report split off since is someone
+    else's and stays where the split put it. Refused if the undo would leave either victim empty."""
+    held = [o for o in survivor.observations if o.id in record.observation_ids]
+    if not held:
+        raise MergeError(f"nothing merge {record.id} brought in is left in victim {survivor.id}")
+    if len(held) == len(survivor.observations):
+        raise MergeError(
+            f"victim {survivor.id} holds only what merge {record.id} brought in (its own reports were"
+            " split off): undoing it would leave no one"
+        )
+    return held
 
 
 def split_observation(
@@ -268,12 +282,17 @@ def _kept_apart_record(
 def _forget_in_merges(
     session: Session, victim: Victim, observation_id: int, actor: str, now: datetime, reason: str | None
 ) -> None:
-    """A split-off observation leaves the merges that brought it in; an emptied merge is done."""
-    for record in _active_merges_into(session, victim.id):
-        if observation_id in record.observation_ids:
-            record.observation_ids = [i for i in record.observation_ids if i != observation_id]
-            if not record.observation_ids:
-                record.undone_at, record.undone_by, record.undo_reason = now, actor, reason
+    """A split-off observation leaves the merges that brought it in, down the whole chain (B into A,
+    then A into Z: both), so no later undo takes it from the victim it was split into; an emptied
+    merge is done."""
+    into = [victim.id]
+    while into:
+        for record in _active_merges_into(session, into.pop()):
+            if observation_id in record.observation_ids:
+                record.observation_ids = [i for i in record.observation_ids if i != observation_id]
+                if not record.observation_ids:
+                    record.undone_at, record.undone_by, record.undo_reason = now, actor, reason
+                into.append(record.absorbed_id)
 
 
 def _after_change(session: Session, *victims: Victim) -> None:
