@@ -15,6 +15,9 @@ const VITALS = [
   ["temperature_c", "Temperature", "°C", 1],
 ];
 const CONFIRM_STATE = { deceased: "Tap again: deceased", not_found: "Tap again: no one here" };
+// The second tap must follow the first within this, as for "Return all" (robots.js): a first tap left
+// standing would make any later tap on that spot take the person off the route.
+const CONFIRM_STATE_MS = 5000;
 const SOURCES = {
   model: "Model",
   "responder-confirm": "Responder confirmed",
@@ -35,9 +38,10 @@ export class VictimDetail {
     this.data = null;
     this.snapshotUrl = null;
     this.snapshotPath = null;
-    this.snapshotLoad = null; // the photo on its way for snapshotPath
+    this.snapshotLoad = Promise.resolve(); // the photo on its way for snapshotPath (none yet)
     this.overrideOpen = false;
     this.pendingState = null;
+    this.pendingTimer = null;
     // What the responder has typed or chosen survives re-renders (a stream event for this victim
     // re-draws the view, possibly while someone is typing a reason with gloves on).
     this.draft = null; // {acuity, category, reason} while the override form is open
@@ -96,7 +100,9 @@ export class VictimDetail {
       if (data.merged_into_id) return this.follow(id, data.merged_into_id);
       const unchanged = this.data && JSON.stringify(this.data) === JSON.stringify(data);
       this.data = data;
-      await this.loadSnapshot(data.snapshot_url);
+      // The photo may take long on a poor link: the detail shows without it, the photo follows.
+      const path = data.snapshot_url;
+      this.loadSnapshot(path).then(() => this.showSnapshot(id, path));
       if (unchanged && !this.dirty) return; // nothing new: leave the view (and any finger on it) alone
     } catch (error) {
       if (error instanceof ApiError && error.unauthorised) return this.onUnauthorised(error.message);
@@ -116,6 +122,17 @@ export class VictimDetail {
   loadSnapshot(path) {
     if (path !== this.snapshotPath) this.snapshotLoad = this.fetchSnapshot(path);
     return this.snapshotLoad;
+  }
+
+  // Into the detail as it stands, in place of its placeholder: a whole redraw could move what a
+  // finger is about to tap.
+  showSnapshot(id, path) {
+    if (id !== this.victimId || path !== this.snapshotPath || !this.snapshotUrl || !this.data) return;
+    this.root.querySelector(".snapshot.none")?.replaceWith(this.snapshotImage(this.data));
+  }
+
+  snapshotImage(v) {
+    return h("img", { class: "snapshot", src: this.snapshotUrl, alt: `Robot snapshot of victim ${v.id}` });
   }
 
   async fetchSnapshot(path) {
@@ -225,9 +242,10 @@ export class VictimDetail {
 
   summarySection(v) {
     const tag = tagOf(v);
-    const photo = this.snapshotUrl
-      ? h("img", { class: "snapshot", src: this.snapshotUrl, alt: `Robot snapshot of victim ${v.id}` })
-      : h("div", { class: "snapshot none" }, v.snapshot_url ? "Loading photo…" : "No photo");
+    const photo =
+      this.snapshotUrl && this.snapshotPath === v.snapshot_url
+        ? this.snapshotImage(v)
+        : h("div", { class: "snapshot none" }, v.snapshot_url ? "Loading photo…" : "No photo");
     return h(
       "section",
       { class: "summary" },
@@ -355,7 +373,7 @@ export class VictimDetail {
           disabled: current,
           onclick: () => {
             // Both take the place off the route: one more deliberate tap.
-            if (state in CONFIRM_STATE && !confirming) return ((this.pendingState = state), this.render());
+            if (state in CONFIRM_STATE && !confirming) return this.armState(state);
             this.act("state", { state, ...noted() }, `Marked ${STATES[state].toLowerCase()}.`);
           },
         },
@@ -367,6 +385,19 @@ export class VictimDetail {
       ? h("button", { type: "button", class: "btn", "data-testid": "reopen", onclick: () => this.act("reopen", noted(), "Back to waiting: on the route again.") }, "Undo: back to waiting")
       : null;
     return h("section", {}, h("h3", {}, "Responder status"), note, h("div", { class: "actions" }, RESPONDER_STATES.map(button), undo));
+  }
+
+  // One tap arms a mark that takes the place off the route; it lapses unless confirmed in time.
+  armState(state) {
+    clearTimeout(this.pendingTimer);
+    this.pendingState = state;
+    const id = this.victimId;
+    this.pendingTimer = setTimeout(() => {
+      if (this.pendingState !== state || this.victimId !== id) return;
+      this.pendingState = null;
+      this.render();
+    }, CONFIRM_STATE_MS);
+    this.render();
   }
 
   interviewSection(v) {

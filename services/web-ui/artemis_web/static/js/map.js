@@ -31,8 +31,18 @@ export class SiteMap {
     this.pointers = new Map();
     this.gesture = null;
 
-    this.world = s("g", { class: "world" });
-    this.markers = s("g", { class: "markers" });
+    // Tracks have their own layer: they are extended in place (drawTracks), never redrawn whole.
+    this.ground = s("g", { class: "ground" });
+    this.trackLayer = s("g", { class: "tracks" });
+    this.overlay = s("g", { class: "overlay" });
+    this.trackLines = new Map(); // robot_id -> {line, points: the store's array it draws, drawn: how many}
+    this.world = s("g", { class: "world" }, this.ground, this.trackLayer, this.overlay);
+    // Robots' markers are redrawn every second (their age); victims' are kept and only changed when
+    // the victim is, so keyboard focus on one survives both.
+    this.robotMarkers = s("g", { class: "robot-markers" });
+    this.victimMarkers = s("g", { class: "victim-markers" });
+    this.victimNodes = new Map(); // victim id -> {key: what it shows, node}
+    this.markers = s("g", { class: "markers" }, this.robotMarkers, this.victimMarkers);
     this.svg = s("svg", { class: "map-svg", role: "img", "aria-label": "Site map" }, this.world, this.markers);
     this.scaleBar = h("div", { class: "scale-bar", "aria-label": "scale" }, h("div", { class: "scale-line" }), h("span", { class: "scale-text" }));
     this.banner = h("div", { class: "map-banner", hidden: true });
@@ -59,12 +69,13 @@ export class SiteMap {
     this.bindGestures();
     new ResizeObserver(() => this.layout()).observe(root);
     store.subscribe((change) => {
-      if (change.site || change.tracks || (change.victims && this.selectedId != null)) this.drawWorld();
+      if (change.site || (change.victims && this.selectedId != null)) this.drawWorld();
+      else if (change.tracks) this.drawTracks();
       if (change.victims || change.robots || change.site) this.drawMarkers();
       if (!this.userMoved && (change.site || change.victims || change.robots)) this.fit(false);
     });
     // Robots turn grey when silent even if no event arrives: re-judge their age every second.
-    setInterval(() => this.drawMarkers(), 1000);
+    setInterval(() => (this.drawRobotMarkers(), this.placeMarkers()), 1000);
   }
 
   // ---- view -------------------------------------------------------------------------------
@@ -271,6 +282,12 @@ export class SiteMap {
   // ---- drawing ----------------------------------------------------------------------------
 
   drawWorld() {
+    this.ground.replaceChildren(...this.siteParts());
+    this.drawTracks();
+    this.overlay.replaceChildren(...this.overlayParts());
+  }
+
+  siteParts() {
     const parts = [];
     const site = this.store.incident?.site;
     if (site) {
@@ -288,19 +305,51 @@ export class SiteMap {
         );
       }
     }
+    return parts;
+  }
+
+  // A track event comes about once a second per robot, for hours: each brings its new points to the
+  // line and moves its last one (the store only ever replaces a track's last point), whatever the
+  // length of the track behind it.
+  drawTracks() {
+    const lines = [];
     [...this.store.tracks.keys()].sort().forEach((robotId, i) => {
       const points = this.store.tracks.get(robotId);
       if (points.length < 2) return;
-      parts.push(
-        s("polyline", {
-          class: "track",
-          "data-robot": robotId,
-          stroke: TRACK_COLOURS[i % TRACK_COLOURS.length],
-          points: points.map((p) => `${p.x_m},${p.y_m}`).join(" "),
-          "vector-effect": "non-scaling-stroke",
-        }),
-      );
+      const drawn = this.trackLine(robotId, points);
+      drawn.line.setAttribute("stroke", TRACK_COLOURS[i % TRACK_COLOURS.length]);
+      lines.push(drawn.line);
     });
+    for (const robotId of this.trackLines.keys()) if (!this.store.tracks.has(robotId)) this.trackLines.delete(robotId);
+    // Only a robot's first line (or the last one gone) changes the layer's children.
+    const children = this.trackLayer.children;
+    if (lines.length !== children.length || lines.some((line, i) => children[i] !== line)) this.trackLayer.replaceChildren(...lines);
+  }
+
+  trackLine(robotId, points) {
+    let drawn = this.trackLines.get(robotId);
+    // A fresh load brings a new array, which may differ anywhere: that one is drawn whole.
+    if (!drawn || drawn.points !== points || drawn.drawn > points.length) {
+      const line = s("polyline", { class: "track", "data-robot": robotId, "vector-effect": "non-scaling-stroke" });
+      drawn = { line, points, drawn: 0 };
+      this.trackLines.set(robotId, drawn);
+    }
+    const list = drawn.line.points;
+    if (drawn.drawn > 0) {
+      const last = list.getItem(drawn.drawn - 1);
+      [last.x, last.y] = [points[drawn.drawn - 1].x_m, points[drawn.drawn - 1].y_m];
+    }
+    for (let i = drawn.drawn; i < points.length; i++) {
+      const point = this.svg.createSVGPoint();
+      [point.x, point.y] = [points[i].x_m, points[i].y_m];
+      list.appendItem(point);
+    }
+    drawn.drawn = points.length;
+    return drawn;
+  }
+
+  overlayParts() {
+    const parts = [];
     if (this.route && this.route.stops.length) {
       const pts = [[this.route.start_x_m, this.route.start_y_m], ...this.route.stops.map((st) => [st.x_m, st.y_m])];
       parts.push(s("polyline", { class: "route", points: pts.map(([x, y]) => `${x},${y}`).join(" "), "vector-effect": "non-scaling-stroke" }));
@@ -312,7 +361,7 @@ export class SiteMap {
       parts.push(s("circle", { ...where, r: searchRadius(chosen), "data-victim-id": chosen.id }));
     }
     if (chosen?.x_m != null) parts.push(...this.maybeSameLines(chosen));
-    this.world.replaceChildren(...parts);
+    return parts;
   }
 
   // The chosen victim's other reports that may be the same person, joined to it by a dashed line.
@@ -326,6 +375,12 @@ export class SiteMap {
   }
 
   drawMarkers() {
+    this.drawRobotMarkers();
+    this.drawVictimMarkers();
+    this.placeMarkers();
+  }
+
+  drawRobotMarkers() {
     const nodes = [];
     if (this.route) {
       nodes.push(this.marker(this.route.start_x_m, this.route.start_y_m, s("g", { class: "route-start" }, s("rect", { x: -26, y: -16, width: 52, height: 32, rx: 6 }), s("text", { y: 7 }, "YOU"))));
@@ -349,40 +404,54 @@ export class SiteMap {
         ),
       );
     });
+    this.robotMarkers.replaceChildren(...nodes);
+  }
+
+  drawVictimMarkers() {
     const stopOrder = new Map((this.route?.stops ?? []).map((st, i) => [st.victim_id, i + 1]));
     const victims = [...this.store.victims.values()].filter((v) => v.x_m !== null);
     // Most urgent drawn last, so it is on top where markers overlap.
     victims.sort((a, b) => (b.acuity ?? 99) - (a.acuity ?? 99));
-    for (const v of victims) {
-      const tag = tagOf(v);
-      const done = RESPONDER_STATES.includes(v.state) && v.state !== "deceased";
-      const selected = v.id === this.selectedId;
-      const order = stopOrder.get(v.id);
-      nodes.push(
-        this.marker(
-          v.x_m,
-          v.y_m,
-          s(
-            "g",
-            {
-              class: `victim tag-${tag.colour}${done ? " done" : ""}${selected ? " selected" : ""}`,
-              "data-victim-id": v.id,
-              role: "button",
-              tabindex: 0,
-              "aria-label": `Victim ${v.id}, ${tag.label}${v.acuity ? `, ESI ${v.acuity}` : ""}`,
-              onkeydown: (e) => (e.key === "Enter" || e.key === " ") && this.onSelectVictim(v.id),
-            },
-            selected ? s("circle", { class: "select-ring", r: 31 }) : null,
-            s("circle", { class: "halo", r: 25 }),
-            s("circle", { class: "body", r: 22 }),
-            s("text", { class: "esi", y: 9 }, tag.short),
-            order ? s("g", { class: "stop-badge", transform: "translate(22,-22)" }, s("circle", { r: 13 }), s("text", { y: 6 }, String(order))) : null,
-          ),
-        ),
-      );
+    const focusedId = this.victimMarkers.contains(document.activeElement) ? document.activeElement.dataset.victimId : null;
+    const nodes = victims.map((v) => this.victimMarker(v, stopOrder.get(v.id)));
+    for (const id of this.victimNodes.keys()) if (!this.store.victims.has(id)) this.victimNodes.delete(id);
+    placeInOrder(this.victimMarkers, nodes);
+    // A marker whose victim changed is a new node: the focus goes to it.
+    if (focusedId && !this.victimMarkers.contains(document.activeElement)) {
+      this.victimMarkers.querySelector(`[data-victim-id="${focusedId}"]`)?.focus({ preventScroll: true });
     }
-    this.markers.replaceChildren(...nodes);
-    this.placeMarkers();
+  }
+
+  // The victim's marker as drawn before, unless what it shows has changed since.
+  victimMarker(v, order) {
+    const tag = tagOf(v);
+    const done = RESPONDER_STATES.includes(v.state) && v.state !== "deceased";
+    const selected = v.id === this.selectedId;
+    const key = JSON.stringify([v.x_m, v.y_m, tag.colour, tag.short, tag.label, v.acuity, done, selected, order]);
+    const kept = this.victimNodes.get(v.id);
+    if (kept?.key === key) return kept.node;
+    const node = this.marker(
+      v.x_m,
+      v.y_m,
+      s(
+        "g",
+        {
+          class: `victim tag-${tag.colour}${done ? " done" : ""}${selected ? " selected" : ""}`,
+          "data-victim-id": v.id,
+          role: "button",
+          tabindex: 0,
+          "aria-label": `Victim ${v.id}, ${tag.label}${v.acuity ? `, ESI ${v.acuity}` : ""}`,
+          onkeydown: (e) => (e.key === "Enter" || e.key === " ") && this.onSelectVictim(v.id),
+        },
+        selected ? s("circle", { class: "select-ring", r: 31 }) : null,
+        s("circle", { class: "halo", r: 25 }),
+        s("circle", { class: "body", r: 22 }),
+        s("text", { class: "esi", y: 9 }, tag.short),
+        order ? s("g", { class: "stop-badge", transform: "translate(22,-22)" }, s("circle", { r: 13 }), s("text", { y: 6 }, String(order))) : null,
+      ),
+    );
+    this.victimNodes.set(v.id, { key, node });
+    return node;
   }
 
   marker(x, y, node) {
@@ -392,7 +461,7 @@ export class SiteMap {
   }
 
   placeMarkers() {
-    for (const node of this.markers.children) {
+    for (const node of [...this.robotMarkers.children, ...this.victimMarkers.children]) {
       const [sx, sy] = this.toScreen(Number(node.dataset.x), Number(node.dataset.y));
       node.setAttribute("transform", `translate(${sx.toFixed(1)},${sy.toFixed(1)})`);
     }
@@ -406,6 +475,14 @@ export class SiteMap {
     this.scaleBar.querySelector(".scale-line").style.width = `${length * this.view.ppm}px`;
     this.scaleBar.querySelector(".scale-text").textContent = length >= 1 ? `${length} m` : `${Math.round(length * 100)} cm`;
   }
+}
+
+// Moves only the nodes out of place: one that stays keeps its focus.
+function placeInOrder(parent, nodes) {
+  nodes.forEach((node, i) => {
+    if (parent.children[i] !== node) parent.insertBefore(node, parent.children[i] ?? null);
+  });
+  while (parent.children.length > nodes.length) parent.lastElementChild.remove();
 }
 
 function clamp(v, lo, hi) {

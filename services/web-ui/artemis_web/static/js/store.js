@@ -4,12 +4,16 @@ import { allVictims, getJson, hubNow } from "./api.js";
 import { RESPONDER_STATES } from "./format.js";
 
 const TRACK_PAGE = 20_000; // the hub's largest page of track points
+// A robot reports its pose at up to 15 Hz, for hours: kept as it came, the track outgrows the tablet.
+// A point this close to the last one kept adds nothing a responder could walk by, so it is not
+// kept, except the newest, which is always the track's end (where the robot is now).
+const TRACK_STEP_M = 0.2;
 
 export class Store {
   constructor() {
     this.victims = new Map();
     this.robots = new Map();
-    this.tracks = new Map(); // robot_id -> [{t, x_m, y_m, yaw_rad}], oldest first
+    this.tracks = new Map(); // robot_id -> [{t, x_m, y_m, yaw_rad}], oldest first, thinned (addToTrack)
     this.incident = null;
     this.duplicates = new Map(); // victim id -> ids of other reports the hub says may be this person
     this.duplicatesTimer = null;
@@ -110,7 +114,7 @@ export class Store {
         break;
       case "track": {
         const points = this.tracks.get(payload.robot_id) ?? [];
-        points.push(...payload.points);
+        addToTrack(points, payload.points);
         this.tracks.set(payload.robot_id, points);
         change.tracks = true;
         break;
@@ -139,6 +143,20 @@ function isNewLevelOne(before, after) {
   return !before || before.acuity !== 1;
 }
 
+/**
+ * Appends `fresh` to `points`, thinned: only the last element is ever replaced (by a newer point
+ * within TRACK_STEP_M of the one kept before it), so whoever drew the rest need not draw it again.
+ * A point dropped lies within TRACK_STEP_M of a kept one: the path drawn is still where it drove.
+ */
+export function addToTrack(points, fresh) {
+  for (const p of fresh) {
+    const n = points.length;
+    if (n >= 2 && Math.hypot(points[n - 1].x_m - points[n - 2].x_m, points[n - 1].y_m - points[n - 2].y_m) < TRACK_STEP_M) points[n - 1] = p;
+    else points.push(p);
+  }
+  return points;
+}
+
 async function fetchTrack(robotId) {
   const points = [];
   let since = null;
@@ -146,7 +164,7 @@ async function fetchTrack(robotId) {
     const query = new URLSearchParams({ limit: String(TRACK_PAGE) });
     if (since) query.set("since", since);
     const page = await getJson(`/robots/${encodeURIComponent(robotId)}/track?${query}`);
-    points.push(...page);
+    addToTrack(points, page);
     if (page.length < TRACK_PAGE) return points;
     since = page[page.length - 1].t;
   }
