@@ -179,6 +179,30 @@ def test_the_detail_shows_at_once_and_a_slow_photo_follows_into_it(
     assert detail.locator("#state-note").input_value() == "found under the stairs"
 
 
+def test_a_photo_that_failed_to_load_says_so_and_is_asked_for_again(site: Any, new_page: Any) -> None:
+    lost = site.victim("r1", "zora", 8, 10, complaint="my head hurts", snapshot=True)
+    page = new_page(*LANDSCAPE)
+    asked: list[str] = []
+
+    def first_lost(route: Any) -> None:
+        asked.append(route.request.url)
+        route.abort() if len(asked) == 1 else route.continue_()  # the link drops the first one
+
+    page.route("**/snapshot.jpg", first_lost)
+    open_app(page, site)
+    page.click(f'.victim-row[data-victim-id="{lost}"]')
+    detail = page.locator("#detail")
+    detail.locator(".snapshot.none", has_text="Photo not loaded").wait_for()  # not "Loading…" for good
+    response = site.http.post(
+        f"/api/v1/victims/{lost}/state",
+        json={"state": "reached"},
+        headers={"Authorization": f"Bearer {RESPONDER}"},
+    )
+    assert response.status_code == 200, response.text
+    detail.locator("img.snapshot").wait_for()  # the next update asked again
+    assert len(asked) == 2
+
+
 def test_a_first_tap_on_deceased_or_no_one_found_lapses_after_a_few_seconds(
     site: Any, placed: dict[str, int], new_page: Any
 ) -> None:

@@ -18,6 +18,7 @@ const CONFIRM_STATE = { deceased: "Tap again: deceased", not_found: "Tap again: 
 // The second tap must follow the first within this, as for "Return all" (robots.js): a first tap left
 // standing would make any later tap on that spot take the person off the route.
 const CONFIRM_STATE_MS = 5000;
+const PHOTO_FAILED = "Photo not loaded: asked again at the next update";
 const SOURCES = {
   model: "Model",
   "responder-confirm": "Responder confirmed",
@@ -144,7 +145,13 @@ export class VictimDetail {
     try {
       url = await blobUrl(path);
     } catch {
-      return; // the rest of the detail matters more than the photo
+      // The rest of the detail matters more than the photo; but say so, and ask again at the next
+      // update (the same path would otherwise be taken as on its way, for good).
+      if (path === this.snapshotPath) {
+        this.snapshotPath = null;
+        this.root.querySelector(".snapshot.none")?.replaceChildren(PHOTO_FAILED);
+      }
+      return;
     }
     // Answers arrive in any order: a photo for a victim left meanwhile must not show on the next
     // one's detail (nor a second copy of this one replace the first).
