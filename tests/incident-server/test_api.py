@@ -17,6 +17,7 @@ from artemis_hub.event.models import AuditEntry
 from artemis_hub.main import create_app
 from artemis_hub.victim.models import Merge
 from artemis_shared.messages import RobotMessage, RobotStatus, Snapshot
+from artemis_shared.timeutil import utc_now
 from artemis_shared.zenoh_session import ZenohSettings
 
 
@@ -367,6 +368,22 @@ def test_a_track_since_a_time_without_its_offset_is_refused_naming_it(client: Te
     assert naive.status_code == 422 and "since" in naive.text  # a naive time names no instant
     aware = client.get(track, params={"since": "2024-01-01T00:00:00+02:00"}, headers=bearer(RESPONDER))
     assert aware.status_code == 200
+
+
+@pytest.mark.parametrize("robot_clock_off_s", [-3600.0, 3600.0])
+def test_a_robot_is_seen_when_the_hub_hears_it_whatever_its_own_clock(
+    client: TestClient, robot_clock_off_s: float
+) -> None:
+    """A Go1 keeps no time while off: by its clock it looked silent for an hour, or fresh after it died."""
+    then = utc_now() + timedelta(seconds=robot_clock_off_s)
+    ingest(
+        client,
+        RobotStatus(
+            incident_id="inc", robot_id="r1", seq=1, pose=POSE, battery_pct=50, mode="idle", created_at=then
+        ),
+    )
+    (robot,) = client.get("/api/v1/robots", headers=bearer(RESPONDER)).json()
+    assert 0 <= robot["status_age_s"] < 60
 
 
 def test_an_empty_batch_is_answered_whatever_the_senders_name(database_url: str) -> None:

@@ -167,11 +167,11 @@ def _payload(message: RobotMessage, sent: str | None) -> EncodedJson:
 
 
 def _touch_robots(session: Session, incident_id: str, messages: Sequence[RobotMessage], batch: Batch) -> None:
-    latest: dict[str, datetime] = {}
-    for message in messages:
-        latest[message.robot_id] = max(latest.get(message.robot_id, message.created_at), message.created_at)
-    for robot_id, seen_at in latest.items():
-        touch_robot(session, batch.robots, incident_id, robot_id, seen_at)
+    """Seen now, by the hub's clock: a robot's own may be anything (a Go1 keeps no time while off),
+    and by it a robot whose clock was behind showed as silent, and one ahead as heard after it died."""
+    now = utc_now()
+    for robot_id in {message.robot_id for message in messages}:
+        touch_robot(session, batch.robots, incident_id, robot_id, now)
 
 
 def _newest_status_only(messages: Sequence[RobotMessage]) -> list[RobotMessage]:
