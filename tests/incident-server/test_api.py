@@ -159,6 +159,24 @@ def test_an_override_needs_a_reason_and_lands_in_the_history(client: TestClient)
     assert [a["source"] for a in confirm["assessments"]] == ["responder-override", "responder-confirm"]
 
 
+def test_a_confirmation_of_a_level_no_longer_the_victims_is_refused(client: TestClient) -> None:
+    """A new triage just before the tap must not be recorded as confirmed by someone who never saw it."""
+    seed(client)
+    headers = bearer(RESPONDER)
+    client.post(
+        "/api/v1/victims/1/override",
+        json={"acuity": 2, "mci_category": "immediate", "reason": "pale"},
+        headers=headers,
+    )
+    stale = client.post("/api/v1/victims/1/confirm", json={"acuity": 3}, headers=headers)
+    assert stale.status_code == 409 and "ESI 2" in stale.text
+    assert (
+        len(client.get("/api/v1/victims/1", headers=headers).json()["assessments"]) == 1
+    )  # nothing recorded
+    seen = client.post("/api/v1/victims/1/confirm", json={"acuity": 2}, headers=headers)
+    assert seen.status_code == 200 and seen.json()["assessments"][-1]["source"] == "responder-confirm"
+
+
 def test_responder_states_and_filters(client: TestClient) -> None:
     seed(client)
     headers = bearer(RESPONDER)

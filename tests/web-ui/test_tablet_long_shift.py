@@ -203,6 +203,25 @@ def test_a_photo_that_failed_to_load_says_so_and_is_asked_for_again(site: Any, n
     assert len(asked) == 2
 
 
+def test_a_confirmation_names_the_level_the_responder_saw(site: Any, new_page: Any) -> None:
+    """So the hub can refuse it if a new triage came in just before the tap."""
+    seen = site.victim("r1", "abel", 14, 12, complaint="my chest hurts")
+    headers = {"Authorization": f"Bearer {RESPONDER}"}
+    override = {"acuity": 2, "mci_category": "immediate", "reason": "grey and sweating"}
+    assert (
+        site.http.post(f"/api/v1/victims/{seen}/override", json=override, headers=headers).status_code == 200
+    )
+    page = new_page(*LANDSCAPE)
+    sent: list[Any] = []
+    page.route("**/confirm", lambda route: (sent.append(route.request.post_data_json), route.continue_()))
+    open_app(page, site)
+    page.click(f'.victim-row[data-victim-id="{seen}"]')
+    page.locator("#detail button", has_text="Confirm ESI 2").click()
+    page.locator("#detail .message", has_text="Confirmed ESI 2.").wait_for()
+    assert sent == [{"reason": None, "acuity": 2}]
+    assert site.victim_detail(seen)["assessments"][-1]["source"] == "responder-confirm"
+
+
 def test_a_first_tap_on_deceased_or_no_one_found_lapses_after_a_few_seconds(
     site: Any, placed: dict[str, int], new_page: Any
 ) -> None:

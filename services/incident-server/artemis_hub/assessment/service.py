@@ -44,10 +44,15 @@ def record_model_answer(
         victim.state = VictimState.TRIAGED
 
 
-def confirm(session: Session, victim: Victim, *, actor: str, reason: str | None) -> Assessment:
+def confirm(
+    session: Session, victim: Victim, *, actor: str, reason: str | None, seen: int | None = None
+) -> Assessment:
+    """Confirm the victim's acuity; ``seen``, the level the responder was shown, must still be it."""
     current = latest(session, victim.id)
     if current is None or victim.acuity is None or victim.mci_category is None:
         raise ValueError("there is no acuity to confirm yet: override it instead")
+    if seen is not None and seen != victim.acuity:
+        raise ValueError(f"the acuity is now ESI {victim.acuity}, not the ESI {seen} confirmed: look again")
     return responder_row(
         session, victim, "responder-confirm", victim.acuity, MciCategory(victim.mci_category), actor, reason
     )

@@ -266,6 +266,11 @@ Reason = Annotated[
 
 class AcuityConfirm(BaseModel):
     reason: Annotated[str, Field(max_length=REASON_MAX), NulFree] | None = None
+    # The level the responder saw: a new triage just before the tap would otherwise be recorded
+    # as confirmed by someone who never saw it.
+    acuity: int | None = Field(
+        default=None, ge=1, le=5, description="the level confirmed; 409 if the victim's is no longer it"
+    )
 
 
 class AcuityOverride(BaseModel):

@@ -130,8 +130,8 @@ def _apply_action(session: Session, victim: Victim, who: Principal, action: str,
             f"victim {victim.id} was merged into victim {victim.merged_into_id}: act on that one"
         )
     match action, body:
-        case "confirm", AcuityConfirm(reason=reason):
-            assessments.confirm(session, victim, actor=who.name, reason=reason)
+        case "confirm", AcuityConfirm(reason=reason, acuity=seen):
+            assessments.confirm(session, victim, actor=who.name, reason=reason, seen=seen)
         case "override", AcuityOverride(acuity=acuity, mci_category=category, reason=reason):
             assessments.override(
                 session, victim, acuity=acuity, category=category, actor=who.name, reason=reason

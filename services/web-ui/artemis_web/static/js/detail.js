@@ -283,7 +283,7 @@ export class VictimDetail {
           type: "button",
           class: "btn primary",
           disabled: v.acuity === null,
-          onclick: () => this.act("confirm", { reason: null }, `Confirmed ESI ${v.acuity}.`),
+          onclick: () => this.act("confirm", { reason: null, acuity: v.acuity }, `Confirmed ESI ${v.acuity}.`),
         },
         v.acuity === null ? "Nothing to confirm" : `Confirm ESI ${v.acuity}`,
       ),
