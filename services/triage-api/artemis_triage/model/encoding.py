@@ -44,7 +44,7 @@ def encode_one(request: TriageRequest, spec: Spec) -> npt.NDArray[Any]:
 
 def _raw_continuous(columns: Columns) -> npt.NDArray[Any]:
     sbp, hr = columns["systolic_bp_mmhg"], columns["heart_rate_bpm"]
-    with np.errstate(divide="ignore", invalid="ignore"):  # as features.raw_continuous: SBP 0 with a pulse
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # as features.raw_continuous
         shock_index = np.where(sbp > 0, hr / sbp, np.where((sbp == 0) & (hr > 0), np.inf, np.nan))
     return np.column_stack([*(columns[name] for name in features.CONTINUOUS[:-1]), shock_index])
 
