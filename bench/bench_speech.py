@@ -10,13 +10,15 @@
    mapper's accuracy on the reference text (the ceiling the recogniser cannot beat).
    Each clip follows the complaint question, which the robot gives Whisper as its prompt; the same
    corpus without it is measured beside.
-2. Pain scores and ages as the simulator's victims say them ("Six out of ten.", "I am 52 years
+2. Yes/no replies (``YES_NO_REPLIES``: the simulator's, and replies that are no plain yes), in the
+   same conditions: taken right, asked again, or wrong.
+3. Pain scores and ages as the simulator's victims say them ("Six out of ten.", "I am 52 years
    old."), in the same conditions: how often the interview takes the right value, asks again (no
    value), or takes a wrong one, the worst outcome, since a wrong value reaches triage looking as
    sure as a right one. Measured without the question as prompt (as the robot asks these) and with
    it (as it asks the complaint), each with and without the rule that a number Whisper doubts is no
    answer (``NUMBER_FLOOR``, chosen on another set of values and conditions than these).
-3. Whole interviews of three simulated victims through the real Assessment handler: time on site
+4. Whole interviews of three simulated victims through the real Assessment handler: time on site
    (robot speech + listening windows; the backend's listen() has a fixed window) and STT compute.
 """
 
@@ -244,6 +246,38 @@ def _answers(recognizer: Any, with_question: bool) -> dict[str, Any]:
     return {"clips": sum(tally["text_only"].values()), **tally, "wrong_taken": wrong}
 
 
+# Replies to the yes/no questions: the simulator's own, and answers that are no plain yes (a yes word
+# inside them, or a qualified one), which the interview must ask again rather than take as a yes:
+# a walking "yes" is START's Minor. None: no plain answer, so asked again.
+YES_NO_REPLIES: tuple[tuple[str, bool | None], ...] = (
+    ("Yes, I can walk.", True),
+    ("No, I can't walk.", False),
+    ("Yes, I can hear you. Please help me.", True),
+    ("Yes, that is right.", True),
+    ("No. I am 45 years old.", False),
+    ("My right leg is broken.", None),
+    ("I'm okay, but my leg is stuck.", None),
+    ("I can barely stand.", None),
+)
+
+
+def _yes_no(recognizer: Any) -> dict[str, Any]:
+    """How each reply is taken: right, asked again, or wrong (a yes taken for no, or the reverse, or
+    a reply that is no plain yes taken for one)."""
+    rng = np.random.default_rng(2029)
+    tally = {"right": 0, "asked_again": 0, "wrong": 0}
+    wrong: list[dict[str, Any]] = []
+    for index, (sentence, meant) in enumerate(YES_NO_REPLIES):
+        for voice, wpm, noise in _conditions(index + CONDITION_OFFSET):
+            heard = recognizer.recognise(_mix(speak(sentence, voice, wpm), noise, rng)).text
+            taken = parse(AnswerKind.YES_NO, heard)
+            outcome = "right" if taken is meant else "asked_again" if taken is None else "wrong"
+            tally[outcome] += 1
+            if outcome == "wrong":
+                wrong.append({"said": sentence, "heard": heard, "taken": taken, "noise": noise})
+    return {"clips": sum(tally.values()), **tally, "wrong_taken": wrong}
+
+
 class _BenchBackend:
     """A robot body whose speaker reaches one simulated victim and whose microphone hears the reply."""
 
@@ -344,6 +378,7 @@ def run() -> dict[str, Any]:
     corpus = _corpus(recognizer)
     corpus_plain = _corpus(recognizer, with_question=False)
     answers = {"with_question": _answers(recognizer, True), "without_question": _answers(recognizer, False)}
+    yes_no = _yes_no(recognizer)
     interviews = [_interview(recognizer, v) for v in _victims()]
     talking = [i for i in interviews if i["mental_status"] != "unresponsive"]
     return {
@@ -355,6 +390,7 @@ def run() -> dict[str, Any]:
             k: corpus_plain[k] for k in ("word_error_rate", "complaint_category_accuracy")
         },
         "answers": answers,
+        "yes_no": yes_no,
         "interviews": interviews,
         "mean_on_site_s_talking_victim": round(
             sum(i["on_site_s"] for i in talking) / max(1, len(talking)), 1
