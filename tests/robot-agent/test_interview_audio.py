@@ -294,30 +294,31 @@ class ImpossibleSensor:
         return {vital: Measurement(value=value) for vital, value in values.items()}
 
 
-def test_an_impossible_vital_costs_that_vital_not_the_report(talking_backend: Any, pacing: Pacing) -> None:
+def silent_victims_report(talking_backend: Any, pacing: Pacing, sensor: Any) -> VictimReport:
+    """The report on a victim who says nothing, with vitals from ``sensor``."""
     from artemis_robot.speech.stt import SttSettings, make_recognizer
-    from artemis_shared.messages import AbsentReason
 
     never_used = make_recognizer(SttSettings(engine="google", allow_online=True))  # the victim is silent
-    handler = Assessment("inc", never_used, ImpossibleSensor(), pacing=pacing)
+    handler = Assessment("inc", never_used, sensor, pacing=pacing)
     sink = Sink()
     handler.handle(talking_backend(lambda _q: None, obeys=False), encounter(), sink.publish, sink.next_seq)
     (report,) = sink.of(VictimReport)
-    (vitals,) = report.vitals
+    assert isinstance(report, VictimReport)
+    return report
+
+
+def test_an_impossible_vital_costs_that_vital_not_the_report(talking_backend: Any, pacing: Pacing) -> None:
+    from artemis_shared.messages import AbsentReason
+
+    (vitals,) = silent_victims_report(talking_backend, pacing, ImpossibleSensor()).vitals
     assert vitals.heart_rate_bpm is not None and vitals.heart_rate_bpm.value == 130.0
     for refused in (vitals.spo2_pct, vitals.systolic_bp_mmhg, vitals.diastolic_bp_mmhg):
         assert refused is not None and refused.absent_reason is AbsentReason.ERROR
 
 
 def test_a_broken_vitals_sensor_still_gives_a_report(talking_backend: Any, pacing: Pacing) -> None:
-    from artemis_robot.speech.stt import SttSettings, make_recognizer
     from artemis_shared.messages import AbsentReason
 
-    never_used = make_recognizer(SttSettings(engine="google", allow_online=True))  # the victim is silent
-    handler = Assessment("inc", never_used, BrokenSensor(), pacing=pacing)
-    sink = Sink()
-    handler.handle(talking_backend(lambda _q: None, obeys=False), encounter(), sink.publish, sink.next_seq)
-    (report,) = sink.of(VictimReport)
-    (vitals,) = report.vitals
+    (vitals,) = silent_victims_report(talking_backend, pacing, BrokenSensor()).vitals
     assert vitals.sensor == "broken-sensor"
     assert vitals.heart_rate_bpm is not None and vitals.heart_rate_bpm.absent_reason is AbsentReason.ERROR
