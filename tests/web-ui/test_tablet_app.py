@@ -500,7 +500,7 @@ def test_the_command_post_calls_a_robot_back_sees_it_return_and_calls_the_fleet_
     page.click("text=Fit")
     label = page.locator('.robot[data-robot-id="r1"] .robot-label', has_text="AT START")
     label.wait_for()
-    assert not _overlap(label.bounding_box(), page.locator(".scale-bar").bounding_box())
+    assert not _overlap(page, '.robot[data-robot-id="r1"] .robot-label', ".scale-bar")
     shoot(page, "14-robot-returned-1280x800")
     page.locator("[data-testid=return-r1]", has_text="Search again").click()
     page.locator("[data-testid=return-r1]", has_text="Return").wait_for()
@@ -518,13 +518,18 @@ def test_the_command_post_calls_a_robot_back_sees_it_return_and_calls_the_fleet_
     assert site.robot("r1")["return_to_start"] is True and site.robot("r2")["return_to_start"] is True
 
 
-def _overlap(a: dict[str, float] | None, b: dict[str, float] | None) -> bool:
-    assert a is not None and b is not None
-    return not (
-        a["x"] + a["width"] <= b["x"]
-        or b["x"] + b["width"] <= a["x"]
-        or a["y"] + a["height"] <= b["y"]
-        or b["y"] + b["height"] <= a["y"]
+def _overlap(page: Any, first: str, second: str) -> bool:
+    # Both boxes in one go: the robot markers are redrawn every second, so a label found by one
+    # call may be gone by the next.
+    return bool(
+        page.evaluate(
+            """([first, second]) => {
+                const a = document.querySelector(first).getBoundingClientRect();
+                const b = document.querySelector(second).getBoundingClientRect();
+                return !(a.right <= b.left || b.right <= a.left || a.bottom <= b.top || b.bottom <= a.top);
+            }""",
+            [first, second],
+        )
     )
 
 
