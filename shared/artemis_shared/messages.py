@@ -325,6 +325,7 @@ class VictimReport(RobotMessage):
 
     @model_validator(mode="after")
     def _parts_are_about_this_person(self) -> Self:
+        seen: dict[int, str] = {}
         for field_name, part in self._bundled_parts():
             if part.encounter_id != self.encounter_id or part.robot_id != self.robot_id:
                 raise ValueError(f"{part.kind} {part.message_id} belongs to another encounter")
@@ -332,6 +333,9 @@ class VictimReport(RobotMessage):
             # stored in its place (stored once per id) and the report acked yet never stored.
             if part.seq >= self.seq:
                 raise ValueError(f"{field_name}.seq must be lower than the report's seq {self.seq}")
+            # Parts are stored once per message id, so a second part with the same seq was dropped.
+            if (first := seen.setdefault(part.seq, field_name)) != field_name:
+                raise ValueError(f"{field_name}.seq {part.seq} is also {first}.seq: each part has its own")
         return self
 
     def _bundled_parts(self) -> list[tuple[str, PersonDetection | VitalsReading | Transcript]]:

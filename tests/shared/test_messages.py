@@ -249,6 +249,27 @@ def test_a_bundled_part_with_a_seq_not_below_the_reports_is_refused_naming_it(pa
         )
 
 
+def test_two_bundled_parts_sharing_a_seq_are_refused_naming_both() -> None:
+    # The hub stores a part once per message id: the second of the two was acked and lost.
+    with pytest.raises(ValidationError, match=r"detection\.seq 4 is also vitals\[1\]\.seq"):
+        VictimReport(
+            **BASE,
+            seq=10,
+            encounter_id="go1-a-e1",
+            location=SitePoint(x_m=0, y_m=0),
+            vitals=[_vitals(seq=3), _vitals(seq=4)],
+            detection=_detection(seq=4),
+        )
+    VictimReport(  # the same parts, each with its own seq
+        **BASE,
+        seq=10,
+        encounter_id="go1-a-e1",
+        location=SitePoint(x_m=0, y_m=0),
+        vitals=[_vitals(seq=3), _vitals(seq=4)],
+        detection=_detection(seq=5),
+    )
+
+
 def test_an_unknown_interview_status_is_refused_naming_the_field() -> None:
     with pytest.raises(ValidationError, match=r"interview\n.*'completed', 'timed_out', 'cut_short'"):
         VictimReport(
