@@ -3,6 +3,8 @@
 import queue
 import threading
 from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -19,9 +21,15 @@ from artemis_shared.zenoh_session import ZenohSettings
 
 
 @pytest.fixture
-def client(tmp_path: Any) -> Iterator[TestClient]:
+def client(tmp_path: Path) -> Iterator[TestClient]:
+    with _hub(tmp_path / "hub.db") as test_client:
+        yield test_client
+
+
+@contextmanager
+def _hub(database: Path) -> Iterator[TestClient]:
     settings = HubSettings(
-        database_url=f"sqlite:///{tmp_path / 'hub.db'}",
+        database_url=f"sqlite:///{database}",
         tokens=TOKENS,
         incident_id="inc",
         triage_url=f"http://127.0.0.1:{free_port()}",
@@ -170,6 +178,27 @@ def test_a_tablet_resuming_past_the_hubs_last_seq_follows_from_now(client: TestC
         ingest(client, detection("r1", "b", 2, 30, 30))  # a new victim, live
         event = received.get(timeout=5)  # without a bound, a test that fails would hang here
     assert event["kind"] == "victim" and event["seq"] > hello["last_seq"]
+
+
+def test_the_greeting_names_the_event_log_so_a_tablet_can_tell_a_replaced_database(tmp_path: Path) -> None:
+    # A database replaced by a longer one: the tablet's seq is in range, only the log's name differs.
+    logs = []
+    for name in ("hub.db", "replacement.db"):
+        with _hub(tmp_path / name) as client:
+            assert _greeting(client)["log_id"] is None  # no event yet: nothing to name
+            ingest(client, detection("r1", "a", 1, 3, 3))
+            named = _greeting(client)["log_id"]
+            ingest(client, detection("r1", "b", 2, 9, 9))
+            assert isinstance(named, str) and _greeting(client)["log_id"] == named  # the same log, longer
+            logs.append(named)
+    assert logs[0] != logs[1]
+
+
+def _greeting(client: TestClient) -> dict[str, Any]:
+    with client.websocket_connect(f"/api/v1/stream?token={RESPONDER}") as ws:
+        hello: dict[str, Any] = ws.receive_json()
+    assert hello["kind"] == "hello"
+    return hello
 
 
 def test_the_stream_refuses_a_missing_or_robot_token(client: TestClient) -> None:

@@ -6,6 +6,7 @@ map every later test in test_tablet_app.py draws.
 """
 
 import itertools
+import json
 import math
 import random
 import re
@@ -264,3 +265,70 @@ def test_keyboard_focus_on_a_victims_marker_survives_the_maps_redraws(
     assert page.evaluate("document.activeElement.dataset.victimId") == str(focused)
     page.keyboard.press("Enter")
     page.locator("#detail-title", has_text=f"Victim #{focused}").wait_for()
+
+
+# ---- a hub that never greets, a hub whose database was replaced --------------------------------
+
+
+def test_a_socket_the_hub_never_greets_on_is_given_up_and_tried_again(
+    site: Any, placed: dict[str, int], new_page: Any
+) -> None:
+    # A link that accepts the connection and then carries nothing: the browser would keep that
+    # socket "connecting" for minutes, with the liveness probe (which runs only while live) idle.
+    page = new_page(*LANDSCAPE)
+    silent: list[Any] = []
+
+    def stream(ws: Any) -> None:
+        if silent:
+            ws.connect_to_server()
+        else:
+            silent.append(ws)  # no hello, ever, and nobody here closes it
+
+    page.route_web_socket(re.compile(r"/api/v1/stream"), stream)
+    page.goto(f"{site.web_url}/#token={RESPONDER}")
+    page.locator('#connection[data-state="offline"]').wait_for(timeout=20_000)  # given up on
+    page.locator("#connection", has_text=LIVE).wait_for(timeout=20_000)
+    page.locator(".victim-row").first.wait_for()
+    assert len(silent) == 1
+
+
+def test_a_hub_whose_database_was_replaced_by_a_longer_one_is_loaded_afresh(
+    site: Any, placed: dict[str, int], new_page: Any
+) -> None:
+    # The tablet's last seq is within the new log, so only the log's name tells the two apart;
+    # resuming would apply the new log's later events onto the old database's victims.
+    page = new_page(*LANDSCAPE)
+    sockets: list[Any] = []
+    victim_loads: list[str] = []
+    incident_reads: list[str] = []
+
+    def stream(ws: Any) -> None:
+        replaced = len(sockets) >= 2  # the third connection reaches the replaced database
+
+        def hub_says(message: str | bytes) -> None:
+            event = json.loads(message)
+            if replaced and event["kind"] == "hello":
+                event["log_id"] = "1@another-database"
+            ws.send(json.dumps(event))
+
+        ws.connect_to_server().on_message(hub_says)
+        sockets.append(ws)
+
+    def counted(into: list[str]) -> Any:
+        return lambda route: (into.append(route.request.url), route.continue_())
+
+    page.route(re.compile(r"/api/v1/victims\?"), counted(victim_loads))
+    page.route(re.compile(r"/api/v1/incidents$"), counted(incident_reads))
+    page.route_web_socket(re.compile(r"/api/v1/stream"), stream)
+    open_app(page, site)
+    loads, reads = len(victim_loads), len(incident_reads)
+
+    sockets[-1].close()  # the same hub again: a resume re-reads only the incident
+    wait_until(lambda: page.evaluate("true") and len(incident_reads) > reads, 20, "the resume's re-read")
+    page.locator("#connection", has_text=LIVE).wait_for()
+    assert len(sockets) == 2 and len(victim_loads) == loads
+
+    sockets[-1].close()
+    wait_until(lambda: page.evaluate("true") and len(victim_loads) > loads, 20, "a fresh load")
+    page.locator("#connection", has_text=LIVE).wait_for()
+    assert len(sockets) == 3

@@ -73,6 +73,14 @@ def last_event_id(session: Session, incident_id: str) -> int:
     return int(session.scalar(select(func.max(Event.id)).where(Event.incident_id == incident_id)) or 0)
 
 
+def log_id(session: Session, incident_id: str) -> str | None:
+    """Names this database's event log by its first event, so a tablet resuming after the hub's
+    database was replaced finds out, even when the new log is the longer one. None: no event yet."""
+    query = select(Event.id, Event.at).where(Event.incident_id == incident_id).order_by(Event.id).limit(1)
+    first = session.execute(query).first()
+    return None if first is None else f"{first.id}@{first.at.isoformat()}"
+
+
 def audit(
     session: Session,
     *,

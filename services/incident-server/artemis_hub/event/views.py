@@ -1,11 +1,12 @@
 """The change stream: a websocket that replays from a sequence number, then pushes live changes.
 
 Protocol: connect to /api/v1/stream?after=<seq>&token=<token> (browsers cannot set headers on a
-websocket). The server first sends {"kind": "hello", "last_seq": N}; then every event with
-seq > after as {"seq", "kind", "at", "payload"}, in order, forever. A client that reconnects with the
-last seq it processed misses nothing; one that starts fresh loads the REST state, then follows. A
-client whose `after` exceeds last_seq (the hub's database was replaced) gets the events after
-last_seq: it should reload the REST state.
+websocket). The server first sends {"kind": "hello", "last_seq": N, "log_id": L}; then every event
+with seq > after as {"seq", "kind", "at", "payload"}, in order, forever. A client that reconnects
+with the last seq it processed misses nothing; one that starts fresh loads the REST state, then
+follows. The hub's database was replaced when log_id differs from the one the client last heard
+(None: no event yet) or its `after` exceeds last_seq; the latter gets the events after last_seq.
+Either should reload the REST state.
 """
 
 import asyncio
@@ -21,7 +22,7 @@ from artemis_hub.config import HubSettings
 from artemis_hub.database.core import transaction
 from artemis_hub.deps import Reader, SessionDep, SettingsDep
 from artemis_hub.event.models import EventRead
-from artemis_hub.event.service import audit, events_after, last_event_id
+from artemis_hub.event.service import audit, events_after, last_event_id, log_id
 from artemis_hub.event.signal import ChangeSignal
 
 router = APIRouter(tags=["stream"])
@@ -47,12 +48,14 @@ def _batch(factory: sessionmaker[Session], incident_id: str, after: int) -> list
         ]
 
 
-def _hello(factory: sessionmaker[Session], settings: HubSettings, who: str, role: str) -> int:
+def _hello(
+    factory: sessionmaker[Session], settings: HubSettings, who: str, role: str
+) -> tuple[int, str | None]:
     with transaction(factory) as session:
         audit(
             session, actor=who, role=role, action="read", method="WS", path="/api/v1/stream", status_code=101
         )
-        return last_event_id(session, settings.incident_id)
+        return last_event_id(session, settings.incident_id), log_id(session, settings.incident_id)
 
 
 @router.websocket("/stream")
@@ -70,8 +73,8 @@ async def stream(
     await websocket.accept()
     settings: HubSettings = app.state.settings
     factory, signal = app.state.session_factory, app.state.change_signal
-    last = await run_in_threadpool(_hello, factory, settings, who.name, who.role.value)
-    await websocket.send_json({"kind": "hello", "last_seq": last})
+    last, log = await run_in_threadpool(_hello, factory, settings, who.name, who.role.value)
+    await websocket.send_json({"kind": "hello", "last_seq": last, "log_id": log})
     # An `after` beyond the last seq is from a database since replaced: following from it would
     # hold back every new event until the seqs caught up, so that client follows from now on.
     start = last if after is None or after > last else after

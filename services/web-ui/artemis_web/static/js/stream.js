@@ -1,12 +1,16 @@
 // The hub's change stream over a websocket, resumed from the last processed sequence number.
 //
 // Protocol (hub #5): connect to /api/v1/stream?after=<seq>&token=<token>; the hub says
-// {"kind":"hello","last_seq":N}, then sends every event with seq > after, in order. Reconnecting
-// with the last seq we applied therefore loses nothing, however long we were away.
+// {"kind":"hello","last_seq":N,"log_id":L}, then sends every event with seq > after, in order.
+// Reconnecting with the last seq we applied therefore loses nothing, however long we were away.
+// log_id names the hub's event log: a new one (a database replaced) means our seqs mean nothing.
 
 const MIN_DELAY_MS = 500;
 const MAX_DELAY_MS = 10_000;
 const POLICY_VIOLATION = 1008; // the hub refused the token
+// A socket that opens onto a dead link, or onto a hub that never greets, would say "connecting"
+// for as long as the browser keeps it (minutes): it is given up on and tried again instead.
+export const HELLO_TIMEOUT_MS = 10_000;
 
 export class Stream {
   /**
@@ -19,6 +23,7 @@ export class Stream {
     this.token = token;
     this.handlers = handlers;
     this.lastSeq = null; // null: never connected, so the hub starts us at "now" and we load REST
+    this.logId = null; // the hub's event log that lastSeq counts in
     this.socket = null;
     this.failures = 0;
     this.timer = null;
@@ -59,15 +64,27 @@ export class Stream {
     const socket = new WebSocket(`${scheme}://${location.host}/api/v1/stream?${params}`);
     this.socket = socket;
     let helloSeen = false;
+    const unanswered = setTimeout(() => {
+      if (socket !== this.socket || helloSeen) return;
+      this.socket = null;
+      socket.close(4001, "no greeting");
+      this.failures += 1;
+      this.retryLater(`no answer from the hub in ${HELLO_TIMEOUT_MS / 1000} s`);
+    }, HELLO_TIMEOUT_MS);
 
     socket.onmessage = (message) => {
       if (socket !== this.socket) return;
       const event = JSON.parse(message.data);
       if (event.kind === "hello") {
         helloSeen = true;
+        clearTimeout(unanswered);
         this.failures = 0;
-        // A hub whose log is shorter than what we processed was reset (a new database): start over.
-        const reset = resumed && event.last_seq < this.lastSeq;
+        // A hub with another log, or one shorter than what we processed, was reset (a new
+        // database): start over. A log that had no event yet when we first heard of it has none.
+        const logId = event.log_id ?? null;
+        const replaced = this.logId !== null && logId !== this.logId;
+        const reset = resumed && (replaced || event.last_seq < this.lastSeq);
+        this.logId = logId;
         if (!resumed || reset) this.lastSeq = event.last_seq;
         this.handlers.onHello(event.last_seq, resumed && !reset);
         this.handlers.onState("live", {});
@@ -79,6 +96,7 @@ export class Stream {
     };
 
     socket.onclose = (close) => {
+      clearTimeout(unanswered);
       if (socket !== this.socket || this.stopped) return;
       this.socket = null;
       if (close.code === POLICY_VIOLATION) {
@@ -86,11 +104,15 @@ export class Stream {
         return;
       }
       if (!helloSeen) this.failures += 1;
-      // Exponential back-off with jitter, so a hub restart is not met by every tablet at once.
-      const delay = Math.min(MAX_DELAY_MS, MIN_DELAY_MS * 2 ** Math.min(this.failures, 6)) * (0.75 + Math.random() / 2);
-      this.retryAt = Date.now() + delay;
-      this.handlers.onState("offline", { reason: close.reason || `connection lost (${close.code})`, retryAt: this.retryAt });
-      this.timer = setTimeout(() => this.connect(), delay);
+      this.retryLater(close.reason || `connection lost (${close.code})`);
     };
+  }
+
+  retryLater(reason) {
+    // Exponential back-off with jitter, so a hub restart is not met by every tablet at once.
+    const delay = Math.min(MAX_DELAY_MS, MIN_DELAY_MS * 2 ** Math.min(this.failures, 6)) * (0.75 + Math.random() / 2);
+    this.retryAt = Date.now() + delay;
+    this.handlers.onState("offline", { reason, retryAt: this.retryAt });
+    this.timer = setTimeout(() => this.connect(), delay);
   }
 }
