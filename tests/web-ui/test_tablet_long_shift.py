@@ -17,7 +17,7 @@ import pytest
 from helpers.hub import RESPONDER
 from helpers.processes import wait_until
 
-from artemis_shared.messages import Pose2D, PoseSample, TrackSample
+from artemis_shared.messages import Pose2D, PoseSample, RobotMode, TrackSample
 from artemis_shared.timeutil import utc_now
 
 pytestmark = [pytest.mark.browser, pytest.mark.e2e, pytest.mark.timeout(90)]
@@ -332,3 +332,29 @@ def test_a_hub_whose_database_was_replaced_by_a_longer_one_is_loaded_afresh(
     wait_until(lambda: page.evaluate("true") and len(victim_loads) > loads, 20, "a fresh load")
     page.locator("#connection", has_text=LIVE).wait_for()
     assert len(sockets) == 3
+
+
+def test_an_orders_late_answer_does_not_undo_the_robots_newer_status(
+    site: Any, placed: dict[str, int], new_page: Any
+) -> None:
+    site.status("r7", 6, 6, 0.0)
+    page = new_page(*LANDSCAPE)
+    answers: list[tuple[Any, Any]] = []
+
+    def slow_answer(route: Any) -> None:
+        answers.append((route, route.fetch()))  # the hub has taken the order; its answer is late
+
+    page.route("**/api/v1/robots/r7/hold", slow_answer)
+    open_app(page, site)
+    chip = page.locator('.robot-chip[data-robot-id="r7"]')
+    page.click("[data-testid=hold-r7]")
+    wait_until(lambda: page.evaluate("true") and answers, 10, "the hold to reach the hub")
+    site.status("r7", 6.5, 6, 0.0, mode=RobotMode.HELD)  # the robot obeys, and says so
+    chip.locator(".robot-order", has_text="HELD by").wait_for()
+
+    route, answer = answers[0]
+    with page.expect_request_finished(lambda request: request.url.endswith("/robots/r7/hold")):
+        route.fulfill(response=answer)
+    page.evaluate("() => new Promise((done) => setTimeout(done, 200))")  # the answer is taken in
+    assert "HELD by" in chip.locator(".robot-order").inner_text(), "the older answer replaced the status"
+    assert chip.locator(".robot-text").inner_text().startswith("held ·")  # its mode, not the older one

@@ -103,14 +103,17 @@ export class RobotStrip {
     return this.order("/robots/return", null);
   }
 
+  takeReply(r) {
+    const held = this.store.robots.get(r.robot_id);
+    if (!isNewer(held, r)) this.store.robots.set(r.robot_id, { ...held, ...r });
+  }
+
   // robotId null: the whole fleet. The hub answers with the robots as ordered.
   async order(path, robotId) {
     try {
       const updated = await postJson(path, {});
       this.errors.delete(robotId);
-      for (const r of Array.isArray(updated) ? updated : [updated]) {
-        this.store.robots.set(r.robot_id, { ...this.store.robots.get(r.robot_id), ...r });
-      }
+      for (const r of Array.isArray(updated) ? updated : [updated]) this.takeReply(r);
     } catch (error) {
       if (error instanceof ApiError && error.status === 401) return this.onUnauthorised?.(error.message);
       const text = error instanceof ApiError && error.status === 403 ? "this token may only read" : error.message;
@@ -118,6 +121,13 @@ export class RobotStrip {
     }
     this.render();
   }
+}
+
+// The hub's answer to an order is the robot as it was then: a status or another order that the
+// stream brought in the meantime is newer, and already holds this order (or one after it).
+function isNewer(held, reply) {
+  const after = (a, b) => a !== null && a !== undefined && (b === null || b === undefined || Date.parse(a) > Date.parse(b));
+  return Boolean(held) && (after(held.last_seen_at, reply.last_seen_at) || after(held.order_at, reply.order_at));
 }
 
 // Ordered, and whether the robot has said it obeys (its own status): an order travels by radio.
