@@ -49,6 +49,7 @@ from artemis_robot.vitals.sensor import SimVitalsSensor
 from artemis_shared.complaints import primary
 from artemis_shared.messages import PersonDetection, Pose2D, SitePoint
 from artemis_sim.scene import PatientRecord, SceneVictim
+from artemis_sim.scorer import true_complaint_category
 from artemis_sim.voice import VICTIM_VOICES, SpokenAudio, VictimVoice, age_check_reply, speak
 
 CORPUS: tuple[tuple[str, str], ...] = (
@@ -346,7 +347,7 @@ def _interview(recognizer: Any, victim: SceneVictim) -> dict[str, Any]:
         "compute_s": round(time.perf_counter() - started, 1),
         "questions_asked": len(report.transcripts),
         "complaint_category": report.complaint.category if report.complaint else None,
-        "true_category": primary(record.complaint) if record and record.complaint else None,
+        "true_category": true_complaint_category(record) if record and record.complaint else None,
         "mental_status": report.mental_status,
         "age": report.age_years,
         "pain": report.pain_0_10,

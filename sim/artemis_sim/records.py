@@ -12,12 +12,19 @@ What the record decides about the figure, and why:
   — a silent level-4 victim would make the robot's right answer (level 1) count as over-triage.
 * walks: a walk-in arrival (not by ambulance) with acuity 3-5, the START "walking wounded"
   proxy; a victim who walks stands, one who cannot answer lies.
+* what hurts: KTAS victims say their chief complaint as written. NHAMCS victims say their first
+  reason for visit in the NCHS code list's words ("Shortness of breath", "Knee pain, ache,
+  soreness, discomfort"), not the category the model uses: saying the category ("It is limb joint
+  pain") would hand the robot's complaint mapper its answer. The category of the code stays the
+  truth the scorer holds the robot to. A code the 2016-2019 list lacks is said as its category.
 NHAMCS 2020 is the held-out year; KTAS rows are all used in the model's cross-validation, so a
 KTAS-bound scene tests the robot, not the model's generalisation.
 """
 
 import math
 import random
+import re
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any, Literal
 
@@ -47,7 +54,11 @@ def _frame(source: RecordSource) -> Any:
             return ktas.load()
         from artemis_triage.training import nhamcs
 
-        return nhamcs.load_year(2020)
+        frame = nhamcs.load_year(2020)
+        labels = nhamcs.rfv_labels()
+        whole = whole_words(labels.values())
+        frame["reason_for_visit"] = frame["rfv1"].map(lambda code: spoken_reason(labels.get(code), whole))
+        return frame
     except (ImportError, OSError, KeyError, ValueError) as exc:
         raise RecordsUnavailableError(
             f"cannot read {source} records through artemis_triage.training ({type(exc).__name__}: {exc}); "
@@ -63,14 +74,47 @@ def _text(value: Any) -> str | None:
     return None if value is None or (isinstance(value, float) and math.isnan(value)) else str(value)
 
 
+# The code list's shorthand, as a person would say it; "not otherwise specified" is said by nobody.
+_SAID_AS = {"oth": "other", "relat": "related", "nos": "", "nec": ""}
+_DANGLING = {"and", "or", "of", "to", "the", "due", "in", "on", "by", "for", "any", "an", "a"}
+
+
+def _words(label: str) -> list[str]:
+    return re.findall(r"[A-Za-z0-9']+", label.removesuffix("..."))
+
+
+def whole_words(labels: Iterable[str]) -> frozenset[str]:
+    """Every word of the labels the list did not cut: the words a cut label may end in whole."""
+    return frozenset(w.lower() for label in labels if not label.endswith("...") for w in _words(label))
+
+
+def spoken_reason(label: str | None, whole: frozenset[str]) -> str | None:
+    """A code list label as said aloud: its 40-character cut and shorthand undone. A cut label's last
+    word stays if the list uses it elsewhere ("... of head..."), else the cut split it ("discom...")."""
+    if not label:
+        return None
+    words = _words(label)
+    if label.endswith("...") and words and words[-1].lower() not in whole:
+        words.pop()
+    said = [w for w in (_SAID_AS.get(w.lower(), w) for w in words) if w]
+    while said and said[-1].lower() in _DANGLING:
+        said.pop()
+    return " ".join(said).lower() or None
+
+
 def record_from_row(source: RecordSource, index: int, row: dict[str, Any]) -> PatientRecord:
-    complaint = row.get("chief_complaint") if source == "ktas" else row.get("complaint_category")
+    category = None if source == "ktas" else _text(row.get("complaint_category"))
+    if source == "ktas":
+        complaint = _text(row.get("chief_complaint"))
+    else:
+        complaint = _text(row.get("reason_for_visit")) or category
     ambulance = _number(row.get("arrived_by_ambulance"))
     return PatientRecord(
         source=f"ktas:row {index}" if source == "ktas" else f"nhamcs:2020:row {index}",
         acuity=int(row["label"]),
         age_years=_number(row.get("age_years")),
-        complaint=_text(complaint),
+        complaint=complaint,
+        complaint_category=category,
         mental_status=_text(row.get("mental_status")),
         arrived_by_ambulance=None if ambulance is None else ambulance > 0.5,
         **{name: _number(row.get(name)) for name in _VITALS},

@@ -43,7 +43,10 @@ class PatientRecord(BaseModel):
     systolic_bp_mmhg: float | None = None
     diastolic_bp_mmhg: float | None = None
     temperature_c: float | None = None
-    complaint: str | None = None  # KTAS: the chief complaint as written; NHAMCS: its complaint category
+    complaint: str | None = None  # what the victim says hurts (KTAS: as written; NHAMCS: its RFV1 label)
+    # The complaint's true category, where the record codes it (NHAMCS RFV1); else the mapper's
+    # reading of ``complaint`` is the truth
+    complaint_category: str | None = None
     mental_status: str | None = None  # AVPU as recorded (KTAS only)
     arrived_by_ambulance: bool | None = None
 

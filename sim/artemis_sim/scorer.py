@@ -21,7 +21,7 @@ from typing import Any
 from pydantic import BaseModel
 
 from artemis_shared.complaints import UNKNOWN, primary
-from artemis_sim.scene import Scene, SceneVictim
+from artemis_sim.scene import PatientRecord, Scene, SceneVictim
 
 HR_TOLERANCE_BPM = 5.0
 RR_TOLERANCE_PER_MIN = 3.0
@@ -112,8 +112,17 @@ def _within(reported: float | None, true: float | None, tolerance: float) -> boo
     return abs(reported - true) <= tolerance
 
 
+def true_complaint_category(record: PatientRecord | None) -> str:
+    """The record's coded category (NHAMCS), else what the mapper reads in its written complaint."""
+    if record is None:
+        return UNKNOWN
+    if record.complaint_category is not None:
+        return record.complaint_category
+    return primary(record.complaint) if record.complaint else UNKNOWN
+
+
 def _complaint_ok(victim: SceneVictim, report: ReportedVictim) -> bool | None:
-    truth = primary(victim.record.complaint) if victim.record and victim.record.complaint else UNKNOWN
+    truth = true_complaint_category(victim.record)
     if truth == UNKNOWN:
         return None
     return report.complaint_category == truth

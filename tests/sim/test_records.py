@@ -12,6 +12,8 @@ from artemis_sim.records import (
     bind_records,
     check_output_path,
     record_from_row,
+    spoken_reason,
+    whole_words,
 )
 from artemis_sim.scene import Scene, generate_scene
 
@@ -35,8 +37,34 @@ def test_a_ktas_row_becomes_a_record_with_missing_values_as_none() -> None:
     assert record.source == "ktas:row 17" and record.acuity == 2 and record.spo2_pct is None
     assert record.complaint == "chest pain" and record.mental_status == "unresponsive"
     assert record.arrived_by_ambulance is True
-    nhamcs = record_from_row("nhamcs2020", 5, {**KTAS_ROW, "mental_status": None, "complaint_category": "x"})
-    assert nhamcs.source == "nhamcs:2020:row 5" and nhamcs.complaint == "x" and nhamcs.mental_status is None
+    assert record.complaint_category is None  # KTAS codes no category: the text is the truth
+    row = {
+        **KTAS_ROW,
+        "mental_status": None,
+        "complaint_category": "chest_pain",
+        "reason_for_visit": "chest pain",
+    }
+    nhamcs = record_from_row("nhamcs2020", 5, row)
+    assert nhamcs.source == "nhamcs:2020:row 5" and nhamcs.mental_status is None
+    assert nhamcs.complaint == "chest pain" and nhamcs.complaint_category == "chest_pain"
+    unlisted = record_from_row("nhamcs2020", 6, {**row, "reason_for_visit": math.nan})
+    assert unlisted.complaint == "chest_pain"  # a code the list lacks: said as its category
+
+
+def test_a_code_list_label_is_said_as_a_person_would_without_its_cut_or_shorthand() -> None:
+    whole = whole_words(["Headache, pain in head", "Knee pain, ache, soreness, discomfort"])
+    assert (
+        spoken_reason("Injury, other and unspecified of head...", whole)
+        == "injury other and unspecified of head"
+    )
+    assert (
+        spoken_reason("Foot and toe pain, ache, soreness, di...", whole) == "foot and toe pain ache soreness"
+    )
+    assert (
+        spoken_reason("Oth symptoms/problems relat to psycho...", whole) == "other symptoms problems related"
+    )
+    assert spoken_reason("Abdominal pain, cramps, spasms, NOS", whole) == "abdominal pain cramps spasms"
+    assert spoken_reason(None, whole) is None and spoken_reason("NOS", whole) is None
 
 
 def test_bound_scenes_go_to_var_or_a_temporary_folder_only() -> None:
@@ -71,6 +99,10 @@ def test_nhamcs_2020_records_carry_the_test_year() -> None:
     assert all(v.record is not None and v.record.source.startswith("nhamcs:2020:row ") for v in scene.victims)
     assert {v.record.acuity for v in scene.victims if v.record} <= {1, 2, 3, 4, 5}
     assert all(v.responsive for v in scene.victims if v.record and v.record.acuity >= 2)  # ESI A is level 1
+    # Victims say the code list's words, never the category the mapper would only have to echo.
+    said = [(v.record.complaint, v.record.complaint_category) for v in scene.victims if v.record]
+    assert all(category is not None for _, category in said)
+    assert sum(text != category for text, category in said) >= 25, said
 
 
 def test_cli_writes_a_bound_scene_and_refuses_the_tree(tmp_path: Path) -> None:

@@ -123,3 +123,18 @@ def test_a_second_report_of_one_person_is_no_find_of_someone_else_near_by() -> N
     # Ages within the tolerance, or not known on either side, still match by distance alone.
     assert match(scene.victims, [_report(7, 13.9, 7.6, 1, None, age=37)], 5) == {"v1": 7}
     assert match(scene.victims, [_report(8, 13.9, 7.6, 1, None)], 5) == {"v2": 8}
+
+
+def test_a_coded_complaint_is_held_to_its_code_not_to_what_the_mapper_reads_in_its_words() -> None:
+    # NHAMCS 2020: "Oth symptoms/problems relat to psycho..." is RFV 11650, psychiatric; the mapper
+    # reads "other" in the words the victim says, and the robot is still held to the code.
+    victim = _victim("a", 0, 0, 3)
+    assert victim.record is not None
+    victim.record.complaint, victim.record.complaint_category = (
+        "other symptoms problems related",
+        "psychiatric",
+    )
+    run = score_run(_scene(victim), [_report(1, 0, 0, 60, 3, category="psychiatric")], T0)
+    assert run.complaints_recognised == "1/1 (100%)"
+    run = score_run(_scene(victim), [_report(1, 0, 0, 60, 3, category="other")], T0)
+    assert run.complaints_recognised == "0/1 (0%)"

@@ -118,6 +118,15 @@ def load_year(year: int) -> pd.DataFrame:
     return frame
 
 
+def rfv_labels() -> dict[int, str]:
+    """The Reason-for-Visit code list's label of each 5-digit code (10500: "Chest pain and related
+    symptoms"), read in place; labels are cut at 40 characters in the list itself."""
+    codes = pd.read_csv(data_dir() / "nhamcs_ed" / "nhamcs_rfv_codes_2016-2019.csv")
+    return {
+        int(c): str(label) for c, label in zip(codes["rfv_code_5digit"], codes["label"], strict=True) if c > 0
+    }
+
+
 def load(years: tuple[int, ...] = YEARS) -> pd.DataFrame:
     return pd.concat([load_year(y) for y in years], ignore_index=True)
 
