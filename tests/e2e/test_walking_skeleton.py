@@ -53,6 +53,9 @@ def test_a_robots_victims_arrive_through_zenoh_at_the_hub(processes: Processes, 
     )
     processes.start("web", "artemis-web", ["--port", str(web), "--hub-url", f"http://127.0.0.1:{hub}"], {})
     wait_until(lambda: get_json(f"http://127.0.0.1:{hub}/healthz"), 30, "the hub to start")
+    # Up before the robot's first report: the hub's first triage pass must get triage-api's own 503
+    # (asserted below), not "unreachable" from a process still importing on a slow host.
+    wait_until(lambda: get_json(f"http://127.0.0.1:{triage}/healthz"), 30, "triage-api to start")
     robot = processes.start(
         "robot",
         "artemis-robot",

@@ -30,6 +30,22 @@ def _wait(check: Any, timeout_s: float = 10.0) -> None:
         time.sleep(0.05)
 
 
+def _meet(robot_side: Any, hub_side: Any) -> None:
+    """Until each side knows of the other's subscriber: a put before that reaches nobody (no error)."""
+    to_hub = robot_side.declare_publisher(robot_key("inc", "r1", "detection"))
+    to_robot = hub_side.declare_publisher(hub_ack_key("inc", "r1"))
+    try:
+
+        def met() -> bool:
+            return bool(to_hub.matching_status.matching and to_robot.matching_status.matching)
+
+        _wait(met, timeout_s=30)
+        assert met(), "the robot's and the hub's Zenoh sessions never met on loopback"
+    finally:
+        to_hub.undeclare()
+        to_robot.undeclare()
+
+
 @dataclass(frozen=True)
 class Rig:
     factory: sessionmaker[Session]
@@ -56,7 +72,7 @@ def hub_and_robot(tmp_path: Path) -> Iterator[Rig]:
     )
     worker.start()
     try:
-        time.sleep(0.5)  # the sessions meet
+        _meet(robot_side, hub_side)
         yield Rig(factory, worker, robot_side, acks)
     finally:
         worker.stop()

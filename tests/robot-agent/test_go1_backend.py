@@ -357,7 +357,9 @@ def test_a_controller_that_falls_silent_makes_readings_fail_not_freeze(fake: Fak
     try:
         assert backend.battery_pct() == 77.0
         fake.answering = False
-        time.sleep(0.6)  # longer than state_timeout_s
+        # Until its latest state is older than state_timeout_s: an answer still on its way when the
+        # fake fell silent (or one taken in late on a busy host) would make a fixed wait too short.
+        until(lambda: backend.controller_silence() is not None)
         with pytest.raises(
             Go1StateTimeoutError, match=r"no state from the Go1 at 127\.0\.0\.1:\d+ for \d+\.\d s"
         ):

@@ -1,5 +1,6 @@
 """Two robots share coverage over real Zenoh on 127.0.0.1: the second does not search the first's ground."""
 
+import json
 import math
 import time
 
@@ -39,8 +40,15 @@ def test_a_peer_marks_what_the_other_robot_saw_and_plans_elsewhere() -> None:
         goal = FarthestPointPlanner(stop_fraction=0.99, travel_weight=0.0).next_goal((10.0, 10.0), map_b)
         assert goal is not None and goal[0] > 11.0  # robot b heads for the ground nobody has seen
 
-        time.sleep(0.3)
-        share_b.exchange()  # the batches the retries above still had in flight
+        # The batches the retries above still had in flight come before one sent after them (one
+        # session, one link, in order): once robot b has marked that one, none is left in flight.
+        first.put(coverage_key("t", "rz"), json.dumps({"poses": [[16.0, 10.0, 0.0]]}).encode())
+
+        def flushed() -> bool:
+            share_b.exchange()
+            return bool(map_b.seen[map_b.cell_of(18.0, 10.0)])
+
+        wait_until(flushed, 10, "robot b to mark a batch sent after the retries")
         before = map_b.seen.copy()
         second.put(coverage_key("t", "rx"), b'{"poses": [["not", "a", "pose"]]}')  # a malformed batch
         first.put(coverage_key("t", "rx"), b'{"poses": [["not", "a", "pose"]]}')

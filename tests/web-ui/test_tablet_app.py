@@ -22,6 +22,9 @@ PORTRAIT = (800, 1280)
 LIVE = "● LIVE"
 # A responder has been there (format.js RESPONDER_STATES): the list puts these after those waiting.
 HANDLED = {"reached", "treated", "transported", "deceased", "not_found"}
+# What the hub's news may take to reach the tablet (hub, relay, websocket, a redraw) on a slow, loaded
+# host: the same bound as the pages' own waits (the context's default timeout).
+STREAM_S = 10
 
 
 @dataclass
@@ -70,13 +73,24 @@ def list_ids(page: Any) -> list[int]:
     return [int(x) for x in page.locator(".victim-row").evaluate_all("rs => rs.map(r => r.dataset.victimId)")]
 
 
-def wait_list(page: Any, site: Any, check: Any, what: str, timeout_s: float = 5) -> None:
+def wait_list(page: Any, site: Any, check: Any, what: str, timeout_s: float = STREAM_S) -> None:
     """Wait until check(list ids) holds; on failure say what the tablet and the hub had."""
     try:
         wait_until(lambda: check(list_ids(page)), timeout_s, what)
     except pytest.fail.Exception:
         hub = [(v["id"], v["acuity"], v["state"]) for v in site.victims()]
         pytest.fail(f"{what}: the tablet lists {list_ids(page)}, the hub has {hub}")
+
+
+def scroll_to(locator: Any) -> None:
+    """Scroll a node of the victim detail into view. Every reload that brings news re-draws the
+    whole detail (a stream event, an action's own reload), and scroll_into_view_if_needed fails on
+    a node detached after it was found: each try finds the node anew, until one was still there."""
+    wait_until(
+        lambda: locator.evaluate("el => (el.scrollIntoView({ block: 'nearest' }), el.isConnected)"),
+        STREAM_S,
+        f"{locator} to stay in the detail while it is scrolled to",
+    )
 
 
 def tablet_order(victims: list[dict[str, Any]]) -> list[int]:
@@ -157,7 +171,7 @@ def test_a_live_update_arrives_over_the_websocket(
     # Same acuity as b, found later: right after b.
     wait_list(page, site, lambda ids: ids[:2] == [seeded.b, new], "the new ESI 1 victim in the list")
     page.locator("[data-testid=alert]", has_text=f"victim #{new}").wait_for()
-    wait_until(lambda: robot.get_attribute("data-x") == "9", 5, "the robot marker to move")
+    wait_until(lambda: robot.get_attribute("data-x") == "9", STREAM_S, "the robot marker to move")
     assert x_before != "9"
     assert page.evaluate("window.__sameDocument") is True
     assert page.locator('[data-testid="count-red"] .count-n').inner_text() == "3"
@@ -176,7 +190,14 @@ def test_an_override_with_its_reason_appears_in_the_history(
     detail.locator("[data-testid=probabilities]", has_text="61%").wait_for()
     detail.locator(".rules", has_text=site.MODEL_RULE).wait_for()
     detail.locator("img.snapshot").wait_for()
-    assert detail.locator("img.snapshot").evaluate("img => img.complete && img.naturalWidth") == 64
+    # Shown (it has a fixed size) is not decoded: wait for the decode, then read what it holds.
+    photo = page.wait_for_function(
+        """() => {
+            const img = document.querySelector("#detail img.snapshot");
+            return img?.complete && { width: img.naturalWidth };
+        }"""
+    )
+    assert photo.json_value() == {"width": 64}
     assert "128 bpm" in detail.locator("table.vitals").inner_text()
     assert "error" in detail.locator("table.vitals").inner_text()  # SpO2 absent, with its reason
     assert "my chest hurts" in detail.locator(".transcript").inner_text()
@@ -209,14 +230,14 @@ def test_an_override_with_its_reason_appears_in_the_history(
     detail.locator("[data-testid=override-submit]").click()
     newest = detail.locator("[data-testid=history-item]").first
     newest.locator(".history-reason", has_text=reason).wait_for()
-    newest.scroll_into_view_if_needed()
+    scroll_to(newest)
     assert "Responder override" in newest.inner_text() and "by medic-1" in newest.inner_text()
     assert "Model" in detail.locator("[data-testid=history-item]").nth(1).inner_text()
     assert detail.locator("[data-testid=detail-tag]").inner_text().startswith("2")
     stored = site.victim_detail(seeded.a)["assessments"][-1]
     assert (stored["source"], stored["acuity"], stored["reason"]) == ("responder-override", 2, reason)
     row = page.locator(f'.victim-row[data-victim-id="{seeded.a}"]')
-    wait_until(lambda: "ESI 2" in row.inner_text(), 5, "the list to follow the override (stream)")
+    wait_until(lambda: "ESI 2" in row.inner_text(), STREAM_S, "the list to follow the override (stream)")
     assert small_targets(page) == []
     shoot(page, "04-detail-override-history-1280x800")
 
@@ -299,15 +320,17 @@ def test_merge_a_double_report_then_split_it_again(
     detail.locator("#dup-reason").fill("same person, same clothes")
     detail.locator("text=Merge into this victim").click()
     detail.locator(".message", has_text=f"#{twin} merged").wait_for()
-    wait_until(lambda: twin not in list_ids(page), 5, "the absorbed report to leave the list")
+    wait_until(lambda: twin not in list_ids(page), STREAM_S, "the absorbed report to leave the list")
     assert site.victim_detail(twin)["merged_into_id"] == seeded.c
     split = detail.locator(".observation", has_text="carol-again").locator("text=Split off")
-    split.scroll_into_view_if_needed()
+    scroll_to(split)
     shoot(page, "09-merged-1280x800")
     detail.locator("#dup-reason").fill("two different people after all")
     split.click()
     detail.locator(".message", has_text="split off").wait_for()
-    wait_until(lambda: len(list_ids(page)) == len(site.victims()), 5, "the split-off person in the list")
+    wait_until(
+        lambda: len(list_ids(page)) == len(site.victims()), STREAM_S, "the split-off person in the list"
+    )
     assert len(site.victim_detail(seeded.c)["observations"]) == 1
 
 
@@ -327,7 +350,7 @@ def test_a_merge_is_undone_from_the_victim_it_was_merged_into(
     detail.locator("#dup-reason").fill("not the same person")
     undo.click()
     detail.locator(".message", has_text="Merge undone").wait_for()
-    wait_until(lambda: twin in list_ids(page), 5, "the restored victim back in the list")
+    wait_until(lambda: twin in list_ids(page), STREAM_S, "the restored victim back in the list")
     assert site.victim_detail(twin)["merged_into_id"] is None
     merges = [m for m in site.victim_detail(seeded.c)["merges"] if m["absorbed_id"] == twin]
     assert merges and all(m["undone_at"] is not None for m in merges)
@@ -354,7 +377,7 @@ def test_an_interview_cut_short_is_flagged_in_the_list_and_the_detail(
     assert warning.inner_text().startswith("Interview cut short: a “—” below may never have been asked")
     assert detail.locator('dt:text-is("Interview") + dd').inner_text().startswith("Cut short")
     assert detail.locator('dt:text-is("Mental status") + dd').inner_text() == "—"
-    warning.scroll_into_view_if_needed()
+    scroll_to(warning)
     shoot(page, "10-interview-cut-short-1280x800")
 
     page.click(f'.victim-row[data-victim-id="{done}"]')
@@ -391,7 +414,7 @@ def test_a_victims_place_says_how_far_off_the_robot_may_be_and_the_map_draws_it(
     site.status("r1", 24, 8, 0.6, uncertainty_m=0.8)
     chip.locator(".robot-text", has_text="76% · ±1.6 m · seen").wait_for()
     site.status("r1", 24, 8, 0.6)  # a body that keeps no covariance states nothing
-    wait_until(lambda: "±" not in chip.locator(".robot-text").inner_text(), 5, "no ± without a guess")
+    wait_until(lambda: "±" not in chip.locator(".robot-text").inner_text(), STREAM_S, "no ± without a guess")
 
 
 def test_a_place_where_no_one_is_found_is_marked_so_after_a_second_tap(
@@ -419,7 +442,9 @@ def test_a_place_where_no_one_is_found_is_marked_so_after_a_second_tap(
     assert marked.locator(".history-reason").inner_text() == "Note: a poster of a person, no one here"
     assert detail.locator("#state-note").input_value() == ""  # the note went with the mark
     row.locator(".row-title", has_text="No one found").wait_for()
-    wait_until(lambda: int(total.inner_text()) == casualties - 1, 5, "the board to stop counting the place")
+    wait_until(
+        lambda: int(total.inner_text()) == casualties - 1, STREAM_S, "the board to stop counting the place"
+    )
     page.locator('[data-filter="not_found"]').click()
     assert list_ids(page) == [phantom]
     chips = page.eval_on_selector_all(
@@ -433,12 +458,12 @@ def test_a_place_where_no_one_is_found_is_marked_so_after_a_second_tap(
     detail.locator("[data-testid=reopen]").click()
     detail.locator(".message", has_text="Back to waiting").wait_for()
     assert site.victim_detail(phantom)["state"] == "unassessed"
-    wait_until(lambda: int(total.inner_text()) == casualties, 5, "the board to count the person again")
+    wait_until(lambda: int(total.inner_text()) == casualties, STREAM_S, "the board to count the person again")
     assert detail.locator("[data-testid=reopen]").count() == 0
     history = detail.locator("[data-testid=history-state]")
     assert history.count() == 2  # newest first: the undo, then the mark, both kept
     assert "Undone: No one found → Unassessed" in history.first.inner_text()
-    history.last.scroll_into_view_if_needed()
+    scroll_to(history.last)
     shoot(page, "12-status-history-1280x800")
 
 
@@ -474,7 +499,9 @@ def test_the_command_post_holds_a_robot_and_sees_it_obey_then_releases_it(
     page.click("[data-testid=hold-all]")
     page.locator("[data-testid=release-all]").wait_for()
     assert site.robot("r1")["hold"] is True and site.robot("r2")["hold"] is True
-    assert page.locator("[data-testid=hold-all]").is_hidden()  # nothing left to hold
+    # Nothing left to hold: once the tablet has heard of both (the first robot's news may come
+    # alone, and already show "Release all").
+    page.locator("[data-testid=hold-all]").wait_for(state="hidden")
     page.click("[data-testid=release-all]")
     page.locator("[data-testid=hold-all]").wait_for()
     assert site.robot("r1")["hold"] is False and site.robot("r2")["hold"] is False
@@ -564,7 +591,7 @@ def test_a_report_that_may_be_someone_already_listed_is_flagged_and_settled_from
         "Not triaged · 1.5 m away" in hint.inner_text()
         and "the same robot came back (r1)" in hint.inner_text()
     )
-    hint.scroll_into_view_if_needed()
+    scroll_to(hint)
     shoot(page, "17-possible-duplicates-1280x800")
 
     detail.locator("#dup-reason").fill("two people, side by side")
@@ -579,10 +606,11 @@ def test_a_report_that_may_be_someone_already_listed_is_flagged_and_settled_from
         "text=Same person"
     ).click()
     detail.locator(".message", has_text=f"#{vera} merged into #{ulla}").wait_for()
-    wait_until(lambda: vera not in list_ids(page), 5, "the merged report to leave the list")
+    wait_until(lambda: vera not in list_ids(page), STREAM_S, "the merged report to leave the list")
     assert site.victim_detail(vera)["merged_into_id"] == ulla
     detail.locator("[data-testid=dup-warning]").wait_for(state="detached")
-    flag.wait_for(state="detached", timeout=8000)  # the list asks the hub again within 3 s of a change
+    # The list asks the hub again within 3 s of a change, then the news must reach the tablet.
+    flag.wait_for(state="detached", timeout=(3 + STREAM_S) * 1000)
     assert page.locator("[data-testid=maybe-same]").count() == 0
     detail.locator("text=Show on map").click()
     shoot(page, "18-settled-on-the-map-1280x800")

@@ -182,6 +182,9 @@ def test_the_detail_shows_at_once_and_a_slow_photo_follows_into_it(
 
 def test_a_photo_that_failed_to_load_says_so_and_is_asked_for_again(site: Any, new_page: Any) -> None:
     lost = site.victim("r1", "zora", 8, 10, complaint="my head hurts", snapshot=True)
+    # The hub's first triage pass over a new report (within its 0.5 s retry period) is news of the
+    # victim: landing after the lost photo, it would ask again before "Photo not loaded" is seen.
+    wait_until(lambda: site.victim_detail(lost)["triage_error"], 10, "the hub's triage pass over zora")
     page = new_page(*LANDSCAPE)
     asked: list[str] = []
 
@@ -254,10 +257,21 @@ def test_keyboard_focus_on_a_victims_marker_survives_the_maps_redraws(
     open_app(page, site)
     site.status("r1", 24, 8, 0.6)  # its age on the map now counts in seconds
     label = page.locator('.robot[data-robot-id="r1"] .robot-label')
-    label.locator("text=/ 0 s$/").wait_for()
+    # Not "0 s": the tablet takes the hub's time from a Date header (whole seconds, refreshed once a
+    # second), so the first age it shows for a status just sent may be 1 s, or 2 on a slow host.
+    label.locator("text=/ [0-9] s$/").wait_for()
     marker = page.locator(f'#map .victim[data-victim-id="{focused}"]')
     marker.focus()
-    label.locator("text=/ [2-9] s$/").wait_for()  # the map redrew its robots, twice
+    redraws = page.evaluate_handle(
+        """() => {
+            const seen = { count: 0 };
+            new MutationObserver(() => seen.count++).observe(
+                document.querySelector("#map .robot-markers"), { childList: true });
+            return seen;
+        }"""
+    )
+    page.wait_for_function("seen => seen.count >= 2", arg=redraws)  # the map redrew its robots, twice
+    label.locator("text=/ [2-9] s$/").wait_for()
     site.override(other, 5, "minor", "walking, talking")  # another victim's news
     page.locator(f'#map .victim.tag-green[data-victim-id="{other}"]').wait_for()
     site.override(focused, 2, "immediate", "arm crushed, pale")  # and this one's: a new marker
