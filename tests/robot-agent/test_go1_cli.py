@@ -168,7 +168,9 @@ def test_a_go1_whose_camera_gives_no_frame_is_refused_naming_the_setting(fake: A
         go1_port=fake.port,
         go1_local_port=0,
         go1_camera=str(tmp_path / "no-such-camera.avi"),
-        go1_start_timeout_s=0.5,
+        # The fake's state must come first, within the same deadline, on a loaded host too: it is the
+        # camera's wait (the whole deadline) that the test then sits out.
+        go1_start_timeout_s=2.0,
     )
     with pytest.raises(Go1StartError, match=r"no frame from camera .* check ARTEMIS_ROBOT_GO1_CAMERA"):
         open_go1(settings, threading.Event())

@@ -39,7 +39,9 @@ def test_a_held_robot_stands_and_searches_on_when_released_and_one_called_back_w
 
     wait_until(lambda: robot()["mode"] in ("searching", "approaching"), 120, "r1 to search")
     _post(f"{robot_url}/hold", {"reason": "test"})
-    held = wait_until(lambda: (r := robot())["mode"] == "held" and r, 30, "r1 to say it is held")
+    # Within a status period or two, unless it reached the victim meanwhile: an interview under
+    # way (about a minute) is finished first.
+    held = wait_until(lambda: (r := robot())["mode"] == "held" and r, 120, "r1 to say it is held")
     time.sleep(4)  # four status periods standing
     still = robot()
     assert still["mode"] == "held" and still["last_seen_at"] > held["last_seen_at"]
