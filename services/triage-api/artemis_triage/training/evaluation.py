@@ -19,7 +19,7 @@ from artemis_triage.training import balanced, data, decision, feasibility, ktas,
 from artemis_triage.training.arrays import Array
 from artemis_triage.training.complaint_reference import REFERENCE
 from artemis_triage.training.experiments import KT, KT_LEAKY, NH, NH_LEAKY
-from artemis_triage.training.paths import data_dir, models_dir
+from artemis_triage.training.paths import models_dir
 from artemis_triage.training.store import Store
 
 SHIPPED = "artemis_joint_mlp"
@@ -277,17 +277,11 @@ def survey_weighted(store: Store) -> dict[str, float]:
 
 
 def complaint_mapper() -> dict[str, Any]:
-    codes = pd.read_csv(data_dir() / "nhamcs_ed" / "nhamcs_rfv_codes_2016-2019.csv")
-    codes = codes[codes["rfv_code_5digit"] > 0]
-    agree = np.array(
-        [
-            complaints.category_for_rfv(c) == complaints.primary(t)
-            for c, t in zip(codes["rfv_code_5digit"], codes["label"], strict=True)
-        ]
-    )
+    codes = nhamcs.rfv_labels()
+    agree = np.array([complaints.category_for_rfv(c) == complaints.primary(t) for c, t in codes.items()])
     train = nhamcs.load((*nhamcs.TRAIN_YEARS, *nhamcs.VALIDATION_YEARS))
     freq = train["rfv1"].value_counts()
-    weights = codes["rfv_code_5digit"].map(freq).fillna(0).to_numpy()
+    weights = np.array([freq.get(c, 0) for c in codes], dtype=float)
     text = ktas.load()["chief_complaint"].fillna("").str.strip().str.lower()
     mapped = text.map(complaints.primary)
     in_ref = text.isin(REFERENCE)
