@@ -8,9 +8,9 @@ Slovis 1979), and device ranges of clinical monitors (HR 0-350, RR 0-150).
 
 from typing import Any, NamedTuple
 
-from pydantic import GetCoreSchemaHandler, GetJsonSchemaHandler
+from pydantic import BeforeValidator, GetCoreSchemaHandler, GetJsonSchemaHandler
 from pydantic.json_schema import JsonSchemaValue
-from pydantic_core import CoreSchema, core_schema
+from pydantic_core import CoreSchema, PydanticCustomError, core_schema
 
 
 class Limit(NamedTuple):
@@ -70,3 +70,15 @@ class PossibleVital:
     ) -> JsonSchemaValue:
         json_schema = handler(schema)  # a chain documents its first step: the plain number
         return {**json_schema, "minimum": self.limit.low, "maximum": self.limit.high}
+
+
+def _refuse_boolean(value: Any) -> Any:
+    if isinstance(value, bool):
+        raise PydanticCustomError("number_not_boolean", "a number is needed here, not true or false")
+    return value
+
+
+# pydantic's lax mode reads true as 1 and false as 0: "heart_rate_bpm": true (a pulse is there)
+# would be triaged as a heart rate of 1, "age_years": true as a one-year-old held to a child's
+# danger-zone limits, which an adult's heart rate of 150 does not reach.
+NotBoolean = BeforeValidator(_refuse_boolean)

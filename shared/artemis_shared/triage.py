@@ -10,7 +10,7 @@ from typing import Annotated, Final, Self
 
 from pydantic import Field, StringConstraints, model_validator
 
-from artemis_shared.limits import AGE_LIMIT, PAIN_LIMIT, PossibleVital
+from artemis_shared.limits import AGE_LIMIT, PAIN_LIMIT, NotBoolean, PossibleVital
 from artemis_shared.messages import Contract, MentalStatus, NulFree
 
 # triage-api reads a missing age as this one where that gives the more urgent level: the model's
@@ -45,15 +45,15 @@ Acuity = Annotated[int, Field(ge=1, le=5, description="ESI-like level, 1 = most 
 
 
 class TriageRequest(Contract):
-    age_years: Annotated[float, Field(ge=AGE_LIMIT.low, le=AGE_LIMIT.high)] | None = None
+    age_years: Annotated[float, Field(ge=AGE_LIMIT.low, le=AGE_LIMIT.high), NotBoolean] | None = None
     sex: Sex | None = None
-    heart_rate_bpm: Annotated[float, PossibleVital("heart_rate_bpm")] | None = None
-    resp_rate_per_min: Annotated[float, PossibleVital("resp_rate_per_min")] | None = None
-    spo2_pct: Annotated[float, PossibleVital("spo2_pct")] | None = None
-    systolic_bp_mmhg: Annotated[float, PossibleVital("systolic_bp_mmhg")] | None = None
-    diastolic_bp_mmhg: Annotated[float, PossibleVital("diastolic_bp_mmhg")] | None = None
-    temperature_c: Annotated[float, PossibleVital("temperature_c")] | None = None
-    pain_0_10: Annotated[int, Field(ge=PAIN_LIMIT.low, le=PAIN_LIMIT.high)] | None = None
+    heart_rate_bpm: Annotated[float, PossibleVital("heart_rate_bpm"), NotBoolean] | None = None
+    resp_rate_per_min: Annotated[float, PossibleVital("resp_rate_per_min"), NotBoolean] | None = None
+    spo2_pct: Annotated[float, PossibleVital("spo2_pct"), NotBoolean] | None = None
+    systolic_bp_mmhg: Annotated[float, PossibleVital("systolic_bp_mmhg"), NotBoolean] | None = None
+    diastolic_bp_mmhg: Annotated[float, PossibleVital("diastolic_bp_mmhg"), NotBoolean] | None = None
+    temperature_c: Annotated[float, PossibleVital("temperature_c"), NotBoolean] | None = None
+    pain_0_10: Annotated[int, Field(ge=PAIN_LIMIT.low, le=PAIN_LIMIT.high), NotBoolean] | None = None
     mental_status: MentalStatus | None = None
     # No NulFree here: triage-api stores nothing, and its fast decoder checks what the JSON schema says.
     chief_complaint: Annotated[str, StringConstraints(max_length=2000)] | None = None

@@ -53,6 +53,27 @@ def test_a_range_error_carries_the_limits_and_a_type_error_keeps_its_own_message
     assert error["type"] == "float_parsing"
 
 
+NUMBER_FIELDS = [
+    name
+    for name, schema in TriageRequest.model_json_schema()["properties"].items()
+    if any(option.get("type") in ("number", "integer") for option in schema["anyOf"])
+]
+
+
+@pytest.mark.parametrize("field", NUMBER_FIELDS)
+@pytest.mark.parametrize("flag", [True, False])
+def test_a_number_field_refuses_true_and_false(field: str, flag: bool) -> None:
+    # lax pydantic would read true as 1: a heart rate of 1, or an adult aged 1 held to a child's limits
+    with pytest.raises(ValidationError) as caught:
+        TriageRequest.model_validate_json(f'{{"{field}": {str(flag).lower()}, "chief_complaint": "fall"}}')
+    (error,) = caught.value.errors()
+    assert (error["loc"], error["type"]) == ((field,), "number_not_boolean")
+
+
+def test_every_number_field_is_checked_for_booleans() -> None:
+    assert len(NUMBER_FIELDS) == 8  # age, six vitals, pain
+
+
 def test_the_json_schema_documents_each_vital_range() -> None:
     properties = TriageRequest.model_json_schema()["properties"]
     number = next(s for s in properties["spo2_pct"]["anyOf"] if s.get("type") == "number")

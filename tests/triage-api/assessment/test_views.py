@@ -80,6 +80,8 @@ def test_no_usable_field_is_422(client: TestClient, body: dict[str, Any]) -> Non
         (b'{"spo2_pct": NaN}', "spo2_pct"),
         (b'{"heart_rate_bpm": Infinity}', "heart_rate_bpm"),
         (b'{"heart_rate_bpm": "fast"}', "heart_rate_bpm"),
+        (b'{"heart_rate_bpm": true}', "heart_rate_bpm"),  # lax pydantic: a heart rate of 1
+        (b'{"age_years": true, "heart_rate_bpm": 150}', "age_years"),
         (b'{"pulse": 80}', "pulse"),  # unknown fields are errors, not silently dropped
         (b'{"mental_status": "drowsy"}', "mental_status"),
         (b'{"systolic_bp_mmhg": 80, "diastolic_bp_mmhg": 90}', "body"),
@@ -169,6 +171,14 @@ def test_batch_item_errors_name_the_item(client: TestClient) -> None:
     assert response.status_code == 422
     assert response.json()["detail"][0]["field"] == "items.1.spo2_pct"
     assert client.post("/v1/triage/batch", json={"items": []}).status_code == 422
+
+
+def test_a_boolean_for_a_number_in_a_batch_is_422_naming_the_item(client: TestClient) -> None:
+    response = client.post(
+        "/v1/triage/batch", json={"items": [{"spo2_pct": 95}, {"resp_rate_per_min": False}]}
+    )
+    assert response.status_code == 422
+    assert [e["field"] for e in response.json()["detail"]] == ["items.1.resp_rate_per_min"]
 
 
 def test_model_info(client: TestClient, spec: dict[str, Any]) -> None:

@@ -203,3 +203,36 @@ def test_batch_floors_equal_one_by_one(batch: list[dict[str, Any]]) -> None:
     if requests:
         caps, names = esi.floor_batch(requests)
         assert list(zip(caps.tolist(), names, strict=True)) == [esi.floor(r) for r in requests]
+
+
+# --- age-band edges: the reference's table, read the more urgent way where its rows meet --------
+
+# (age, heart rate over, resp rate over): triage-references.md, ESI decision point D. A band's lower
+# edge ("3 months", "3 years") belongs to the older band, whose limits are lower: the urgent reading.
+BAND_EDGES = [
+    (0.0, 180.0, 50.0),
+    (0.2499, 180.0, 50.0),
+    (0.25, 160.0, 40.0),
+    (2.9999, 160.0, 40.0),
+    (3.0, 140.0, 30.0),
+    (7.9999, 140.0, 30.0),
+    (8.0, 100.0, 20.0),
+    (125.0, 100.0, 20.0),
+]
+
+
+@pytest.mark.parametrize(("age", "heart", "resp"), BAND_EDGES)
+def test_danger_zone_limits_at_the_age_band_edges_single_and_batch(
+    age: float, heart: float, resp: float
+) -> None:
+    cases = [
+        ({"heart_rate_bpm": heart + 0.1}, "esi_d_danger_heart_rate", True),
+        ({"heart_rate_bpm": heart}, "esi_d_danger_heart_rate", False),
+        ({"resp_rate_per_min": resp + 0.1}, "esi_d_danger_resp_rate", True),
+        ({"resp_rate_per_min": resp}, "esi_d_danger_resp_rate", False),
+    ]
+    requests = [TriageRequest(age_years=age, **fields) for fields, _, _ in cases]
+    _, batch_names = esi.floor_batch(requests)
+    for (fields, rule, fires), request, names in zip(cases, requests, batch_names, strict=True):
+        assert (rule in esi.floor(request)[1]) is fires, (age, fields)
+        assert (rule in names) is fires, (age, fields)
