@@ -9,8 +9,12 @@ from one thread (or under a lock). Hooks for the interview (issue #7):
   live: what the robot did not record before it spoke again is gone, so a reply to the closing
   words ("Thank you, help is on the way") cannot turn up as the next victim's first answer. Use
   ``World.victim_in_front(robot_id)`` to learn which victim the robot is talking to.
-* ``World.set_arm_raised(victim_id, raised)`` — moves the victim's arm in the rendered image, so
-  "Can you raise your arm?" can change what the camera (and BlazePose) sees.
+* ``World.set_arm_raised(victim_id, raised)`` — moves the victim's arm box in the rendered image.
+  BlazePose does not take that box for an arm: it reads the person off the photo, whose wrists are
+  out of frame or held still, so the robot's arm check comes out "cannot tell". Session 26 tried
+  photo variants with the photo's own arm warped up, a wider canvas and a pasted limb, rendered at
+  1-3 m standing, sitting and lying: 3 of 45 cases read as a raised arm, none held at the next
+  distance, and at the 1 m interview distance a standing figure's shoulders are above the view.
 """
 
 import math
