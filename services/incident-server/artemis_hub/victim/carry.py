@@ -9,8 +9,10 @@ to the merge, and undoing the merge undoes the carry unless a responder has acte
 
 from datetime import UTC, datetime
 
+from sqlalchemy import select
 from sqlalchemy.orm import Session
 
+from artemis_hub.assessment.models import Assessment
 from artemis_hub.assessment.service import responder_row
 from artemis_hub.victim.models import (
     RESPONDER_STATES,
@@ -74,9 +76,17 @@ def _revert_state(session: Session, survivor: Victim, merge: Merge, actor: str) 
 
 def _revert_acuity(session: Session, survivor: Victim, merge: Merge, actor: str) -> None:
     rows = assessment_history(session, survivor.id)
-    if not rows or rows[-1].merge_id != merge.id or rows[-1].source != "merge-carried":
-        return  # nothing carried, or a responder or the model has judged since
-    own = rows[-2] if len(rows) > 1 else None
+    carried = next(
+        (i for i, r in enumerate(rows) if r.merge_id == merge.id and r.source == "merge-carried"), None
+    )
+    if carried is None:
+        return  # nothing carried
+    before, since = _in_force(session, rows[:carried]), _in_force(session, rows[carried + 1 :])
+    # The model's answers since never replaced the carried acuity (a responder's stands): only a
+    # responder's judgement since keeps it, else the survivor would keep another person's for good.
+    if any(r.source != "model" for r in since):
+        return
+    own = _own_acuity(before, since)
     if own is None:
         survivor.acuity = survivor.mci_category = survivor.acuity_source = None
         if survivor.state == VictimState.TRIAGED:
@@ -86,6 +96,29 @@ def _revert_acuity(session: Session, survivor: Victim, merge: Merge, actor: str)
     category = MciCategory(own.mci_category)
     responder_row(session, survivor, "merge-undone", own.acuity, category, actor, reason, merge.id)
     survivor.acuity_source = "model" if own.source == "model" else "responder"
+
+
+def _in_force(session: Session, rows: list[Assessment]) -> list[Assessment]:
+    """The rows but those of merges undone (what they carried, and what their undo put back): the
+    history as if those merges had never been."""
+    merge_ids = {r.merge_id for r in rows if r.merge_id is not None}
+    if not merge_ids:
+        return rows
+    undone = set(
+        session.scalars(select(Merge.id).where(Merge.id.in_(merge_ids), Merge.undone_at.is_not(None)))
+    )
+    return [r for r in rows if r.merge_id not in undone]
+
+
+def _own_acuity(before: list[Assessment], since: list[Assessment]) -> Assessment | None:
+    """The survivor's acuity without the carry: its last responder judgement (a merge's carry still in
+    force counts), which stands over the model; else the model's newest answer (``since`` holds
+    model answers only)."""
+    judged = [r for r in before if r.source != "model"]
+    if judged:
+        return judged[-1]
+    answers = [*before, *since]
+    return answers[-1] if answers else None
 
 
 def _last_mark_at(session: Session, victim: Victim) -> datetime:

@@ -284,7 +284,7 @@ def _forget_in_merges(
 ) -> None:
     """A split-off observation leaves the merges that brought it in, down the whole chain (B into A,
     then A into Z: both), so no later undo takes it from the victim it was split into; an emptied
-    merge is done."""
+    merge is done, as if undone: what it carried (B's "deceased", say) is not the survivor's."""
     into = [victim.id]
     while into:
         for record in _active_merges_into(session, into.pop()):
@@ -292,6 +292,7 @@ def _forget_in_merges(
                 record.observation_ids = [i for i in record.observation_ids if i != observation_id]
                 if not record.observation_ids:
                     record.undone_at, record.undone_by, record.undo_reason = now, actor, reason
+                    revert_carry(session, session.get_one(Victim, record.survivor_id), record, actor=actor)
                 into.append(record.absorbed_id)
 
 
