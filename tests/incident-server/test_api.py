@@ -184,8 +184,8 @@ def test_responder_states_and_filters(client: TestClient) -> None:
         client.post("/api/v1/victims/2/state", json={"state": "reached"}, headers=headers).status_code == 200
     )
     assert (
-        client.post("/api/v1/victims/2/state", json={"state": "triaged"}, headers=headers).status_code == 409
-    )
+        client.post("/api/v1/victims/2/state", json={"state": "triaged"}, headers=headers).status_code == 422
+    )  # not a responder's mark: a malformed request, whatever the victim's state
     reached = client.get("/api/v1/victims?state=reached", headers=headers).json()["items"]
     assert [v["id"] for v in reached] == [2]
 
@@ -280,7 +280,8 @@ def test_a_refused_mark_names_the_field_and_leaves_no_trace(client: TestClient) 
     by_triage = client.post(
         "/api/v1/victims/2/state", json={"state": "triaged", "note": "?"}, headers=headers
     )
-    assert by_triage.status_code == 409 and "set by triage" in by_triage.text
+    assert by_triage.status_code == 422 and "set by triage" in by_triage.text
+    assert by_triage.json()["detail"][0]["loc"] == ["body", "state"]
     detail = client.get("/api/v1/victims/2", headers=headers).json()
     assert detail["state_changes"] == [] and detail["state"] != "reached"
 
@@ -676,3 +677,21 @@ def test_the_casualty_count_says_how_many_how_badly_hurt_and_how_few_there_may_b
     assert (count["by_state"]["deceased"], count["by_state"]["not_found"]) == (1, 1)
     assert sum(count["by_state"].values()) == 5
     assert client.get("/api/v1/incidents/inc/casualties", headers=bearer(ROBOT)).status_code == 403
+
+
+@pytest.mark.parametrize(
+    ("path", "body", "field"),
+    [
+        ("/api/v1/victims/1/state", {"state": "triaged"}, "state"),
+        ("/api/v1/victims/1/state", {"state": "awaiting_triage"}, "state"),
+        ("/api/v1/victims/1/split", {"merge_id": 1, "observation_id": 1, "reason": "two people"}, "merge_id"),
+        ("/api/v1/victims/1/split", {"reason": "two people"}, "observation_id"),
+    ],
+)
+def test_a_malformed_action_is_a_422_naming_the_field_not_a_conflict(
+    client: TestClient, path: str, body: dict[str, Any], field: str
+) -> None:
+    seed(client)  # a 409 says "the victim changed: reload and try again", which cannot help here
+    response = client.post(path, json=body, headers=bearer(RESPONDER))
+    assert response.status_code == 422 and field in response.text, response.text
+    assert client.get("/api/v1/victims/1", headers=bearer(RESPONDER)).json()["state_changes"] == []

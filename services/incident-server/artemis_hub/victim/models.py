@@ -2,9 +2,9 @@
 
 from datetime import datetime
 from enum import StrEnum
-from typing import Annotated, Any, Generic, TypeVar
+from typing import Annotated, Any, Generic, Self, TypeVar
 
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, field_validator, model_validator
 from sqlalchemy import JSON, Float, ForeignKey, Integer, String
 from sqlalchemy.orm import Mapped, mapped_column, relationship
 
@@ -290,6 +290,15 @@ class StateChange(BaseModel):
     state: VictimState = Field(description="reached, treated, transported, deceased or not_found")
     note: Note | None = None
 
+    # A malformed request, whatever the victim's state: 422 naming the field, not a 409 conflict
+    # that tells a tablet to reload and try again.
+    @field_validator("state")
+    @classmethod
+    def _a_responders_mark(cls, state: VictimState) -> VictimState:
+        if state not in RESPONDER_STATES:
+            raise ValueError(f"state {state.value!r} is set by triage, not by a responder")
+        return state
+
 
 class Reopen(BaseModel):
     note: Note | None = None
@@ -311,3 +320,9 @@ class SplitRequest(BaseModel):
         default=None, ge=1, le=2**31 - 1, description="or move one observation to a new victim"
     )
     reason: Reason
+
+    @model_validator(mode="after")
+    def _exactly_one(self) -> Self:
+        if (self.merge_id is None) == (self.observation_id is None):
+            raise ValueError("give exactly one of merge_id or observation_id")
+        return self
