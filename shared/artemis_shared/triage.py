@@ -40,6 +40,7 @@ NEMSIS_ESCENE_08 = {
     MciCategory.MINOR: "2708005",
     MciCategory.EXPECTANT: "2708007",
 }
+NEMSIS_ESCENE_08_DECEASED = "2708009"  # Black - Deceased: a responder's mark, not a START colour
 
 Acuity = Annotated[int, Field(ge=1, le=5, description="ESI-like level, 1 = most urgent")]
 

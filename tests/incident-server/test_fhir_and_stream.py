@@ -103,6 +103,21 @@ def test_victim_bundle_is_valid_fhir_r4_with_loinc_vitals_and_nemsis_colour(clie
     assert resources["Patient"][0]["id"] == "victim-1" and resources["Location"]
 
 
+def test_a_victim_found_dead_is_flagged_black_not_by_its_triage_colour(client: TestClient) -> None:
+    _victim_with_vitals(client)  # triaged red (immediate) by a responder
+    ingest(client, detection("r1", "b", 4, 20, 20))  # victim 2: never triaged
+    for victim_id in (1, 2):
+        marked = client.post(
+            f"/api/v1/victims/{victim_id}/state", json={"state": "deceased"}, headers=bearer(RESPONDER)
+        )
+        assert marked.status_code == 200, marked.text
+    bundle = client.get("/api/v1/incidents/inc/fhir", headers=bearer(EMS)).json()
+    Bundle.model_validate(bundle)
+    flags = {f["subject"]["reference"]: f["code"]["coding"] for f in _resources(bundle)["Flag"]}
+    black = [{"system": "urn:nemsis:v3.5:eScene.08", "code": "2708009", "display": "Black - Deceased"}]
+    assert flags == {"Patient/victim-1": black, "Patient/victim-2": black}  # as the casualty count has it
+
+
 def _interview(bundle: dict[str, Any], victim_id: int) -> dict[str, dict[str, Any]]:
     by_code = {}
     for r in _resources(bundle)["Observation"]:

@@ -8,9 +8,9 @@ Location.position (which must be latitude/longitude).
 
 from typing import Any
 
-from artemis_hub.victim.models import VictimDetail, VitalsRead
+from artemis_hub.victim.models import VictimDetail, VictimState, VitalsRead
 from artemis_shared.messages import InterviewStatus
-from artemis_shared.triage import NEMSIS_ESCENE_08, MciCategory
+from artemis_shared.triage import NEMSIS_ESCENE_08, NEMSIS_ESCENE_08_DECEASED, MciCategory
 
 LOINC = "http://loinc.org"
 UCUM = "http://unitsofmeasure.org"
@@ -132,25 +132,41 @@ def interview_observations(patient: str, victim: VictimDetail) -> list[dict[str,
 
 
 def triage_resources(patient: str, victim: VictimDetail) -> list[dict[str, Any]]:
-    if victim.acuity is None or victim.mci_category is None:
-        return []
-    category = MciCategory(victim.mci_category)
-    colour = _concept(NEMSIS_ESCENE_08_SYSTEM, NEMSIS_ESCENE_08[category], NEMSIS_DISPLAY[category])
+    """The acuity as an Observation, and the MCI colour as a Flag: the colour a responder's mark
+    says (deceased: black, as the board and the casualty count show it), else the triage's."""
+    resources = [] if victim.acuity is None else [_acuity(patient, victim)]
+    if (colour := _colour(victim)) is not None:
+        resources.append(
+            {
+                "resourceType": "Flag",
+                "id": f"mci-{victim.id}",
+                "status": "active",
+                "code": colour,
+                "category": [_concept(f"{ARTEMIS}:flag", "mci-triage", "MCI triage colour")],
+                "subject": _ref("Patient", patient),
+            }
+        )
+    return resources
+
+
+def _acuity(patient: str, victim: VictimDetail) -> dict[str, Any]:
     code = _concept(f"{ARTEMIS}:triage", "acuity", "Triage acuity level (ESI-like, 1 most urgent)")
-    acuity = _survey(patient, victim, "triage", code) | {
+    return _survey(patient, victim, "triage", code) | {
         "status": "preliminary" if victim.acuity_source == "model" else "final",
         "valueInteger": victim.acuity,
         "method": {"text": f"source: {victim.acuity_source}"},
     }
-    flag = {
-        "resourceType": "Flag",
-        "id": f"mci-{victim.id}",
-        "status": "active",
-        "code": colour,
-        "category": [_concept(f"{ARTEMIS}:flag", "mci-triage", "MCI triage colour")],
-        "subject": _ref("Patient", patient),
-    }
-    return [acuity, flag]
+
+
+def _colour(victim: VictimDetail) -> dict[str, Any] | None:
+    # A triage colour of "Red - Immediate" on someone a responder found dead sends an ambulance
+    # to a body: the mark is the newer news.
+    if victim.state == VictimState.DECEASED:
+        return _concept(NEMSIS_ESCENE_08_SYSTEM, NEMSIS_ESCENE_08_DECEASED, "Black - Deceased")
+    if victim.acuity is None or victim.mci_category is None:
+        return None
+    category = MciCategory(victim.mci_category)
+    return _concept(NEMSIS_ESCENE_08_SYSTEM, NEMSIS_ESCENE_08[category], NEMSIS_DISPLAY[category])
 
 
 def location_resource(victim: VictimDetail) -> dict[str, Any] | None:
