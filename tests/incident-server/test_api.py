@@ -118,6 +118,30 @@ def test_a_time_out_of_range_once_in_utc_is_refused_naming_the_field(client: Tes
     assert response.status_code == 422 and "created_at" in response.text
 
 
+def test_a_batch_over_the_ingest_limit_is_413_not_the_batch_echoed_back(client: TestClient) -> None:
+    body = (
+        "[" + ",".join(detection("r1", f"e{seq}", seq, 3, 3).model_dump_json() for seq in range(1001)) + "]"
+    )
+    response = client.post(
+        "/api/v1/ingest", content=body, headers=bearer(ROBOT) | {"content-type": "application/json"}
+    )
+    assert response.status_code == 413  # as the API documents; FastAPI's 422 quoted all 1001 messages
+    assert response.json() == {"detail": "a request holds at most 1000 messages"}
+    assert client.get("/api/v1/victims", headers=bearer(RESPONDER)).json()["items"] == []
+
+
+def test_a_refusal_names_the_field_and_does_not_echo_the_request(client: TestClient) -> None:
+    seed(client)
+    note = "x" * 501
+    response = client.post(
+        "/api/v1/victims/2/state", json={"state": "reached", "note": note}, headers=bearer(RESPONDER)
+    )
+    assert response.status_code == 422
+    (error,) = response.json()["detail"]
+    assert (error["field"], error["loc"], error["type"]) == ("note", ["body", "note"], "string_too_long")
+    assert note not in response.text
+
+
 def test_victims_are_listed_most_urgent_first_then_by_time(client: TestClient) -> None:
     first, second, third = seed(client)
     assert [v["id"] for v in (first, second, third)] == [1, 2, 3]  # nobody triaged yet: time found

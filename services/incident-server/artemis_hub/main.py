@@ -8,12 +8,14 @@ from contextlib import asynccontextmanager
 from typing import Any
 
 from fastapi import APIRouter, FastAPI, Request, Response
+from fastapi.exceptions import RequestValidationError
 from sqlalchemy import text
 
 from artemis_hub.config import HubSettings
 from artemis_hub.database.core import make_engine, make_session_factory, transaction
 from artemis_hub.database.migrate import upgrade
 from artemis_hub.deps import MAX_ID
+from artemis_hub.errors import validation_error
 from artemis_hub.event.service import audit
 from artemis_hub.event.signal import ChangeSignal
 from artemis_hub.event.views import router as event_router
@@ -148,6 +150,7 @@ def create_app(settings: HubSettings | None = None) -> FastAPI:
     ):
         api.include_router(router)
     app.include_router(api)
+    app.add_exception_handler(RequestValidationError, validation_error)
     app.middleware("http")(audit_requests)
     _health_routes(app)
     return app
