@@ -44,6 +44,14 @@ def test_age_in_range() -> None:
     assert age_years("two hundred") is None
 
 
+def test_a_hundred_and_more_is_one_number() -> None:
+    # "a hundred and two" was read as 2: a centenarian asked to confirm being two years old.
+    assert numbers_in("a hundred and two") == [102]
+    assert age_years("I'm a hundred and one.") == 101
+    assert age_years("I'm a hundred.") == 100
+    assert numbers_in("one hundred and fifteen") == [115]
+
+
 def test_a_garbled_age_is_no_answer_rather_than_a_wrong_one() -> None:
     assert age_years("I'm six six seven years old.") is None  # sixty-seven, misheard
     assert age_years("I am 6.7 years old.") is None
@@ -74,6 +82,26 @@ def test_a_garbled_age_is_no_answer_rather_than_a_wrong_one() -> None:
 )
 def test_yes_no(text: str | None, answer: bool | None) -> None:
     assert yes_no(text) is answer
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "Yes, with help.",
+        "Yeah, with a crutch.",
+        "I can walk if you help me.",
+        "Yes, if someone holds me.",
+        "Yes, slowly.",
+        "I can crawl.",
+        "I can stand.",
+        "Yeah, I think I can.",
+        "Yes, probably.",
+    ],
+)
+def test_a_walk_that_needs_help_or_is_unsure_is_no_yes(text: str) -> None:
+    # To "Can you walk?": START's walking wounded walk unaided, and a yes sends them to Minor before
+    # any vital is looked at; a qualified yes is asked again and, if it stays so, left unknown.
+    assert yes_no(text) is None
 
 
 def test_complaint_uses_the_shared_mapper() -> None:

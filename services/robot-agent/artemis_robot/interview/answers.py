@@ -35,9 +35,13 @@ _YES_ALONE = re.compile(
     _FILLER + r"(sure|okay|ok|alright|all right|right)( (sure|okay|ok|alright|all right|right))*$"
 )
 # A qualified yes ("yes but slowly", "I can barely stand") is no answer: the robot asks again, and an
-# answer never made plain leaves walking unknown, which START never sends to Minor.
+# answer never made plain leaves walking unknown, which START never sends to Minor. START's walking
+# wounded walk unaided, so help, a crutch or a condition ("with help", "if you hold me") qualifies
+# a yes too, as do a doubt ("I think I can") and another feat ("I can stand"). Not bare "help":
+# "Yes, please help me" confirms an age.
 _HEDGE = re.compile(
-    r"\b(but|barely|hardly|only|maybe|perhaps|sort of|kind of|a bit|a little|try|think so|except)\b"
+    r"\b(but|barely|hardly|only|maybe|perhaps|probably|sort of|kind of|a bit|a little|try|think|guess"
+    r"|except|with|if|unless|slowly|stand|crawl|crawling|holds?|holding|lean|leaning|crutch(es)?|cane)\b"
 )
 
 
@@ -65,7 +69,7 @@ def numbers_in(text: str) -> list[float]:
             if word[0].isdigit():
                 found.append(float(word))
         elif word == "hundred":
-            pending = None if pending is None else pending * 100
+            pending = 100 if pending is None else pending * 100  # "a hundred and two" is 102, not 2
         elif word != "and":
             pending = _extend(found, pending, _UNITS.get(word, _TENS.get(word, 0)))
     return found
@@ -75,8 +79,8 @@ def _extend(found: list[float], pending: int | None, value: int) -> int:
     """Join "sixty" + "seven" and "one hundred" + "five"; any other pair is two numbers."""
     if pending is not None and value < 10 and (pending % 100 == 0 or (pending >= 20 and pending % 10 == 0)):
         return pending + value
-    if pending is not None and value >= 20 and pending % 100 == 0:
-        return pending + value  # "one hundred twenty"
+    if pending is not None and value >= 10 and pending % 100 == 0:
+        return pending + value  # "one hundred twenty", "a hundred and fifteen"
     if pending is not None:
         found.append(float(pending))
     return value
