@@ -74,6 +74,17 @@ def test_an_unplaced_complaint_is_asked_once_more_and_kept_if_it_stays_unplaced(
     assert interview.outcome.answers["complaint"] == Complaint("the purple elephant again", "other")
 
 
+@pytest.mark.parametrize("reply", [SILENCE, Recognition(None, None, "test", error="decoder failed")])
+def test_an_unplaced_complaint_is_kept_when_the_reask_brings_no_answer(reply: Recognition) -> None:
+    # The one complaint the victim gave was dropped when asking it again brought silence or a voice
+    # the engine could not write down, and the report went out with none.
+    interview = Interview((COMPLAINT, PAIN))
+    interview.hear(said("the purple elephant"))
+    interview.hear(reply)
+    assert current(interview).question is PAIN
+    assert interview.outcome.answers["complaint"] == Complaint("the purple elephant", "other")
+
+
 def test_a_victim_silent_through_every_greeting_gets_one_command_and_nothing_else() -> None:
     interview = Interview(SCRIPT)
     for attempt in range(1, HEAR_ME.attempts + 1):

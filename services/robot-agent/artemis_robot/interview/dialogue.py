@@ -7,7 +7,8 @@ Rules:
 - a question is asked again when nothing was heard or the answer did not fit (a number the engine
   doubts does not fit), up to its attempts;
   then the interview moves on with no value (never a guessed one);
-- a complaint the mapper cannot place ("other") is asked once more, and kept if it stays unplaced;
+- a complaint the mapper cannot place ("other") is asked once more, and kept if it stays unplaced
+  or the asking again brings no answer;
 - an answer that needs confirming (an age: ``script.confirmation_for``) is held back and
   asked back as a yes/no question; it is kept only on "yes" (no, unclear, silence or an interview
   ending first leave it unknown);
@@ -87,6 +88,7 @@ class Interview:
         self._last: Recognition | None = None
         self._max_duration_s = max_duration_s
         self._held: dict[str, Answer] = {}  # question_id -> an answer waiting for its confirmation
+        self._unsettled: Answer | None = None  # this question's answer asked again ("other")
         self.outcome = InterviewOutcome()
 
     @property
@@ -125,12 +127,15 @@ class Interview:
         if question.kind is AnswerKind.COMMAND:
             return  # decided by observe_command
         answer = answer_to(question.kind, heard)
+        if answer is None and self._last_attempt(question):
+            answer = self._unsettled  # the complaint asked again only to be placed, lost to silence
         if answer is not None and (self._settled(answer) or self._last_attempt(question)):
             self._keep(question, answer)
             self._advance()
         elif self._last_attempt(question):
             self._give_up(question)
         else:
+            self._unsettled = self._unsettled if answer is None else answer
             self._attempt += 1
 
     def observe_command(self, obeyed: bool | None) -> None:
@@ -175,6 +180,7 @@ class Interview:
         self._index += 1
         self._attempt = 1
         self._last = None
+        self._unsettled = None
 
     def _require_current(self) -> Question:
         question = self.current
