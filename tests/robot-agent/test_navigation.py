@@ -135,6 +135,19 @@ def test_follower_reports_an_unreachable_goal_and_backs_off_when_too_close() -> 
     assert backing is not None and backing.vx_m_s < 0
 
 
+def test_a_goal_in_rubble_is_not_walked_at_blindly_from_the_nearest_cell_to_it() -> None:
+    # The robot already stands on the cell nearest the goal that the rubble leaves open: its path
+    # was empty, and it walked at cruise speed along the site's x axis, whichever way it faced.
+    cov = CoverageMap(10, 10)
+    cov.blocked[9:12, 11:14] = True  # rubble round the goal at (6.25, 5.25), 1.5 m north of the robot
+    goal = (6.25, 5.25)
+    facing_east = PathFollower().command(0.0, Pose(6.25, 3.75, 0.1), goal, None, cov)
+    assert facing_east is not None and facing_east.vx_m_s == 0.0  # turns north first
+    for yaw in (0.1, 2.0, -2.5):  # on the open cell next to the rubble
+        cmd = PathFollower().command(0.0, Pose(6.25, 4.25, yaw), goal, None, cov)
+        assert cmd is None  # no way nearer is known: the driver picks another goal
+
+
 def test_echo_is_put_on_the_map_only_when_near_enough_to_place() -> None:
     cov, cfg = CoverageMap(10, 10), FollowConfig()
     assert mark_echo(cov, Pose(2.0, 2.0, 0.0), 1.0, cfg)

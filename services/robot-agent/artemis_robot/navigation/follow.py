@@ -79,7 +79,7 @@ class PathFollower:
     def command(
         self, t: float, pose: Pose, goal: Point, range_m: float | None, coverage: CoverageMap
     ) -> VelocityCommand | None:
-        """The next velocity command toward goal; None when no path to it is known."""
+        """The next velocity command toward goal; None when no path to it (or nearer it) is known."""
         cfg = self.config
         mark_echo(coverage, pose, range_m, cfg)
         if t < self._backoff_until:
@@ -133,7 +133,9 @@ class PathFollower:
         self._waypoints = [coverage.centre_of(*c) for c in simplify(cells, free)[1:]]
         if end == there:
             self._waypoints.append(goal)
-        return True
+        # Empty when the robot already stands on the open cell nearest a goal inside the rubble: that
+        # is no way nearer (once steered at its own position, it walked along the site's x axis).
+        return bool(self._waypoints)
 
     def _steer(self, pose: Pose, range_m: float | None) -> VelocityCommand:
         cfg = self.config
@@ -141,7 +143,7 @@ class PathFollower:
             len(self._waypoints) > 1 and math.dist(self._waypoints[0], (pose.x_m, pose.y_m)) < cfg.waypoint_m
         ):
             self._waypoints.pop(0)
-        target = self._waypoints[0] if self._waypoints else (pose.x_m, pose.y_m)
+        target = self._waypoints[0]
         bearing = wrap(math.atan2(target[1] - pose.y_m, target[0] - pose.x_m) - pose.yaw_rad)
         speed = forward_speed(bearing, cfg.cruise_m_s, cfg.turn_in_place_rad)
         # Wanting to walk is what the stuck check watches, also when the echo below holds the robot:
