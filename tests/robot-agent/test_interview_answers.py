@@ -44,6 +44,13 @@ def test_age_in_range() -> None:
     assert age_years("two hundred") is None
 
 
+@pytest.mark.parametrize(
+    "text", ["On a scale of 0 to 10, it's an 8.", "From zero to ten, eight.", "Eight, on a 0-10 scale."]
+)
+def test_the_scale_said_back_is_not_part_of_the_score(text: str) -> None:
+    assert pain_score(text) == 8
+
+
 def test_a_hundred_and_more_is_one_number() -> None:
     # "a hundred and two" was read as 2: a centenarian asked to confirm being two years old.
     assert numbers_in("a hundred and two") == [102]

@@ -103,6 +103,9 @@ def one_whole_number(text: str | None, low: float, high: float) -> int | None:
 
 _SCORE_SLASH_TEN = re.compile(r"\b(\d{1,2})\s*[./]\s*10\b")
 _OUT_OF_TEN = re.compile(r"\b(out of|of|over) (10|ten)\b")
+# The question's own scale said back ("on a scale of 0 to 10, an 8") is no score: three numbers
+# would leave the answer unread and the score, asked again, perhaps unknown.
+_THE_SCALE = re.compile(r"\b(0|zero) ?(to|-) ?(10|ten)\b")
 
 
 _NO_PAIN = re.compile(r"\bno pain\b|\b(doesn|does not|don|do not|isn|is not) ?t? hurt|\bnot hurt")
@@ -115,7 +118,8 @@ def pain_score(text: str | None) -> int | None:
     """
     if text is None:
         return None
-    said = _SCORE_SLASH_TEN.sub(r"\1", text.lower())  # Whisper writes "eight out of ten" as 8/10 or 8.10
+    said = _THE_SCALE.sub(" ", text.lower())
+    said = _SCORE_SLASH_TEN.sub(r"\1", said)  # Whisper writes "eight out of ten" as 8/10 or 8.10
     said = _OUT_OF_TEN.sub(" ", said)
     score = one_whole_number(said, 0, 10)
     if score is None and not numbers_in(said) and _NO_PAIN.search(" ".join(_words(said))):
