@@ -5,6 +5,7 @@ import pytest
 from artemis_robot.interview.answers import Complaint
 from artemis_robot.interview.dialogue import Interview, Prompt
 from artemis_robot.interview.script import AGE, COMPLAINT, HEAR_ME, PAIN, RAISE_ARM, SCRIPT, WALK
+from artemis_robot.mission.assessment import _complaint
 from artemis_robot.speech.recognition import HeardWord, Recognition
 
 SILENCE = Recognition(None, None, "test")
@@ -83,6 +84,8 @@ def test_an_unplaced_complaint_is_kept_when_the_reask_brings_no_answer(reply: Re
     interview.hear(reply)
     assert current(interview).question is PAIN
     assert interview.outcome.answers["complaint"] == Complaint("the purple elephant", "other")
+    chief = _complaint(interview.outcome)  # as reported: with the words' confidence, not the silence's
+    assert chief is not None and (chief.text, chief.confidence) == ("the purple elephant", 0.9)
 
 
 def test_a_victim_silent_through_every_greeting_gets_one_command_and_nothing_else() -> None:

@@ -209,11 +209,13 @@ def _complaint(outcome: InterviewOutcome) -> ChiefComplaint | None:
 
 
 def _chief(answer: answers.Complaint, outcome: InterviewOutcome, question_id: str) -> ChiefComplaint:
+    """The complaint with the engine's confidence in the words it came from: not the newest asking's,
+    which may be the silence after an unplaced complaint was asked again."""
     confidence = next(
         (
             e.heard.confidence
             for e in reversed(outcome.exchanges)
-            if e.prompt.question.question_id == question_id
+            if e.prompt.question.question_id == question_id and (e.heard.text or "").strip() == answer.text
         ),
         None,
     )
