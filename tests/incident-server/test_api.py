@@ -142,6 +142,17 @@ def test_a_refusal_names_the_field_and_does_not_echo_the_request(client: TestCli
     assert note not in response.text
 
 
+def test_the_newest_report_is_found_by_time_not_by_the_text_of_its_time(client: TestClient) -> None:
+    # "12:00:00Z" sorts after "12:00:00.500000Z" as text: the older report's answers were shown
+    whole_second = datetime(2026, 12, 22, 12, 0, 0, tzinfo=UTC)
+    older = report("r1", "a", 1, 5, 5, pain_0_10=3, created_at=whole_second)
+    newer = report("r2", "a", 1, 5.5, 5, pain_0_10=7, created_at=whole_second + timedelta(milliseconds=500))
+    ingest(client, older)
+    ingest(client, newer)
+    (victim,) = client.get("/api/v1/victims", headers=bearer(RESPONDER)).json()["items"]
+    assert client.get(f"/api/v1/victims/{victim['id']}", headers=bearer(RESPONDER)).json()["pain_0_10"] == 7
+
+
 def test_victims_are_listed_most_urgent_first_then_by_time(client: TestClient) -> None:
     first, second, third = seed(client)
     assert [v["id"] for v in (first, second, third)] == [1, 2, 3]  # nobody triaged yet: time found

@@ -86,7 +86,8 @@ def inputs_changed(victim: Victim) -> None:
 def _reports(victim: Victim) -> list[dict[str, Any]]:
     """The robots' reports on this victim, oldest first."""
     reports = (o.report for o in victim.observations if o.report)
-    return sorted(reports, key=lambda r: str(r["created_at"]))
+    # By time, not by its text: "12:00:00Z" sorts after "12:00:00.5Z", the whole second written short.
+    return sorted(reports, key=lambda r: datetime.fromisoformat(str(r["created_at"])))
 
 
 def latest_report_fields(victim: Victim) -> dict[str, Any]:
