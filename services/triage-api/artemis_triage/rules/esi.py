@@ -14,7 +14,11 @@ at most that level (1 = most urgent), whatever the model said.
   reference's adult band) and when the age is unknown; children are covered by decision point D
   below and by JumpSTART's own breathing limits (``mci.py``). The *low* limits apply at every age.
 * Decision point B (new confusion, lethargy or disorientation) -> at most level 2: AVPU "V", the
-  person responds to voice but is not alert.
+  person responds to voice but is not alert. B's "severe pain/distress" is no floor: the reference
+  gives it no threshold, a pain score heard through speech recognition is the input most often
+  misheard, and the model weighs ``pain_0_10`` itself. It weighs it lightly: an adult's ankle sprain
+  with normal vitals stays level 3 at pain 10 as at 0 (P(level 3) 0.33 -> 0.39, session 26).
+  Whether severe pain should be a floor is a clinical call this code leaves open.
 * Decision point D ("danger zone" vitals) -> at most level 2: heart and breathing rate over the
   age-banded limits of the reference's table, SpO2 under 92 at any age, and fever in infants under
   3 months (the reference: "for children under 3 years, fever is also considered"; we make it a
