@@ -118,6 +118,22 @@ def test_a_time_out_of_range_once_in_utc_is_refused_naming_the_field(client: Tes
     assert response.status_code == 422 and "created_at" in response.text
 
 
+def test_a_report_ingested_over_http_asks_triage_at_once_as_over_zenoh(
+    client: TestClient, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    asked: list[list[str]] = []
+    hook = client.app.state.after_store  # type: ignore[attr-defined]
+
+    def spy(fresh: list[RobotMessage]) -> None:
+        asked.append([m.kind for m in fresh])
+        hook(fresh)
+
+    monkeypatch.setattr(client.app.state, "after_store", spy)  # type: ignore[attr-defined]
+    ingest(client, report("r1", "a", 1, 5, 5, age_years=40), token=ROBOT)
+    ingest(client, report("r1", "a", 1, 5, 5, age_years=40), token=ROBOT)  # sent again: nothing new
+    assert asked == [["report"]]  # the hook that tells tablets and pokes triage, once: HTTP waited 5 s
+
+
 def test_a_batch_over_the_ingest_limit_is_413_not_the_batch_echoed_back(client: TestClient) -> None:
     body = (
         "[" + ",".join(detection("r1", f"e{seq}", seq, 3, 3).model_dump_json() for seq in range(1001)) + "]"

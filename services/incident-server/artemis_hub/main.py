@@ -53,6 +53,7 @@ def _workers(app: FastAPI, zenoh_session: Any) -> tuple[IngestWorker, TriageWork
         if any(m.kind in ("vitals", "transcript", "report") for m in messages):
             triage.poke()
 
+    app.state.after_store = on_stored  # the HTTP ingest's too: its reports are triaged at once as well
     ingest = IngestWorker(
         zenoh_session,
         app.state.session_factory,
@@ -139,6 +140,7 @@ def create_app(settings: HubSettings | None = None) -> FastAPI:
     app = FastAPI(title="ARTEMIS incident server", version="0.2.0", lifespan=lifespan)
     app.state.settings, app.state.session_factory, app.state.engine = settings, factory, engine
     app.state.principals, app.state.change_signal = settings.principals(), ChangeSignal()
+    app.state.after_store = lambda _fresh: app.state.change_signal.notify_threadsafe()  # until triage runs
     api = APIRouter(prefix="/api/v1")
     for router in (
         victim_router,

@@ -38,8 +38,9 @@ def ingest(
     if who.role == Role.ROBOT and robot_ids - {who.name}:
         raise HTTPException(403, f"robot token {who.name!r} may only send its own messages")
     with transaction(factory) as session:
-        store_batch(session, settings.incident_id, messages, settings.merge_policy())
-    request.app.state.change_signal.notify_threadsafe()
+        fresh = store_batch(session, settings.incident_id, messages, settings.merge_policy())
+    if fresh:  # as the Zenoh ingest does: tablets told, and triage asked now, not at its next retry
+        request.app.state.after_store(fresh)
     own = [m.seq for m in messages if m.incident_id == settings.incident_id]
     return HubAck(robot_id=robot_ids.pop(), seqs=sorted(set(own)), hub_id=settings.hub_id)
 
