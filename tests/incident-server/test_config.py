@@ -19,6 +19,10 @@ def test_setting_the_mode_alone_keeps_the_listen_endpoint(monkeypatch: pytest.Mo
         ("", "no tokens configured"),
         ("responder:medic-1:short", "too weak"),
         ("responder:medic-1:changeme", "too weak"),
+        ("responder:medic-1:changemechangeme", "too weak"),  # placeholders padded to 16 characters
+        ("responder:medic-1:Password12345678", "too weak"),
+        ("responder:medic-1:secret-secret-secret", "too weak"),
+        ("responder:medic-1:aaaaaaaaaaaaaaaaaaaa", "too weak"),
         ("medic:medic-1:responder-token-0123456789", "unknown role 'medic'"),
         ("responder:medic-1", "role:name:token"),
         ("responder::responder-token-0123456789", "1 to 100 characters"),
@@ -30,3 +34,10 @@ def test_setting_the_mode_alone_keeps_the_listen_endpoint(monkeypatch: pytest.Mo
 def test_the_hub_refuses_to_start_on_missing_weak_or_malformed_tokens(tokens: str, named: str) -> None:
     with pytest.raises(ValueError, match=named):
         HubSettings(tokens=tokens)
+
+
+@pytest.mark.parametrize("token", ["x7Rk2pQ9vLm4sT8w", "0123456789abcdef", "c0ffee12c0ffee34"])
+def test_a_random_looking_token_is_taken(token: str) -> None:
+    assert [p.name for p in HubSettings(tokens=f"responder:medic-1:{token}").principals().values()] == [
+        "medic-1"
+    ]
