@@ -215,6 +215,7 @@ class Site:
         snapshot: bool = False,
         interview: InterviewStatus | None = None,
         uncertainty_m: float | None = None,
+        age_years: float | None = None,
     ) -> int:
         """A robot's report of one person (detection, vitals, interview); returns the hub's victim id."""
         at = utc_now() - timedelta(seconds=ago_s)
@@ -273,6 +274,7 @@ class Site:
             vitals=vitals,
             transcripts=transcripts,
             interview=interview,
+            age_years=age_years,
             # A cut interview gives no verdict on responsiveness (as the robot reports it).
             mental_status=MentalStatus.ALERT
             if complaint and interview is not InterviewStatus.CUT_SHORT

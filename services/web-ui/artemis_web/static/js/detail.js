@@ -52,6 +52,7 @@ export class VictimDetail {
     this.message = null; // {text, error}
     this.loadSerial = 0;
     this.othersTimer = null;
+    this.acting = null; // the victim whose action is on its way to the hub, if one is
     store.subscribe((change) => {
       if (this.victimId === null || !change.victimIds) return;
       if (change.victimIds.includes(this.victimId)) this.reload();
@@ -160,17 +161,43 @@ export class VictimDetail {
   }
 
   async act(path, body, done) {
+    // One action at a time. A second tap (a glove, a slow link) while the first is on its way would
+    // send it twice: a mark logged twice, or the hub's refusal of the repeat ("already merged", "only
+    // a responder's mark can be undone") saying "Not saved" over an action that was saved.
+    if (this.acting !== null) {
+      this.message =
+        this.acting === this.victimId
+          ? { text: "Sending: the hub has not answered yet (a second tap is not sent again).", error: false }
+          : { text: `Not sent: the action on victim #${this.acting} still waits for the hub's answer. Tap again once it has come.`, error: true };
+      this.render();
+      return;
+    }
+    const id = this.victimId;
+    this.acting = id;
+    let outcome;
     try {
-      await postJson(`/victims/${this.victimId}/${path}`, body);
-      this.message = { text: done, error: false };
-      this.overrideOpen = false;
-      this.pendingState = null;
-      this.draft = null;
-      this.dupReason = "";
-      this.mergeOther = "";
-      this.stateNote = "";
+      await postJson(`/victims/${id}/${path}`, body);
+      outcome = { text: done, error: false };
     } catch (error) {
-      this.message = { text: notSaved(error), error: true };
+      outcome = { text: notSaved(error), error: true };
+    } finally {
+      this.acting = null;
+    }
+    if (this.victimId === null) return; // closed meanwhile: nothing on screen to say it on
+    if (id !== this.victimId) {
+      // The responder opened another victim meanwhile: say whose action this was ("Marked deceased."
+      // over someone else's detail would name the wrong person), and keep what was typed there.
+      this.message = { ...outcome, text: `Victim #${id}: ${outcome.text}` };
+    } else {
+      this.message = outcome;
+      if (!outcome.error) {
+        this.overrideOpen = false;
+        this.pendingState = null;
+        this.draft = null;
+        this.dupReason = "";
+        this.mergeOther = "";
+        this.stateNote = "";
+      }
     }
     this.dirty = true; // the message changed even if the victim did not
     await this.reload();
@@ -415,7 +442,7 @@ export class VictimDetail {
       ["Follows commands", yesNo(v.follows_commands)],
       ["Walks", yesNo(v.ambulatory)],
       ["Injury seen", yesNo(v.injury)],
-      ["Age", v.age_years === null ? "—" : `${Math.round(v.age_years)} years`],
+      ["Age", ageText(v.age_years)],
       ["Pain", v.pain_0_10 === null ? "—" : `${v.pain_0_10} / 10`],
     ];
     const transcript = v.transcripts.map((t) =>
@@ -621,6 +648,17 @@ function notSaved(error) {
   // The hub may have acted on it before the link went quiet: the reload below shows what it has.
   if (error instanceof ApiError && error.timedOut) return `Maybe not saved: ${error.message}. Check the detail below before trying again.`;
   return `Not saved: ${error.message}`;
+}
+
+// Completed years, as a medic counts age (7.6 is 7, not 8: JumpSTART's 1 to 8 years turns on it),
+// and months under 2 when the age has them: an infant of 0.6 years is not "1 years". An age given in
+// whole years (the interview's, the records') says no more than that: 0 is "under 1 year", not "0 months".
+function ageText(years) {
+  if (years === null || years === undefined) return "—";
+  if (Number.isInteger(years)) return years === 0 ? "under 1 year" : `${years} ${years === 1 ? "year" : "years"}`;
+  if (years >= 2) return `${Math.floor(years)} years`;
+  const months = Math.floor(years * 12);
+  return `${months} ${months === 1 ? "month" : "months"}`;
 }
 
 function yesNo(value) {
