@@ -72,12 +72,7 @@ export class VictimDetail {
   /** message: what to say at the top of the new victim's detail (why it was opened). */
   async open(victimId, message = null) {
     if (victimId !== this.victimId) {
-      this.overrideOpen = false;
-      this.pendingState = null;
-      this.draft = null;
-      this.dupReason = "";
-      this.mergeOther = "";
-      this.stateNote = "";
+      this.clearForms();
       this.message = message;
       this.data = null;
     }
@@ -184,23 +179,30 @@ export class VictimDetail {
       this.acting = null;
     }
     if (this.victimId === null) return; // closed meanwhile: nothing on screen to say it on
+    this.tell(id, outcome);
+    this.dirty = true; // the message changed even if the victim did not
+    await this.reload();
+  }
+
+  /** The answer to an action on victim ``id``, said on whichever detail is open now. */
+  tell(id, outcome) {
     if (id !== this.victimId) {
       // The responder opened another victim meanwhile: say whose action this was ("Marked deceased."
       // over someone else's detail would name the wrong person), and keep what was typed there.
       this.message = { ...outcome, text: `Victim #${id}: ${outcome.text}` };
-    } else {
-      this.message = outcome;
-      if (!outcome.error) {
-        this.overrideOpen = false;
-        this.pendingState = null;
-        this.draft = null;
-        this.dupReason = "";
-        this.mergeOther = "";
-        this.stateNote = "";
-      }
+      return;
     }
-    this.dirty = true; // the message changed even if the victim did not
-    await this.reload();
+    this.message = outcome;
+    if (!outcome.error) this.clearForms();
+  }
+
+  clearForms() {
+    this.overrideOpen = false;
+    this.pendingState = null;
+    this.draft = null;
+    this.dupReason = "";
+    this.mergeOther = "";
+    this.stateNote = "";
   }
 
   duplicateHint(d, v, needReason) {
