@@ -122,6 +122,26 @@ def check_path(path: list[tuple[float, float]], fed: list[tuple[float, float]]) 
     assert j == len(path) - 1, f"drawn point {path[j + 1]} is not one the robot sent, or out of order"
 
 
+def test_track_points_the_tablet_already_has_are_not_drawn_again(
+    site: Any, placed: dict[str, int], new_page: Any
+) -> None:
+    # The tablet's own track code, in the browser: a stream event buffered while the REST read
+    # loaded the same points put them on again, a line from the robot back to where it had been.
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    added = page.evaluate(
+        """async () => {
+          const { addToTrack } = await import("./js/store.js");
+          const at = (s, x) => ({ t: `2026-12-22T12:00:0${s}Z`, x_m: x, y_m: 0, yaw_rad: 0 });
+          const points = addToTrack([], [at(0, 0), at(1, 1), at(2, 2)]);
+          addToTrack(points, [at(1, 1), at(2, 2), at(3, 3)]);
+          addToTrack(points, [at(3, 4), at(3, 5)]); // a clock stepped back: new poses, the same time
+          return points.map((p) => p.x_m);
+        }"""
+    )
+    assert added == [0, 1, 2, 3, 4, 5]
+
+
 def test_an_hour_long_track_is_drawn_thinned_and_extended_not_redrawn(
     site: Any, placed: dict[str, int], new_page: Any
 ) -> None:

@@ -151,6 +151,10 @@ function isNewLevelOne(before, after) {
 export function addToTrack(points, fresh) {
   for (const p of fresh) {
     const n = points.length;
+    // Already drawn: a track event buffered during a load whose REST read included its points. Put
+    // on again, it drew a line from where the robot is back to where it was, over ground nobody walked.
+    // Only older points go: a robot whose clock stepped back dates new poses at its last time.
+    if (n > 0 && Date.parse(p.t) < Date.parse(points[n - 1].t)) continue;
     if (n >= 2 && Math.hypot(points[n - 1].x_m - points[n - 2].x_m, points[n - 1].y_m - points[n - 2].y_m) < TRACK_STEP_M) points[n - 1] = p;
     else points.push(p);
   }
