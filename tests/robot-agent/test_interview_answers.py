@@ -133,3 +133,151 @@ def test_a_score_given_beside_no_pain_words_is_the_score() -> None:
 def test_a_cry_is_not_a_zero() -> None:
     assert pain_score("I have the pain, my dog, or my... So much pain, oh, and hurt so much...") is None
     assert pain_score("Oh, eight out of ten.") == 8
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "Yes, no problem.",
+        "yes no problem",
+        "No problem.",
+        "Not a problem.",
+        "sure no worries",
+        "Yes I can, no trouble.",
+        "I can walk, no problem at all.",
+    ],
+)
+def test_a_reassurance_is_not_a_no(text: str) -> None:
+    # To "Can you walk?": the "no" of "no problem" made each of these a no.
+    assert yes_no(text) is True
+
+
+@pytest.mark.parametrize(
+    ("text", "answer"),
+    [
+        ("No, I can't.", False),
+        ("not really", False),
+        ("Yes... no, I can't.", False),
+        ("No problem, I can't.", False),
+        ("No, no problem.", False),  # a no, then a reassurance: still the no
+        ("no problem is my leg", None),  # "No. Problem is my leg", unpunctuated: no yes in it
+        ("No problem, my leg is stuck.", None),
+    ],
+)
+def test_a_reassurance_leaves_the_rest_of_the_answer_to_decide(text: str, answer: bool | None) -> None:
+    assert yes_no(text) is answer
+
+
+@pytest.mark.parametrize(
+    "text", ["That's correct.", "that is correct", "Exactly.", "exactly right", "That's true.", "Absolutely."]
+)
+def test_an_age_read_back_is_confirmed_in_other_words(text: str) -> None:
+    # "You said 45 years old. Is that right?" -- each of these was no answer, and the age was lost.
+    assert yes_no(text) is True
+
+
+@pytest.mark.parametrize(
+    "text", ["Yes, that's wrong.", "That's wrong.", "wrong", "Incorrect.", "Yes, it isn't."]
+)
+def test_wrong_is_a_no(text: str) -> None:
+    # "Yes, that's wrong" opened like a yes and kept the misheard age.
+    assert yes_no(text) is False
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["I can hear you.", "I can move my arms.", "Yes, I can hear you.", "I will die here.", "I do need help."],
+)
+def test_another_feat_is_no_walk(text: str) -> None:
+    # To "Can you walk?": "I can ..." opened like a yes, and START sent them to Minor.
+    assert yes_no(text) is None
+
+
+@pytest.mark.parametrize(
+    "text", ["I can, I can.", "I can still walk.", "Yes, I can do it.", "I will.", "I do."]
+)
+def test_i_can_alone_or_as_walking_is_still_a_yes(text: str) -> None:
+    assert yes_no(text) is True
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["Yes, my leg is broken.", "yes i m stuck", "Yes, I'm trapped.", "Yes, I'm bleeding.", "Yes, it hurts."],
+)
+def test_an_injury_beside_a_yes_is_no_walk(text: str) -> None:
+    # The "yes" of someone who heard the question: "Yes, my leg is broken" was a walking yes.
+    assert yes_no(text) is None
+
+
+@pytest.mark.parametrize("text", ["I don't know.", "I'm not sure.", "No idea.", "Yes, I don't know."])
+def test_not_knowing_is_no_answer(text: str) -> None:
+    # "I don't know" was a confident no for its "don't".
+    assert yes_no(text) is None
+
+
+def test_not_knowing_beside_a_no_is_the_no() -> None:
+    assert yes_no("I can't, I don't know.") is False
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "It's been hurting for two days.",
+        "Two hours, very bad.",
+        "I have two broken legs.",
+        "I fell three meters.",
+        "It's 10 minutes.",
+    ],
+)
+def test_a_number_that_counts_something_is_no_score(text: str) -> None:
+    # "It's been hurting for two days" was pain 2.
+    assert pain_score(text) is None
+
+
+def test_a_score_beside_a_count_is_the_score() -> None:
+    assert pain_score("eight, for two hours") == 8
+    assert pain_score("I've been here three hours, it's an eight") == 8
+
+
+@pytest.mark.parametrize("text", ["It's a bad one.", "The worst one.", "One of my legs."])
+def test_one_as_a_pronoun_is_no_score(text: str) -> None:
+    # "It's a bad one" was pain 1.
+    assert pain_score(text) is None
+
+
+def test_one_as_a_number_is_still_one() -> None:
+    assert pain_score("It's a one.") == pain_score("one") == 1
+    assert age_years("twenty one") == 21
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "No pain in my arm but my leg hurts so much.",
+        "It's not hurting too bad.",
+        "It doesn't hurt that much.",
+        "It doesn't hurt when I sit still.",
+    ],
+)
+def test_a_limited_no_pain_is_no_zero(text: str) -> None:
+    # Each was pain 0, the first from someone whose leg hurts "so much".
+    assert pain_score(text) is None
+
+
+def test_a_plain_no_pain_is_still_zero() -> None:
+    assert (
+        pain_score("No pain.") == pain_score("It doesn't hurt anymore.") == pain_score("I'm not hurt.") == 0
+    )
+
+
+@pytest.mark.parametrize(
+    "text", ["I was born in eighty.", "born in seventy two", "six months", "I fell two meters."]
+)
+def test_a_year_of_birth_or_another_count_is_no_age(text: str) -> None:
+    # "born in eighty" was an age of 80; "six months" one of 6 years.
+    assert age_years(text) is None
+
+
+def test_an_age_beside_a_count_is_the_age() -> None:
+    assert age_years("I'm 45, I've been here two hours") == 45
+    assert age_years("forty five years old") == 45

@@ -224,3 +224,18 @@ def test_an_interview_cut_short_before_the_confirmation_keeps_no_age() -> None:
     interview = _asked_age("I am 3.")
     interview.cut_short()
     assert "age" not in interview.outcome.answers and interview.prompt(0.0) is None
+
+
+@pytest.mark.parametrize("reply", ["That's correct.", "Exactly.", "Correct.", "That's right.", "Right."])
+def test_an_age_is_confirmed_in_other_words(reply: str) -> None:
+    interview = _asked_age("I'm 45.", said(reply))
+    assert interview.outcome.answers["age"] == 45 and current(interview).question is WALK
+
+
+def test_a_yes_naming_another_age_keeps_none() -> None:
+    # "You said 15 years old. Is that right?" "Yes, fifty": a yes to the age they believe was heard.
+    interview = _asked_age("I'm fifteen.", said("Yes, fifty."))
+    assert current(interview).question.confirms == "age"  # asked again
+    interview.hear(said("Yes, fifty!"))
+    assert "age" not in interview.outcome.answers and current(interview).question is WALK
+    assert _asked_age("I'm fifteen.", said("Yes, 15.")).outcome.answers["age"] == 15

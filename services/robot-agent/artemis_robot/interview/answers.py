@@ -24,24 +24,45 @@ _TENS = {
     "eighty": 80, "ninety": 90,
 }  # fmt: skip
 _WORD = re.compile(r"[a-z]+|\d+(?:\.\d+)?")
-_NEGATIVE = re.compile(r"\b(no|nope|nah|not|never|cannot|can ?t|cant|couldn ?t|unable|don ?t)\b")
+# Any "n't" ("won't", "isn't") and a plain "wrong" too: "Yes, that's wrong", said to an age read back,
+# opened like a yes and kept the age. A no to "Can you walk?" is as safe as no answer (START sends
+# neither to Minor), so a wider no costs nothing there.
+_NEGATIVE = re.compile(
+    r"\b(no|nope|nah|not|never|cannot|can ?t|cant|couldn ?t|unable|don ?t|dont|wont|isnt|didnt|doesnt"
+    r"|\w+n t|wrong|incorrect)\b"
+)
+# A reassurance is no refusal: "Yes, no problem" to "Can you walk?" was a no for its "no". It is set
+# aside before the no is looked for, so the rest must still be a yes ("No. Problem is my leg" is none).
+_REASSURANCE = re.compile(
+    r"\b((it|that) (s|is) )?(no|not a) (problems?|worries|worry|trouble|bother|big deal)( at all)?\b"
+)
+# Not knowing is no "no": "I don't know" was a confident no for its "don't".
+_UNSURE = re.compile(r"\b(don ?t|dont|do not) know\b|\bnot (sure|certain)\b|\bno idea\b")
 # A yes must open the answer, and the weak ones ("okay", "right") must be all of it: matched anywhere,
 # "My right leg is broken", said to "Can you walk?", was a yes, and START's first step made it Minor.
 _FILLER = r"^(?:(?:uh|um|er|erm|well|oh|ah|hmm)\s+)*"
 _YES_OPENING = re.compile(
-    _FILLER + r"(yes|yeah|yep|yup|correct|of course|i can|i do|i will|that s right|that is right)\b"
+    _FILLER + r"(yes|yeah|yep|yup|correct|of course|i can|i do|i will|that s right|that is right"
+    r"|that s correct|that is correct|that s true|that is true|exactly|absolutely|definitely|certainly)\b"
 )
-_YES_ALONE = re.compile(
-    _FILLER + r"(sure|okay|ok|alright|all right|right)( (sure|okay|ok|alright|all right|right))*$"
+_WEAK_YES = r"(sure|okay|ok|alright|all right|right|true)"
+_YES_ALONE = re.compile(_FILLER + _WEAK_YES + rf"( {_WEAK_YES})*$")
+# "I can hear you", "I will die here", said to "Can you walk?", opened like a yes and sent them to
+# Minor: "I can", "I do" and "I will" are a yes only alone, said twice, or as walking.
+_OTHER_FEAT = re.compile(
+    r"\bi (can|do|will) (?!((still|now|yes|yeah) )*(walk\w*|i|yes|yeah|do (it|that))\b)\w+"
 )
 # A qualified yes ("yes but slowly", "I can barely stand") is no answer: the robot asks again, and an
 # answer never made plain leaves walking unknown, which START never sends to Minor. START's walking
 # wounded walk unaided, so help, a crutch or a condition ("with help", "if you hold me") qualifies
 # a yes too, as do a doubt ("I think I can") and another feat ("I can stand"). Not bare "help":
 # "Yes, please help me" confirms an age.
+# An injury beside a yes makes it no answer too: "Yes, my leg is broken" to "Can you walk?" was a yes
+# (the "yes" of someone who heard the question, not of someone who walks), and START's Minor.
 _HEDGE = re.compile(
     r"\b(but|barely|hardly|only|maybe|perhaps|probably|sort of|kind of|a bit|a little|try|think|guess"
-    r"|except|with|if|unless|slowly|stand|crawl|crawling|holds?|holding|lean|leaning|crutch(es)?|cane)\b"
+    r"|except|with|if|unless|slowly|stand|crawl|crawling|holds?|holding|lean|leaning|crutch(es)?|cane"
+    r"|broken|stuck|trapped|pinned|bleeding|hurts?|hurting|pain|painful|injured)\b"
 )
 
 
@@ -109,6 +130,39 @@ _THE_SCALE = re.compile(r"\b(0|zero) ?(to|-) ?(10|ten)\b")
 
 
 _NO_PAIN = re.compile(r"\bno pain\b|\b(doesn|does not|don|do not|isn|is not) ?t? hurt|\bnot hurt")
+# "No pain in my arm but my leg hurts so much" and "not hurting too bad" were both pain 0: a no-pain
+# phrase means 0 only when nothing limits or softens it.
+_NO_PAIN_LIMITED = re.compile(
+    r"\b(but|except|only|just|though|although|apart|besides|however|when|if|unless|while"
+    r"|too|so|very|much|really|bad|badly|lot)\b"
+)
+
+_NUMBER = r"(\d+(\.\d+)?|hundred|" + "|".join((*_UNITS, *_TENS)) + ")"
+_THINGS = (
+    r"minutes?|hours?|days?|weeks?|months?|meters?|metres?|feet|foot|floors?|stor(ey|ie|y)s?|times?"
+    r"|people|persons?|kids?|children|legs?|arms?|ribs?|fingers?|toes?|cars?|percent"
+)
+
+
+def _counts_of(things: str) -> re.Pattern[str]:
+    """A number that counts something ("two days", "two broken legs"): no score, no age."""
+    return re.compile(rf"\b{_NUMBER}( (and )?{_NUMBER})* ((of my|broken|more|other|of) )?({things})\b")
+
+
+# "It's been hurting for two days" was pain 2, "I fell two meters" an age of 2; years are an age's unit.
+_COUNTED_IN_PAIN = _counts_of(_THINGS + "|years?")
+_COUNTED_IN_AGE = _counts_of(_THINGS)
+# "It's a bad one", "the worst one": a pronoun, and it was pain 1.
+_PRONOUN_ONE = re.compile(
+    r"\b(this|that|the|which|each|every|any|no|some|left|right|other|another|last|first|same|bad|worst"
+    r"|big|little|good|real|new) one\b|\bone of\b"
+)
+
+
+def _scores_only(text: str, counted: re.Pattern[str]) -> str:
+    """The words, without the numbers that count or name something else."""
+    said = counted.sub(" ", " ".join(_words(text)))
+    return _PRONOUN_ONE.sub(" ", said)
 
 
 def pain_score(text: str | None) -> int | None:
@@ -120,15 +174,21 @@ def pain_score(text: str | None) -> int | None:
         return None
     said = _THE_SCALE.sub(" ", text.lower())
     said = _SCORE_SLASH_TEN.sub(r"\1", said)  # Whisper writes "eight out of ten" as 8/10 or 8.10
-    said = _OUT_OF_TEN.sub(" ", said)
+    said = _scores_only(_OUT_OF_TEN.sub(" ", said), _COUNTED_IN_PAIN)
     score = one_whole_number(said, 0, 10)
-    if score is None and not numbers_in(said) and _NO_PAIN.search(" ".join(_words(said))):
+    if score is None and not numbers_in(said) and _NO_PAIN.search(said) and not _NO_PAIN_LIMITED.search(said):
         return 0
     return score
 
 
+_BORN = re.compile(r"\bborn\b")
+
+
 def age_years(text: str | None) -> int | None:
-    return one_whole_number(text, 0, 125)
+    """Years of age; a year of birth is none ("born in eighty" was an age of 80)."""
+    if text is None or _BORN.search(text.lower()):
+        return None
+    return one_whole_number(_scores_only(text, _COUNTED_IN_AGE), 0, 125)
 
 
 def yes_no(text: str | None) -> bool | None:
@@ -136,11 +196,14 @@ def yes_no(text: str | None) -> bool | None:
     if text is None:
         return None
     spoken = " ".join(_words(text))
-    if _NEGATIVE.search(spoken):
+    rest = " ".join(_REASSURANCE.sub(" ", _UNSURE.sub(" ", spoken)).split())
+    if _NEGATIVE.search(rest):
         return False
-    if _HEDGE.search(spoken):
+    if _UNSURE.search(spoken) or _HEDGE.search(rest) or _OTHER_FEAT.search(rest):
         return None
-    return True if _YES_OPENING.search(spoken) or _YES_ALONE.search(spoken) else None
+    if not rest:
+        return True if _REASSURANCE.search(spoken) else None  # "No problem." alone, a yes like "Okay."
+    return True if _YES_OPENING.search(rest) or _YES_ALONE.search(rest) else None
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ Rules:
   or the asking again brings no answer;
 - an answer that needs confirming (an age: ``script.confirmation_for``) is held back and
   asked back as a yes/no question; it is kept only on "yes" (no, unclear, silence or an interview
-  ending first leave it unknown);
+  ending first leave it unknown; a yes naming another number is unclear);
 - a victim silent through every greeting is given the raise-arm command once (a person who cannot
   speak may still obey), and the interview ends there;
 - past the time budget nothing more is asked.
@@ -80,6 +80,10 @@ def answer_to(kind: AnswerKind, heard: Recognition) -> Answer | None:
     return answer if parse(kind, answers.without_unsure_numbers(heard.words)) == answer else None
 
 
+def _names_another_number(text: str | None, held: Answer) -> bool:
+    return any(n != held for n in answers.numbers_in(text or ""))
+
+
 class Interview:
     def __init__(self, script: tuple[Question, ...] = SCRIPT, max_duration_s: float = 150.0) -> None:
         self._script = list(script)
@@ -126,7 +130,7 @@ class Interview:
         self._last = heard
         if question.kind is AnswerKind.COMMAND:
             return  # decided by observe_command
-        answer = answer_to(question.kind, heard)
+        answer = self._answer(question, heard)
         if answer is None and self._last_attempt(question):
             answer = self._unsettled  # the complaint asked again only to be placed, lost to silence
         if answer is not None and (self._settled(answer) or self._last_attempt(question)):
@@ -137,6 +141,15 @@ class Interview:
         else:
             self._unsettled = self._unsettled if answer is None else answer
             self._attempt += 1
+
+    def _answer(self, question: Question, heard: Recognition) -> Answer | None:
+        answer = answer_to(question.kind, heard)
+        held = self._held.get(question.confirms) if question.confirms is not None else None
+        if answer is True and held is not None and _names_another_number(heard.text, held):
+            # "Yes, fifty" to "You said 15 years old": a yes to what they believe was heard, not
+            # to the age held, which it kept. Asked again, then the age is left unknown.
+            return None
+        return answer
 
     def observe_command(self, obeyed: bool | None) -> None:
         """What the camera saw after a command: True obeyed, False not, None could not tell."""
