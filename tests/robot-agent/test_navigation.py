@@ -148,6 +148,19 @@ def test_a_goal_in_rubble_is_not_walked_at_blindly_from_the_nearest_cell_to_it()
         assert cmd is None  # no way nearer is known: the driver picks another goal
 
 
+def test_a_walk_to_a_goal_in_rubble_ends_at_the_nearest_open_cell_instead_of_circling_it() -> None:
+    # The path stops on the open cell nearest the goal; steered on at that last waypoint, the robot
+    # dithered round it, 2 m from the goal, until the driver's 45 s timeout.
+    cov = CoverageMap(10, 10)
+    cov.blocked[9:14, 11:16] = True  # rubble over x 5.5-8 m, y 4.5-7 m
+    goal, follower, pose, t = (6.75, 5.75), PathFollower(), Pose(1.0, 1.0, 0.0), 0.0
+    while (cmd := follower.command(t, pose, goal, None, cov)) is not None and t < 30.0:
+        pose, t = _walk(pose, cmd, 0.1, (99.0, 99.0, 99.0, 99.0)), t + 0.1
+    assert cmd is None and t < 15.0  # about 10 s of walking, then: no way nearer is known
+    assert not follower.reached(pose, goal)
+    assert math.dist((pose.x_m, pose.y_m), (6.75, 3.75)) < 0.5  # stopped on the open cell by the rubble
+
+
 def test_echo_is_put_on_the_map_only_when_near_enough_to_place() -> None:
     cov, cfg = CoverageMap(10, 10), FollowConfig()
     assert mark_echo(cov, Pose(2.0, 2.0, 0.0), 1.0, cfg)

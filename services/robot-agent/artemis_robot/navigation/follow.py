@@ -4,8 +4,11 @@ Each tick the rangefinder's echo is written into the coverage map's ``blocked`` 
 (``mark_echo``); the follower plans a shortest path on that layer grown by the robot's radius, or
 not grown where only that margin closes the way (``grid_path.margins``), and replans whenever the
 layer changed under its path or the goal moved. Between waypoints it steers with the P yaw
-controller. Escape behaviour: an echo nearer than ``backoff_m`` backs the robot off; an echo nearer
-than ``obstacle_m`` straight ahead stops forward motion (the echo has usually put that rubble on the
+controller. A goal in the rubble gets a path to the open cell nearest it; standing there, the
+follower says no way nearer is known, as it does when there is no path at all.
+
+Escape behaviour: an echo nearer than ``backoff_m`` backs the robot off; an echo nearer than
+``obstacle_m`` straight ahead stops forward motion (the echo has usually put that rubble on the
 map, so the next plan goes round it); a robot that wants to walk forward, whether it commands it or
 such an echo holds it, and does not move for ``stuck_s`` marks the ground ahead as blocked and
 backs off. The hold alone is not enough: the site wall's echo falls outside the map and changes no
@@ -36,6 +39,9 @@ class FollowConfig:
     robot_radius_cells: int = 1  # the body (0.64 x 0.3 m) grown onto 0.5 m cells
     waypoint_m: float = 0.45
     reached_m: float = 0.8
+    # On the last waypoint of a path that stops short of its goal: nearer than a waypoint is passed
+    # (``waypoint_m``), as that cell may still bring the goal within ``reached_m``.
+    path_end_m: float = 0.2
     obstacle_m: float = 0.8
     backoff_m: float = 0.35
     backoff_s: float = 0.8
@@ -91,7 +97,19 @@ class PathFollower:
         replan = goal != self._goal or self._path_invalid(coverage)
         if replan and not self._plan(pose, goal, coverage):
             return None
+        if self._as_near_as_it_gets(pose):
+            return None
         return self._steer(pose, range_m)
+
+    def _as_near_as_it_gets(self, pose: Pose) -> bool:
+        """At the end of a path that stops short of a goal in the rubble: no way nearer is known.
+
+        Steered on at that last waypoint, the robot dithered round it until the goal timed out
+        (45 s), never within ``reached_m`` of the goal.
+        """
+        if self._waypoints[-1] == self._goal or len(self._waypoints) > 1:
+            return False
+        return math.dist(self._waypoints[0], (pose.x_m, pose.y_m)) < self.config.path_end_m
 
     def _check_stuck(self, t: float, pose: Pose, coverage: CoverageMap) -> None:
         last = self._progress
