@@ -107,3 +107,62 @@ def test_splitting_off_the_report_a_merge_brought_takes_back_what_it_carried(
         assert a is not None
         # A was never found dead: back on the route at the model's level, as an undo would leave it
         assert (a.state, a.acuity, a.acuity_source) == (VictimState.TRIAGED, 2, "model")
+
+
+def _judge(factory: sessionmaker[Session], victim_id: int, acuity: int, state: VictimState | None) -> None:
+    with transaction(factory) as session:
+        victim = load(session, victim_id)
+        assert victim is not None
+        category = MciCategory.EXPECTANT if acuity == 5 else MciCategory.IMMEDIATE
+        override(session, victim, acuity=acuity, category=category, actor="medic-1", reason="seen")
+        if state is not None:
+            set_responder_state(session, victim, state, actor="medic-1")
+
+
+def _chain_and_split(factory: sessionmaker[Session], a_id: int, b_id: int, z_id: int) -> int:
+    """B merged into A, A into Z, then B's report split off Z; the id of the merge of A into Z."""
+    with transaction(factory) as session:
+        a, b, z = load(session, a_id), load(session, b_id), load(session, z_id)
+        assert a is not None and b is not None and z is not None
+        merge(session, a, b, reason="same person", actor="medic-1")
+        record = merge(session, z, a, reason="same person", actor="medic-1")
+    with transaction(factory) as session:
+        z = load(session, z_id)
+        assert z is not None
+        (b_report,) = [o for o in z.observations if o.robot_id == "r1"]
+        split_observation(session, z, b_report.id, actor="medic-1", reason="two people")
+    return record.id
+
+
+def _judgement(factory: sessionmaker[Session], victim_id: int) -> tuple[object, ...]:
+    with factory() as session:
+        victim = load(session, victim_id)
+        assert victim is not None
+        robots = sorted(o.robot_id for o in victim.observations)
+        return victim.merged_into_id, robots, VictimState(victim.state), victim.acuity, victim.acuity_source
+
+
+def test_a_report_split_off_a_chain_of_merges_takes_its_judgement_with_it(
+    session_factory: sessionmaker[Session],
+) -> None:
+    a_id, b_id, z_id = _triaged_victims(session_factory, 3)
+    _judge(session_factory, b_id, 5, VictimState.DECEASED)  # B found dead, carried to A, then to Z
+    _chain_and_split(session_factory, a_id, b_id, z_id)
+    # Z (with A's report) was never found dead; B's report is B again, as the medic left it
+    assert _judgement(session_factory, z_id) == (None, ["r0", "r2"], VictimState.TRIAGED, 2, "model")
+    assert _judgement(session_factory, b_id) == (None, ["r1"], VictimState.DECEASED, 5, "responder")
+
+
+def test_a_split_down_a_chain_leaves_the_survivor_what_its_other_reports_justify(
+    session_factory: sessionmaker[Session],
+) -> None:
+    a_id, b_id, z_id = _triaged_victims(session_factory, 3)
+    _judge(session_factory, a_id, 3, VictimState.REACHED)  # A's own medic
+    _judge(session_factory, b_id, 1, VictimState.TREATED)  # more urgent, and later: carried up
+    a_into_z = _chain_and_split(session_factory, a_id, b_id, z_id)
+    # A's report is still Z's, and so is what A's medic found
+    assert _judgement(session_factory, z_id) == (None, ["r0", "r2"], VictimState.REACHED, 3, "responder")
+    with transaction(session_factory) as session:  # then A is someone else too
+        undo_merge(session, session.get_one(Merge, a_into_z), actor="medic-1", reason="two people")
+    assert _judgement(session_factory, z_id) == (None, ["r2"], VictimState.TRIAGED, 2, "model")
+    assert _judgement(session_factory, a_id) == (None, ["r0"], VictimState.REACHED, 3, "responder")

@@ -2,7 +2,7 @@
 report split off stays where the split put it until a responder moves it again."""
 
 import uuid
-from datetime import UTC, datetime
+from datetime import UTC, datetime, timedelta
 
 import pytest
 from hypothesis import HealthCheck, example, given, settings
@@ -24,11 +24,15 @@ ACTOR = "medic-1"
 Step = tuple[str, int, int]
 
 
-def _people(factory: sessionmaker[Session], incident_id: str, count: int) -> None:
-    """count victims, one robot's report each, far apart: nothing merges unless a step says so."""
+def _people(
+    factory: sessionmaker[Session], incident_id: str, count: int, apart: timedelta = timedelta(0)
+) -> None:
+    """count victims, one robot's report each, far apart: nothing merges unless a step says so. The
+    n-th is found n times ``apart`` after the first."""
     with transaction(factory) as session:
         for n in range(count):
-            victim = Victim(incident_id=incident_id, found_at=T0, updated_at=T0, x_m=100.0 * n, y_m=0.0)
+            at = T0 + n * apart
+            victim = Victim(incident_id=incident_id, found_at=at, updated_at=at, x_m=100.0 * n, y_m=0.0)
             session.add(victim)
             session.flush()
             session.add(
@@ -37,8 +41,8 @@ def _people(factory: sessionmaker[Session], incident_id: str, count: int) -> Non
                     robot_id=f"r{n}",
                     encounter_id=f"r{n}-a",
                     victim_id=victim.id,
-                    first_seen_at=T0,
-                    last_seen_at=T0,
+                    first_seen_at=at,
+                    last_seen_at=at,
                     x_m=100.0 * n,
                     y_m=0.0,
                 )
@@ -173,3 +177,52 @@ def test_any_merges_splits_and_undos_keep_every_report_with_one_live_victim(
     session_factory: sessionmaker[Session], steps: list[Step]
 ) -> None:
     _run(session_factory, steps)
+
+
+def _found_at(factory: sessionmaker[Session], incident_id: str) -> list[datetime]:
+    with factory() as session:
+        return [v.found_at for v in _live(session, incident_id)]
+
+
+def test_undoing_a_merge_gives_each_victim_back_the_time_its_own_reports_were_found(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _people(session_factory, "inc", 2, apart=timedelta(minutes=10))
+    with transaction(session_factory) as session:
+        early, late = _live(session, "inc")
+        record = merge(session, late, early, reason="same person", actor=ACTOR)
+        assert late.found_at == T0  # the person was found when the first robot found them
+    with transaction(session_factory) as session:
+        undo_merge(session, session.get_one(Merge, record.id), actor=ACTOR, reason="not the same")
+    # two people: the later find was never found at the earlier one's time (the list's order)
+    assert _found_at(session_factory, "inc") == [T0, T0 + timedelta(minutes=10)]
+
+
+def test_splitting_off_the_earliest_report_gives_the_victim_the_time_of_its_own_find(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _people(session_factory, "inc", 2, apart=timedelta(minutes=10))
+    with transaction(session_factory) as session:
+        early, late = _live(session, "inc")
+        merge(session, late, early, reason="same person", actor=ACTOR)
+        (first,) = [o for o in late.observations if o.robot_id == "r0"]
+        split_observation(session, late, first.id, actor=ACTOR, reason="two people")
+    found = _found_at(session_factory, "inc")
+    assert sorted(found) == [T0, T0 + timedelta(minutes=10)], found
+
+
+def test_undoing_a_merge_leaves_a_victim_no_robot_placed_where_the_other_one_lies(
+    session_factory: sessionmaker[Session],
+) -> None:
+    _people(session_factory, "inc", 2)
+    with transaction(session_factory) as session:
+        placed, unplaced = _live(session, "inc")
+        # a wearable's vitals only: no robot said where this one is
+        unplaced.x_m = unplaced.y_m = unplaced.observations[0].x_m = unplaced.observations[0].y_m = None
+        record = merge(session, unplaced, placed, reason="same person", actor=ACTOR)
+        assert (unplaced.x_m, unplaced.y_m) == (0.0, 0.0)
+    with transaction(session_factory) as session:
+        undo_merge(session, session.get_one(Merge, record.id), actor=ACTOR, reason="not the same")
+    with session_factory() as session:
+        # else the map, the route and the duplicate hints put them both at the other's place
+        assert [(v.x_m, v.y_m) for v in _live(session, "inc")] == [(0.0, 0.0), (None, None)]

@@ -36,6 +36,29 @@ def revert_carry(session: Session, survivor: Victim, merge: Merge, *, actor: str
     _revert_acuity(session, survivor, merge, actor)
 
 
+def recarry(session: Session, survivor: Victim, absorbed: Victim, merge: Merge, *, actor: str) -> None:
+    """The absorbed victim's judgement changed since the merge (a merge into it emptied by a split):
+    what the merge carried from it is taken back and carried again from what it holds now, so the
+    survivor keeps only what its remaining reports justify."""
+    marks = state_changes(session, survivor.id)
+    if marks and marks[-1].merge_id == merge.id and absorbed.state != survivor.state:
+        _revert_state(session, survivor, merge, actor)
+        _carry_state(session, survivor, absorbed, merge)
+    carried = _merge_rows(session, survivor, merge)
+    if carried and carried[-1].source == "merge-carried" and not _holds(absorbed, carried[-1]):
+        _revert_acuity(session, survivor, merge, actor)
+        _carry_acuity(session, survivor, absorbed, merge)
+
+
+def _holds(victim: Victim, row: Assessment) -> bool:
+    judged = victim.acuity_source == "responder"
+    return judged and (victim.acuity, victim.mci_category) == (row.acuity, row.mci_category)
+
+
+def _merge_rows(session: Session, survivor: Victim, merge: Merge) -> list[Assessment]:
+    return [r for r in assessment_history(session, survivor.id) if r.merge_id == merge.id]
+
+
 def _carry_acuity(session: Session, survivor: Victim, absorbed: Victim, merge: Merge) -> None:
     if absorbed.acuity_source != "responder" or absorbed.acuity is None or absorbed.mci_category is None:
         return
@@ -53,8 +76,8 @@ def _carry_acuity(session: Session, survivor: Victim, absorbed: Victim, merge: M
 def _carry_state(session: Session, survivor: Victim, absorbed: Victim, merge: Merge) -> None:
     if absorbed.state not in RESPONDER_STATES:
         return
-    if survivor.state in RESPONDER_STATES and _last_mark_at(session, survivor) >= _last_mark_at(
-        session, absorbed
+    if survivor.state in RESPONDER_STATES and _last_mark_at(session, survivor, merge) >= _last_mark_at(
+        session, absorbed, merge
     ):
         return  # both marked: the later mark is the newer news of the person
     note = f"carried over from #{absorbed.id} (merged in)"
@@ -65,28 +88,27 @@ def _carry_state(session: Session, survivor: Victim, absorbed: Victim, merge: Me
 
 def _revert_state(session: Session, survivor: Victim, merge: Merge, actor: str) -> None:
     marks = state_changes(session, survivor.id)
-    last = marks[-1] if marks else None
-    if last is None or last.merge_id != merge.id or last.to_state != survivor.state:
+    ours = [m for m in marks if m.merge_id == merge.id]
+    if not ours or marks[-1] is not ours[-1] or ours[-1].to_state != survivor.state:
         return  # not carried by this merge, or a responder has marked the victim since
+    own = VictimState(ours[0].from_state)  # before its first carry: a split may have redone it since
+    if own == survivor.state:
+        return  # taken back already
     note = f"merge with #{merge.absorbed_id} undone"
-    log_state_change(
-        session, survivor, VictimState(last.from_state), actor=actor, note=note, merge_id=merge.id
-    )
+    log_state_change(session, survivor, own, actor=actor, note=note, merge_id=merge.id)
 
 
 def _revert_acuity(session: Session, survivor: Victim, merge: Merge, actor: str) -> None:
     rows = assessment_history(session, survivor.id)
-    carried = next(
-        (i for i, r in enumerate(rows) if r.merge_id == merge.id and r.source == "merge-carried"), None
-    )
-    if carried is None:
-        return  # nothing carried
-    before, since = _in_force(session, rows[:carried]), _in_force(session, rows[carried + 1 :])
+    ours = [i for i, r in enumerate(rows) if r.merge_id == merge.id]
+    if not ours or rows[ours[-1]].source != "merge-carried":
+        return  # nothing carried, or taken back already (a split redid it)
+    before, since = _in_force(session, rows[: ours[0]]), _in_force(session, rows[ours[-1] + 1 :])
     # The model's answers since never replaced the carried acuity (a responder's stands): only a
     # responder's judgement since keeps it, else the survivor would keep another person's for good.
     if any(r.source != "model" for r in since):
         return
-    own = _own_acuity(before, since)
+    own = _own_acuity(before, [r for r in rows[ours[0] :] if r.source == "model"])
     if own is None:
         survivor.acuity = survivor.mci_category = survivor.acuity_source = None
         if survivor.state == VictimState.TRIAGED:
@@ -99,15 +121,25 @@ def _revert_acuity(session: Session, survivor: Victim, merge: Merge, actor: str)
 
 
 def _in_force(session: Session, rows: list[Assessment]) -> list[Assessment]:
-    """The rows but those of merges undone (what they carried, and what their undo put back): the
-    history as if those merges had never been."""
+    """The rows but those of merges undone (what they carried, and what their undo put back), and of
+    a merge whose carry a split redid, all but its newest carry: the history as if they had never been."""
     merge_ids = {r.merge_id for r in rows if r.merge_id is not None}
     if not merge_ids:
         return rows
-    undone = set(
-        session.scalars(select(Merge.id).where(Merge.id.in_(merge_ids), Merge.undone_at.is_not(None)))
-    )
-    return [r for r in rows if r.merge_id not in undone]
+    undone = _undone(session, merge_ids)
+    newest = {r.merge_id: r for r in rows if r.merge_id is not None}
+    return [
+        r
+        for r in rows
+        if r.merge_id is None
+        or (r.merge_id not in undone and r is newest[r.merge_id] and r.source == "merge-carried")
+    ]
+
+
+def _undone(session: Session, merge_ids: set[int]) -> set[int]:
+    if not merge_ids:
+        return set()
+    return set(session.scalars(select(Merge.id).where(Merge.id.in_(merge_ids), Merge.undone_at.is_not(None))))
 
 
 def _own_acuity(before: list[Assessment], since: list[Assessment]) -> Assessment | None:
@@ -121,6 +153,10 @@ def _own_acuity(before: list[Assessment], since: list[Assessment]) -> Assessment
     return answers[-1] if answers else None
 
 
-def _last_mark_at(session: Session, victim: Victim) -> datetime:
+def _last_mark_at(session: Session, victim: Victim, merge: Merge) -> datetime:
+    """When a responder last marked the victim, but for what a merge undone did, or what this merge
+    carried and took back (a split redoing it): neither is news of the person."""
     marks = state_changes(session, victim.id)
-    return marks[-1].at if marks else _NEVER
+    undone = _undone(session, {m.merge_id for m in marks if m.merge_id is not None})
+    real = [m for m in marks if m.merge_id != merge.id and m.merge_id not in undone]
+    return real[-1].at if real else _NEVER

@@ -15,10 +15,16 @@ from artemis_hub.auth.service import HUB_ACTOR
 from artemis_hub.event.models import EventKind
 from artemis_hub.event.service import emit
 from artemis_hub.observation.models import Observation
-from artemis_hub.victim.carry import carry_judgement, revert_carry
+from artemis_hub.victim.carry import carry_judgement, recarry, revert_carry
 from artemis_hub.victim.identity import stated_ages, why_two_people
 from artemis_hub.victim.models import Merge, Victim, VictimState
-from artemis_hub.victim.service import emit_victim, inputs_changed, nearby_candidates, refresh_position
+from artemis_hub.victim.service import (
+    emit_victim,
+    inputs_changed,
+    nearby_candidates,
+    refresh_found_at,
+    refresh_position,
+)
 from artemis_shared.timeutil import utc_now
 
 
@@ -131,7 +137,6 @@ def merge(session: Session, survivor: Victim, absorbed: Victim, *, reason: str, 
     session.expire(survivor, ["observations"])
     session.expire(absorbed, ["observations"])
     absorbed.merged_into_id = survivor.id
-    survivor.found_at = min(survivor.found_at, absorbed.found_at)
     record = Merge(
         incident_id=survivor.incident_id,
         survivor_id=survivor.id,
@@ -204,14 +209,27 @@ def _still_held(survivor: Victim, record: Merge) -> list[Observation]:
 def split_observation(
     session: Session, victim: Victim, observation_id: int, *, actor: str, reason: str | None = None
 ) -> Victim:
-    """Move one observation of a victim to a new victim (two people, reported as one)."""
+    """Move one observation of a victim to another victim (two people, reported as one): the victim
+    it was the only report of, if merges brought it in, else a new one."""
     observation = next((o for o in victim.observations if o.id == observation_id), None)
     if observation is None:
         raise MergeError(f"observation {observation_id} is not part of victim {victim.id}")
     if len(victim.observations) < 2:
         raise MergeError("a victim with one observation cannot be split")
     now = utc_now()
-    _forget_in_merges(session, victim, observation_id, actor, now, reason)
+    twin = _forget_in_merges(session, victim, observation_id, actor, now, reason) or _new_victim(
+        session, victim, observation, now
+    )
+    twin.merged_into_id = None
+    observation.victim_id = twin.id
+    session.flush()
+    session.expire(victim, ["observations"])
+    session.add(_kept_apart_record(victim, twin, [observation_id], f"split by {actor}", actor, reason, now))
+    _after_change(session, victim, twin)
+    return twin
+
+
+def _new_victim(session: Session, victim: Victim, observation: Observation, now: datetime) -> Victim:
     twin = Victim(
         incident_id=victim.incident_id,
         state=VictimState.UNASSESSED,  # someone else: not the person a responder reached or triaged
@@ -222,11 +240,6 @@ def split_observation(
     )
     session.add(twin)
     session.flush()
-    observation.victim_id = twin.id
-    session.flush()
-    session.expire(victim, ["observations"])
-    session.add(_kept_apart_record(victim, twin, [observation_id], f"split by {actor}", actor, reason, now))
-    _after_change(session, victim, twin)
     return twin
 
 
@@ -281,25 +294,45 @@ def _kept_apart_record(
 
 def _forget_in_merges(
     session: Session, victim: Victim, observation_id: int, actor: str, now: datetime, reason: str | None
-) -> None:
+) -> Victim | None:
     """A split-off observation leaves the merges that brought it in, down the whole chain (B into A,
-    then A into Z: both), so no later undo takes it from the victim it was split into; an emptied
-    merge is done, as if undone: what it carried (B's "deceased", say) is not the survivor's."""
-    into = [victim.id]
-    while into:
-        for record in _active_merges_into(session, into.pop()):
-            if observation_id in record.observation_ids:
-                record.observation_ids = [i for i in record.observation_ids if i != observation_id]
-                if not record.observation_ids:
-                    record.undone_at, record.undone_by, record.undo_reason = now, actor, reason
-                    revert_carry(session, session.get_one(Victim, record.survivor_id), record, actor=actor)
-                into.append(record.absorbed_id)
+    then A into Z: both), so no later undo takes it from the victim it was split into. An emptied
+    merge is done, as if undone: what it carried (B's "deceased", say) is neither its survivor's nor,
+    carried on up the chain, Z's. Returns the victim whose only report it was (B), to hold it again
+    with the judgement a responder made of it."""
+    chain = _merges_that_brought(session, victim.id, observation_id)
+    for record in chain:
+        record.observation_ids = [i for i in record.observation_ids if i != observation_id]
+    for record in reversed(chain):  # from B up: each carry came from the victim below
+        survivor = session.get_one(Victim, record.survivor_id)
+        if record.observation_ids:
+            recarry(session, survivor, session.get_one(Victim, record.absorbed_id), record, actor=actor)
+        else:
+            record.undone_at, record.undone_by, record.undo_reason = now, actor, reason
+            revert_carry(session, survivor, record, actor=actor)
+    emptied = bool(chain) and not chain[-1].observation_ids
+    return session.get_one(Victim, chain[-1].absorbed_id) if emptied else None
+
+
+def _merges_that_brought(session: Session, victim_id: int, observation_id: int) -> list[Merge]:
+    """The merges in force that brought an observation into a victim, the last one first."""
+    chain: list[Merge] = []
+    into: int | None = victim_id
+    while into is not None:
+        record = next(
+            (r for r in _active_merges_into(session, into) if observation_id in r.observation_ids), None
+        )
+        if record is not None:
+            chain.append(record)
+        into = record.absorbed_id if record is not None else None
+    return chain
 
 
 def _after_change(session: Session, *victims: Victim) -> None:
     for victim in victims:
         session.refresh(victim, attribute_names=["observations"])
         refresh_position(victim)
+        refresh_found_at(victim)
         if victim.merged_into_id is None:
             inputs_changed(victim)  # the inputs are now the union of other observations: triage again
         victim.updated_at = utc_now()

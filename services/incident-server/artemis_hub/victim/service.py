@@ -49,11 +49,22 @@ def load_many(session: Session, victim_ids: list[int]) -> list[Victim]:
 
 
 def refresh_position(victim: Victim) -> None:
-    """A victim's position is the mean of its observations' positions (two robots, one person)."""
+    """A victim's position is the mean of its observations' positions (two robots, one person); none
+    when none has one (else a merge undone would leave it at the other victim's place). A victim
+    merged away, with no observations, keeps its own for an undo."""
     placed = [o for o in victim.observations if o.x_m is not None and o.y_m is not None]
     if placed:
         victim.x_m = sum(o.x_m for o in placed if o.x_m is not None) / len(placed)
         victim.y_m = sum(o.y_m for o in placed if o.y_m is not None) / len(placed)
+    elif victim.observations:
+        victim.x_m = victim.y_m = None
+
+
+def refresh_found_at(victim: Victim) -> None:
+    """A victim was found when a robot first saw any of its reports: a merge undone, or a report
+    split off, takes its earlier find with it (the list's order, and the time EMS is told)."""
+    if victim.observations:
+        victim.found_at = min(o.first_seen_at for o in victim.observations)
 
 
 def location_uncertainty_m(victim: Victim) -> float | None:
