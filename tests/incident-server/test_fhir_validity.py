@@ -135,6 +135,20 @@ def test_two_incidents_first_readings_do_not_share_an_identifier(tmp_path: Path)
     assert identifiers[0] != identifiers[1]
 
 
+def test_two_incidents_first_victims_do_not_share_a_full_url(tmp_path: Path) -> None:
+    # Every hub's first victim is victim-1: a receiver holding both incidents' bundles took one
+    # fullUrl for one resource, and so two people for one.
+    urls = []
+    for incident_id in ("north", "south"):
+        with _hub(tmp_path / f"{incident_id}.db", incident_id) as client:
+            _ingest(client, _sighting(incident_id, "r1", "a", 1, 4, 7))
+            for path in ("/victims/1", f"/incidents/{incident_id}"):
+                entries = _export(client, path)["entry"]
+                urls.append({e["fullUrl"] for e in entries if e["resource"]["resourceType"] == "Patient"})
+    assert urls[0] == urls[1] and urls[2] == urls[3]  # a victim's own bundle and the incident's agree
+    assert urls[0].isdisjoint(urls[2])
+
+
 def test_the_stated_age_travels_and_an_unknown_one_is_left_out(tmp_path: Path) -> None:
     with _hub(tmp_path / "hub.db") as client:
         _ingest(client, report("r1", "a", 1, 4, 7, age_years=7), report("r1", "b", 2, 30, 30))

@@ -313,13 +313,16 @@ def victim_resources(victim: VictimDetail) -> list[dict[str, Any]]:
     return resources
 
 
-def bundle(resources: list[dict[str, Any]], bundle_id: str, timestamp: str) -> dict[str, Any]:
+def bundle(
+    resources: list[dict[str, Any]], bundle_id: str, timestamp: str, incident_id: str
+) -> dict[str, Any]:
+    # The incident is in the base: every hub's first victim is victim-1, and a receiver holding two
+    # incidents' bundles takes one fullUrl for one resource.
+    base = f"{FULL_URL_BASE}/{fhir_id(incident_id)}"
     return {
         "resourceType": "Bundle",
         "id": fhir_id(bundle_id),
         "type": "collection",
         "timestamp": timestamp,
-        "entry": [
-            {"fullUrl": f"{FULL_URL_BASE}/{r['resourceType']}/{r['id']}", "resource": r} for r in resources
-        ],
+        "entry": [{"fullUrl": f"{base}/{r['resourceType']}/{r['id']}", "resource": r} for r in resources],
     }

@@ -107,4 +107,4 @@ def read_incident_fhir(incident_id: str, session: SessionDep, _who: Reader) -> d
     victims, _total = list_victims(session, incident_id, states=None, limit=10_000, offset=0)
     people = [v for v in victims if v.state != VictimState.NOT_FOUND]  # no patient where no one was
     resources = [r for v in people for r in victim_resources(detail(session, v))]
-    return bundle(resources, f"incident-{incident_id}", utc_now().isoformat())
+    return bundle(resources, f"incident-{incident_id}", utc_now().isoformat(), incident_id)

@@ -81,7 +81,9 @@ def read_victim_fhir(
 ) -> dict[str, object]:
     """FHIR R4 Bundle (collection): Patient, vital-signs Observations, triage Observation + Flag, Location."""
     victim = detail(session, _victim(session, victim_id, settings.incident_id))
-    return bundle(victim_resources(victim), f"victim-{victim_id}", utc_now().isoformat())
+    return bundle(
+        victim_resources(victim), f"victim-{victim_id}", utc_now().isoformat(), settings.incident_id
+    )
 
 
 @router.get(
