@@ -3,6 +3,9 @@
 import asyncio
 import json
 import re
+import threading
+from collections.abc import Iterator
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 from typing import Any
 
@@ -72,3 +75,44 @@ def test_no_asset_names_another_origin() -> None:
                 found[path.name] = urls
     assert found == {}
     assert (Path(STATIC_DIR) / "index.html").exists()
+
+
+HUB_DATE = "Sat, 01 Jan 2000 00:00:00 GMT"  # a hub clock far off this server's
+
+
+class HubWithItsOwnClock(BaseHTTPRequestHandler):
+    def do_GET(self) -> None:
+        body = b'{"items": [], "total": 0, "limit": 500, "offset": 0}'
+        self.send_response(200)  # dated by date_time_string below
+        self.send_header("Content-Type", "application/json")
+        self.send_header("Content-Length", str(len(body)))
+        self.end_headers()
+        self.wfile.write(body)
+
+    def date_time_string(self, timestamp: float | None = None) -> str:
+        return HUB_DATE
+
+    def log_message(self, format: str, *args: Any) -> None:
+        pass
+
+
+@pytest.fixture
+def hub_with_its_own_clock() -> Iterator[str]:
+    server = ThreadingHTTPServer(("127.0.0.1", 0), HubWithItsOwnClock)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    yield f"http://127.0.0.1:{server.server_address[1]}"
+    server.shutdown()
+
+
+def test_the_hubs_answers_carry_the_hubs_clock(site: Any, hub_with_its_own_clock: str) -> None:
+    """The relay dated every answer by its own clock: the tablet, which reckons "found 3 min ago" on the
+    hub's clock from the Date header, reckoned on this server's, which may be minutes off the hub's."""
+    port = free_port()
+    site.processes.start(
+        "web-own-clock", "artemis-web", ["--port", str(port), "--hub-url", hub_with_its_own_clock], {}
+    )
+    wait_until(lambda: get_json(f"http://127.0.0.1:{port}/healthz"), 30, "the web app before that hub")
+    answer = httpx.get(f"http://127.0.0.1:{port}/api/v1/victims", trust_env=False)
+    assert answer.status_code == 200 and answer.headers.get_list("date") == [HUB_DATE]
+    own = httpx.get(f"http://127.0.0.1:{port}/", trust_env=False).headers.get_list("date")
+    assert len(own) == 1 and own != [HUB_DATE]  # the app's own files: dated here, once

@@ -20,4 +20,8 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     settings = WebSettings(**{k: v for k, v in vars(args).items() if v is not None})
     logging.basicConfig(level=logging.INFO)
-    serve(uvicorn.Config(create_app(settings), host=settings.host, port=settings.port, log_level="info"))
+    # No Date of uvicorn's own: the relay passes on the hub's (main.py), which a second would spoil.
+    config = uvicorn.Config(
+        create_app(settings), host=settings.host, port=settings.port, log_level="info", date_header=False
+    )
+    serve(config)

@@ -9,6 +9,7 @@ import contextlib
 import logging
 from collections.abc import AsyncIterator, Awaitable, Callable
 from contextlib import asynccontextmanager
+from email.utils import formatdate
 from urllib.parse import urlencode
 
 import httpx
@@ -22,8 +23,9 @@ from artemis_web.config import WebSettings
 
 log = logging.getLogger(__name__)
 
-# Headers that describe one hop, or that uvicorn writes itself (a second Date header would make
-# the tablet's clock-offset estimate unparseable).
+# Headers that describe one hop, or that uvicorn writes itself. Not Date: the tablet reckons ages
+# ("found 3 min ago") on the hub's clock, estimated from the Date of the hub's answers, and this
+# server's clock may be off the hub's. uvicorn's own Date is off (cli.py), one header only.
 _HOP_BY_HOP = {
     "connection",
     "keep-alive",
@@ -31,7 +33,6 @@ _HOP_BY_HOP = {
     "content-length",
     "content-encoding",
     "host",
-    "date",
     "server",
     "upgrade",
 }
@@ -76,6 +77,8 @@ def create_app(settings: WebSettings | None = None) -> FastAPI:
     ) -> Response:
         response = await call_next(request)
         if not request.url.path.startswith("/api/"):
+            # This server's own answers are dated by it; the API's by the hub, or not at all (a 502).
+            response.headers.setdefault("Date", formatdate(usegmt=True))
             response.headers["Content-Security-Policy"] = CONTENT_SECURITY_POLICY
             # A tablet must pick up a fixed app after a reload, not a cached broken one.
             response.headers["Cache-Control"] = "no-cache"

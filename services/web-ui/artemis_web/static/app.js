@@ -114,7 +114,7 @@ function startApp(token) {
   });
 
   const stale = $("#stale");
-  const setConnection = (state, text) => {
+  const setConnection = (state, text, why = null) => {
     connection.dataset.state = state;
     connection.textContent = text;
     // Out-of-date data must look out of date, not only a small pill in the corner. Connecting
@@ -122,7 +122,7 @@ function startApp(token) {
     const loaded = store.lastChangeAt !== null;
     stale.hidden = state === "live" || (state === "connecting" && !loaded);
     const asOf = store.lastChangeAt ? ` Last update received ${clockTime(store.lastChangeAt)}.` : "";
-    stale.textContent = `Not live: the list and map may be out of date.${asOf} Reconnecting by itself.`;
+    stale.textContent = `Not live: the list and map may be out of date.${asOf}${why ? ` ${why}.` : ""} Reconnecting by itself.`;
     document.body.classList.toggle("not-live", !stale.hidden);
   };
   let countdown = null;
@@ -134,11 +134,11 @@ function startApp(token) {
         // site map, which has no stream event. Events keep flowing into the store's buffer meanwhile.
         if (resumed) await store.loadIncident().then(() => store.notify({ site: true }));
         else await store.load();
+        stream.loaded();
       } catch (error) {
         if (error instanceof ApiError && error.unauthorised) return unauthorised(error.message);
-        setConnection("offline", `Load failed: ${error.message}`);
-        stream.lastSeq = null; // nothing was loaded: the next connection must load everything
-        stream.restart();
+        // Even if the link was renewed meanwhile: a connection that resumed builds on this load.
+        stream.retryLoad(`Load failed: ${error.message}`);
       }
     },
     onEvent: (event) => store.apply(event),
@@ -149,9 +149,10 @@ function startApp(token) {
       else if (state === "refused") unauthorised(info.reason || "token refused");
       else {
         const since = store.lastChangeAt ? ` · data as of ${clockTime(store.lastChangeAt)}` : "";
+        const what = info.loadFailed ? "LOAD FAILED" : "OFFLINE";
         const tick = () => {
           const s = Math.max(0, Math.ceil((info.retryAt - Date.now()) / 1000));
-          setConnection("offline", `OFFLINE · retry in ${s} s${since}`);
+          setConnection("offline", `${what} · retry in ${s} s${since}`, info.loadFailed ? info.reason : null);
         };
         tick();
         countdown = setInterval(tick, 500);

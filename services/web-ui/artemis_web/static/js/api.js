@@ -92,15 +92,46 @@ export async function postJson(path, body) {
   return (await request("POST", path, body)).json();
 }
 
-/** Every victim, page by page (the hub caps a page at 500). */
+const VICTIM_PAGE = 500; // the hub's largest page
+// The hub pages by offset over an order that moves (most urgent first): a victim whose acuity changes
+// between two pages shifts everyone between its old and new place by one, and the one pushed across
+// a page's edge was never read. Pages overlap by this many, so that a shift shows (see overlaps).
+const VICTIM_OVERLAP = 100;
+const VICTIM_READS = 5;
+
+/** Every victim, page by page; read again from the start if the list moved too far meanwhile. */
 export async function allVictims() {
-  const items = [];
-  for (let offset = 0; ; offset += 500) {
-    const page = await getJson(`/victims?limit=500&offset=${offset}`);
-    items.push(...page.items);
-    if (items.length >= page.total || page.items.length === 0) return items;
+  for (let read = 1; ; read += 1) {
+    const victims = await readVictimPages();
+    if (victims) return victims;
+    if (read === VICTIM_READS) throw new Error("the victim list changed too fast to be read");
   }
 }
+
+async function readVictimPages() {
+  const read = new Map();
+  let before = null;
+  for (let offset = 0; ; offset += VICTIM_PAGE - VICTIM_OVERLAP) {
+    const { items } = await getJson(`/victims?limit=${VICTIM_PAGE}&offset=${offset}`);
+    if (before && !overlaps(before, items)) return null;
+    for (const v of items) read.set(v.id, v); // the later read is the newer
+    if (items.length < VICTIM_PAGE) return [...read.values()];
+    before = items;
+  }
+}
+
+/**
+ * Whether nobody unread can lie before `page`: true when one victim of the page before is in it with
+ * the same place in the order. Victims whose place did not change keep their order among themselves,
+ * so all of them not read yet come after it; one whose place changed comes with its own stream event.
+ */
+function overlaps(before, page) {
+  const now = new Map(page.map((v) => [v.id, orderKey(v)]));
+  return before.some((v) => now.get(v.id) === orderKey(v));
+}
+
+// What the hub sorts its list by (besides the id, which does not change).
+const orderKey = (v) => `${v.acuity}|${v.found_at}`;
 
 /** A snapshot needs the bearer header, so it cannot be a plain <img src>: fetch it into a blob URL. */
 export async function blobUrl(path) {

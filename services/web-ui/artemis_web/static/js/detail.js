@@ -54,9 +54,10 @@ export class VictimDetail {
     this.othersTimer = null;
     this.acting = null; // the victim whose action is on its way to the hub, if one is
     store.subscribe((change) => {
-      if (this.victimId === null || !change.victimIds) return;
-      if (change.victimIds.includes(this.victimId)) this.reload();
-      else this.reloadSoon(); // another report may now be this person, or no longer: the hub says
+      if (this.victimId === null) return;
+      // A full load names no victim, yet the open one may have changed in the gap it fills.
+      if (change.reloaded || change.victimIds?.includes(this.victimId)) this.reload();
+      else if (change.victimIds) this.reloadSoon(); // another report may now be this person, or no longer: the hub says
     });
   }
 
@@ -95,6 +96,7 @@ export class VictimDetail {
       const data = await getJson(`/victims/${id}`);
       if (serial !== this.loadSerial || id !== this.victimId) return; // a newer load won
       if (data.merged_into_id) return this.follow(id, data.merged_into_id);
+      this.clearLoadError();
       const unchanged = this.data && JSON.stringify(this.data) === JSON.stringify(data);
       this.data = data;
       // The photo may take long on a poor link: the detail shows without it, the photo follows.
@@ -103,9 +105,16 @@ export class VictimDetail {
       if (unchanged && !this.dirty) return; // nothing new: leave the view (and any finger on it) alone
     } catch (error) {
       if (error instanceof ApiError && error.unauthorised) return this.onUnauthorised(error.message);
-      if (serial === this.loadSerial) this.message = { text: `Could not load victim #${id}: ${error.message}`, error: true };
+      if (serial === this.loadSerial) this.message = { text: `Could not load victim #${id}: ${error.message}`, error: true, loadError: true };
     }
     if (serial === this.loadSerial) this.render();
+  }
+
+  // Left standing, "Could not load" over a detail read since would have a medic doubt what it shows.
+  clearLoadError() {
+    if (!this.message?.loadError) return;
+    this.message = null;
+    this.dirty = true;
   }
 
   // Someone merged the open report into another (on another tablet, or a robot's second report):

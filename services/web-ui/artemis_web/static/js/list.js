@@ -25,6 +25,8 @@ export class VictimList {
     this.chips = new Map(FILTERS.map((f) => [f, this.chip(f)]));
     filterEl.replaceChildren(...this.chips.values());
     store.subscribe((change) => change.victims && this.render());
+    setText(this.empty, emptyText([], store)); // until the first load, which may take long or fail
+    listEl.replaceChildren(this.empty);
     // "found 3 min ago" keeps moving without events.
     setInterval(() => this.render(), 15_000);
   }
@@ -42,7 +44,7 @@ export class VictimList {
     const now = hubNow();
     for (const id of this.rows.keys()) if (!this.store.victims.has(id)) this.rows.delete(id);
     for (const v of shown) this.updateRow(this.rows.get(v.id) ?? this.createRow(v.id), v, now);
-    setText(this.empty, victims.length ? "No victim in this state." : "No victims reported yet.");
+    setText(this.empty, emptyText(victims, this.store));
     placeInOrder(this.listEl, shown.length ? shown.map((v) => this.rows.get(v.id).item) : [this.empty]);
   }
 
@@ -149,6 +151,12 @@ export class VictimList {
     if (!others.length) view.dup.remove();
     else if (!view.dup.isConnected) view.main.insertBefore(view.dup, view.meta);
   }
+}
+
+// Before the first load has come (or while it keeps failing) "No victims reported yet" would be untrue.
+function emptyText(victims, store) {
+  if (victims.length) return "No victim in this state.";
+  return store.lastChangeAt === null ? "Victim list not loaded yet." : "No victims reported yet.";
 }
 
 /** Make parent's children exactly nodes, in order, moving only those out of place. */

@@ -37,6 +37,8 @@ export class Store {
     // top of it, it would turn back the clock (a victim merged since would be listed alive again).
     this.buffer = [];
     this.loading = true;
+    // A first load finds who is there; a later one fills a gap, and a level 1 found in it is news.
+    const before = this.lastChangeAt === null ? null : this.victims;
     try {
       const [victims, robots] = await Promise.all([allVictims(), getJson("/robots")]);
       const tracks = await Promise.all(robots.map((r) => fetchTrack(r.robot_id)));
@@ -51,7 +53,9 @@ export class Store {
     }
     const buffered = this.buffer.splice(0);
     for (const event of buffered) this.apply(event, { quiet: true });
-    this.notify({ victims: true, robots: true, tracks: true, site: true, alerts: [] });
+    const alerts = before ? [...this.victims.values()].filter((v) => isNewLevelOne(before.get(v.id), v)) : [];
+    // reloaded: whatever changed while the stream was away came in this load, naming no one.
+    this.notify({ victims: true, robots: true, tracks: true, site: true, alerts, reloaded: true });
   }
 
   /** The site map is read on every (re)connect, and "site" events keep it current in between. */

@@ -17,7 +17,8 @@ export class Stream {
    * @param {object} handlers
    *   onHello(lastSeq, resumed) - called on every (re)connect, before any event of it
    *   onEvent(event)            - one change; lastSeq advances only after it returns
-   *   onState(state, detail)    - "connecting" | "live" | "offline" | "refused"
+   *   onState(state, detail)    - "connecting" | "live" | "offline" | "refused"; offline's detail:
+   *                               {reason, retryAt, loadFailed (true after retryLoad)}
    */
   constructor(token, handlers) {
     this.token = token;
@@ -26,6 +27,7 @@ export class Stream {
     this.logId = null; // the hub's event log that lastSeq counts in
     this.socket = null;
     this.failures = 0;
+    this.loadFailures = 0; // loads failed in a row since the last one that succeeded (retryLoad)
     this.timer = null;
     this.stopped = false;
     this.retryAt = null;
@@ -53,6 +55,28 @@ export class Stream {
       old.close(4000, "restart");
     }
     this.connect();
+  }
+
+  /**
+   * The hub greeted, but the REST load that must follow failed: drop this connection and load again
+   * after a back-off. Reconnected at once, a hub that greets but cannot be read was asked again and
+   * again within milliseconds, and the failure was never on screen long enough to be read.
+   */
+  retryLoad(reason) {
+    if (this.stopped) return;
+    clearTimeout(this.timer);
+    const old = this.socket;
+    this.socket = null;
+    old?.close(4002, "load failed");
+    this.lastSeq = null; // nothing was loaded: the next connection must load everything
+    this.loadFailures += 1;
+    this.failures = this.loadFailures; // every greeting resets failures: the back-off counts loads here
+    this.retryLater(reason, { loadFailed: true });
+  }
+
+  /** The load after a greeting succeeded: a later failure backs off from the start again. */
+  loaded() {
+    this.loadFailures = 0;
   }
 
   connect() {
@@ -108,11 +132,11 @@ export class Stream {
     };
   }
 
-  retryLater(reason) {
+  retryLater(reason, detail = {}) {
     // Exponential back-off with jitter, so a hub restart is not met by every tablet at once.
     const delay = Math.min(MAX_DELAY_MS, MIN_DELAY_MS * 2 ** Math.min(this.failures, 6)) * (0.75 + Math.random() / 2);
     this.retryAt = Date.now() + delay;
-    this.handlers.onState("offline", { reason, retryAt: this.retryAt });
+    this.handlers.onState("offline", { reason, retryAt: this.retryAt, ...detail });
     this.timer = setTimeout(() => this.connect(), delay);
   }
 }
