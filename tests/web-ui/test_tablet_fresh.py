@@ -203,3 +203,48 @@ def test_a_load_that_fails_says_so_until_one_succeeds_and_is_tried_again_after_a
     page.locator("#connection", has_text=LIVE).wait_for()
     page.locator("#stale").wait_for(state="hidden")
     assert len(asked) == 3 and asked[1] - asked[0] > 0.3 and asked[2] - asked[1] > 0.3
+
+
+# Two full loads on their way at once (a reconnect while the first was loading): the first, answered last
+# or failing last, came after the second, which had the newer state.
+TWO_LOADS = """async (older) => {
+  const { Store } = await import("./js/store.js");
+  const store = new Store();
+  let release;
+  const gate = new Promise((resolve) => (release = resolve));
+  const victim = (id) => ({ id, acuity: 3, found_at: "2026-01-01T00:00:00Z", state: "triaged" });
+  const json = (body, status = 200) => new Response(JSON.stringify(body), { status });
+  let reads = 0;
+  const real = window.fetch;
+  window.fetch = async (url, init) => {
+    const path = new URL(url, location.href).pathname;
+    if (path === "/api/v1/robots" || path === "/api/v1/incidents") return json([]);
+    if (path !== "/api/v1/victims") return real(url, init);
+    if (reads++ > 0) return json({ items: [victim(2)], total: 1, limit: 500, offset: 0 });
+    await gate; // the first load's read, answered after the second load is done
+    if (older === "fails") return json({ detail: "hub busy" }, 503);
+    return json({ items: [victim(1)], total: 1, limit: 500, offset: 0 });
+  };
+  try {
+    const first = store.load();
+    await store.load();
+    release();
+    const error = await first.then(() => null, (e) => String(e));
+    return { ids: [...store.victims.keys()], loading: store.loading, error };
+  } finally {
+    window.fetch = real;
+  }
+}"""
+
+
+@pytest.mark.parametrize("older", ["answers", "fails"])
+def test_a_load_superseded_by_a_newer_one_leaves_the_newer_state(
+    site: Any, new_page: Any, older: str
+) -> None:
+    """The older load's late answer overwrote the newer list (a victim merged meanwhile listed again), and
+    its late failure had the app drop the connection the newer load was built on."""
+    site.victim("r1", "ada", 1, 1, complaint="my arm hurts")
+    page = new_page(*LANDSCAPE)
+    open_app(page, site)
+    result = page.evaluate(TWO_LOADS, older)
+    assert result == {"ids": [2], "loading": False, "error": None}

@@ -20,6 +20,7 @@ export class Store {
     this.lastChangeAt = null; // hub time of the last load or event (shown while offline)
     this.listeners = [];
     this.loading = false;
+    this.loadSerial = 0; // the newest load() begun (an older one still on its way is superseded)
     this.buffer = []; // events that arrive while the REST state loads, applied after it
   }
 
@@ -31,8 +32,13 @@ export class Store {
     for (const listener of this.listeners) listener(change);
   }
 
-  /** Fresh state from REST. Events arriving meanwhile are buffered and applied on top, in order. */
+  /**
+   * Fresh state from REST. Events arriving meanwhile are buffered and applied on top, in order. A load
+   * started while another is on its way supersedes it: the older one's answers, even if they come
+   * last, and its failure are dropped (it stopped the newer one buffering, and could overwrite it).
+   */
   async load() {
+    const serial = ++this.loadSerial;
     // Whatever an earlier, failed load buffered is older than the state about to be read: applied on
     // top of it, it would turn back the clock (a victim merged since would be listed alive again).
     this.buffer = [];
@@ -40,22 +46,34 @@ export class Store {
     // A first load finds who is there; a later one fills a gap, and a level 1 found in it is news.
     const before = this.lastChangeAt === null ? null : this.victims;
     try {
-      const [victims, robots] = await Promise.all([allVictims(), getJson("/robots")]);
-      const tracks = await Promise.all(robots.map((r) => fetchTrack(r.robot_id)));
-      this.victims = new Map(victims.map((v) => [v.id, v]));
-      this.robots = new Map(robots.map((r) => [r.robot_id, r]));
-      this.tracks = new Map(robots.map((r, i) => [r.robot_id, tracks[i]]));
-      await this.loadIncident();
-      this.duplicates = await this.fetchDuplicates();
-      this.lastChangeAt = new Date(hubNow()).toISOString();
+      if (!(await this.read(() => serial === this.loadSerial))) return;
+    } catch (error) {
+      if (serial !== this.loadSerial) return;
+      throw error;
     } finally {
-      this.loading = false;
+      if (serial === this.loadSerial) this.loading = false;
     }
     const buffered = this.buffer.splice(0);
     for (const event of buffered) this.apply(event, { quiet: true });
     const alerts = before ? [...this.victims.values()].filter((v) => isNewLevelOne(before.get(v.id), v)) : [];
     // reloaded: whatever changed while the stream was away came in this load, naming no one.
     this.notify({ victims: true, robots: true, tracks: true, site: true, alerts, reloaded: true });
+  }
+
+  /** Read everything and take it in, unless `current()` says a newer load began meanwhile. */
+  async read(current) {
+    const [victims, robots] = await Promise.all([allVictims(), getJson("/robots")]);
+    const tracks = await Promise.all(robots.map((r) => fetchTrack(r.robot_id)));
+    if (!current()) return false;
+    this.victims = new Map(victims.map((v) => [v.id, v]));
+    this.robots = new Map(robots.map((r) => [r.robot_id, r]));
+    this.tracks = new Map(robots.map((r, i) => [r.robot_id, tracks[i]]));
+    await this.loadIncident();
+    const duplicates = await this.fetchDuplicates();
+    if (!current()) return false;
+    this.duplicates = duplicates;
+    this.lastChangeAt = new Date(hubNow()).toISOString();
+    return true;
   }
 
   /** The site map is read on every (re)connect, and "site" events keep it current in between. */
