@@ -7,9 +7,10 @@ or nobody. Time is the body's frame clock, never the wall clock.
 """
 
 import itertools
+import math
 import threading
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
 
@@ -27,11 +28,18 @@ from artemis_robot.backend.base import (
 from artemis_robot.control.approach import STOP, Phase
 from artemis_robot.interview.runner import Pacing
 from artemis_robot.localisation.dead_reckoning import Pose
-from artemis_robot.localisation.victim import victim_position
+from artemis_robot.localisation.drift import DriftModel
+from artemis_robot.localisation.victim import (
+    BODY_DEPTH_M,
+    PERSON_EXTENT_SD_M,
+    RANGER_AHEAD_OF_CENTRE_M,
+    victim_position,
+)
 from artemis_robot.mission import agent as agent_module
 from artemis_robot.mission.agent import TRACK_BATCH_MAX, AgentConfig, SearchMission
 from artemis_robot.mission.assessment import Assessment
 from artemis_robot.mission.confirm import ConfirmConfig, pulse_measured, sighting_fits, worth_reporting
+from artemis_robot.mission.encounter import Encounter
 from artemis_robot.perception.detector import Sighting
 from artemis_robot.reporting.outbox import Outbox
 from artemis_robot.search.coverage import CoverageMap
@@ -45,6 +53,7 @@ from artemis_shared.messages import (
     Measurement,
     MentalStatus,
     PersonDetection,
+    Pose2D,
     RobotMessage,
     SitePoint,
     TrackSample,
@@ -145,6 +154,7 @@ def run_to_arrival(
     vitals: SimVitalsSensor,
     echo_after_m: float = 2.0,
     next_seq: Callable[[], int] | None = None,
+    config: AgentConfig = CONFIG,
 ) -> tuple[SearchMission, Body, Eyes, list[RobotMessage]]:
     body = Body(echo_after_m)
     eyes = Eyes(body, sees)
@@ -160,7 +170,7 @@ def run_to_arrival(
         published.append,
         next_seq or (lambda: next(seq)),
         start=Pose(1.0, 5.0, 0.0),
-        config=CONFIG,
+        config=config,
     )
     agent.calibrate()
     for _ in range(200):
@@ -291,6 +301,46 @@ def test_an_unresponsive_person_seen_in_the_arrival_look_is_reported_without_a_p
     (report,) = of(VictimReport, published)
     assert isinstance(report, VictimReport) and report.mental_status is MentalStatus.UNRESPONSIVE
     assert len(agent.found) == 1
+
+
+def test_the_location_uncertainty_is_that_of_the_arrival_pose_not_of_the_pose_backed_away_to() -> None:
+    """The person is placed from where the robot stood on arrival. Backing away to look undoes part
+    of the heading error's swing in the pose's covariance, which must not shrink the person's."""
+    heading_sd = 0.3  # all the drift there is: the start's heading, swung out along the drive
+    drift = DriftModel(0.0, 0.0, 0.0, 0.0, 0.0, start_heading_sd_rad=heading_sd)
+    _agent, body, _eyes, published = run_to_arrival(
+        seen_at_start, sensor(RECORD), config=replace(CONFIG, drift=drift)
+    )
+    assert min(c.vx_m_s for c in body.commands) < 0  # it backed away to look
+    (report,) = of(VictimReport, published)
+    assert isinstance(report, VictimReport) and report.detection is not None
+    lever = report.detection.robot_pose.x_m - 1.0 + RANGER_AHEAD_OF_CENTRE_M + ECHO_M + BODY_DEPTH_M
+    across = math.hypot(heading_sd * lever, PERSON_EXTENT_SD_M)
+    assert report.location_uncertainty_m == pytest.approx(across, abs=0.01)
+
+
+def _encounter(encounter_id: str, seq: int) -> Encounter:
+    where = SitePoint(x_m=3.0, y_m=5.0)
+    pose = Pose2D(x_m=2.0, y_m=5.0, yaw_rad=0.0)
+    detection = PersonDetection(
+        incident_id="demo", robot_id="r1", seq=seq, encounter_id=encounter_id, detector="blazepose",
+        bearing_rad=0.0, robot_pose=pose, position=where, confidence=0.9,
+    )  # fmt: skip
+    return Encounter(encounter_id, detection, pose, where, 0.5)
+
+
+def test_an_interview_that_could_not_be_held_leaves_no_earlier_victim_as_the_last_assessed() -> None:
+    body, seq = Body(echo_after_m=0.0), itertools.count(10)
+    handler = Assessment("demo", Silence(), None, pacing=fake_pacing())
+    handler.handle(body, _encounter("r1-p1", 0), lambda _m: None, seq.__next__)
+    assert handler.last is not None and handler.last.report.encounter_id == "r1-p1"
+
+    def dead_speaker(_text: str) -> float:
+        raise OSError("no audio device")
+
+    body.speak = dead_speaker  # type: ignore[method-assign, assignment]
+    handler.handle(body, _encounter("r1-p2", 1), lambda _m: None, seq.__next__)
+    assert handler.last is None  # not the first victim's assessment under the second's name
 
 
 # --- the pure checks ------------------------------------------------------------------------

@@ -145,6 +145,15 @@ def test_an_uncertain_start_is_inherited_and_its_heading_swings_every_metre_driv
     assert cov.position_sd_m() == pytest.approx(math.hypot(0.25, 20.0 * math.radians(5)), rel=0.01)
 
 
+def test_a_robot_set_down_by_hand_states_its_start_spread_before_it_has_driven() -> None:
+    """The drive bound caps a heading lost altogether; it must not cap away the start's own spread."""
+    placed = PoseCovariance(replace(NO_NOISE, start_position_sd_m=0.25))
+    assert pose_uncertainty_m(placed, driven_m=0.0) == pytest.approx(0.25)
+    assert pose_uncertainty_m(placed, driven_m=0.05) == pytest.approx(0.25)
+    far_off = PoseCovariance(replace(NO_NOISE, start_position_sd_m=3.0))
+    assert location_uncertainty_m(far_off, Pose(0.0, 0.0, 0.0), 0.5, driven_m=0.0) >= 3.0
+
+
 @dataclass
 class LongInterview:
     """An arrival handler whose interview takes a minute of the body's clock."""

@@ -4,10 +4,21 @@ The mission runs on the scripted body of helpers/scripted_body.py; the order arr
 Zenoh on 127.0.0.1 as the hub sends it.
 """
 
+import math
 from typing import Any
 
+import pytest
 from helpers.processes import free_port, wait_until
-from helpers.scripted_body import CONFIG, PERIOD_S, NoZenoh, approaching, statuses
+from helpers.scripted_body import (
+    CONFIG,
+    PERIOD_S,
+    BlinkingBody,
+    NoZenoh,
+    PersonAhead,
+    approaching,
+    mission,
+    statuses,
+)
 
 from artemis_robot.control.approach import STOP, Phase
 from artemis_robot.mission.orders import StandingOrders
@@ -95,3 +106,35 @@ def test_a_long_hold_while_driving_to_a_goal_does_not_mark_the_goal_unreachable(
     _hold_for(agent, orders, CONFIG.driver.goal_timeout_s + 10, revision=1)
     agent.tick()
     assert agent._driver.goal == goal and int(agent.coverage.blocked.sum()) == blocked
+
+
+def _walking_on(agent: Any, body: BlinkingBody, far_m: float) -> None:
+    """Tick until the robot has walked ``far_m`` from its start and is walking on."""
+    for _ in range(600):
+        agent.tick()
+        moved = math.dist((agent.reckoner.pose.x_m, agent.reckoner.pose.y_m), (1.0, 1.0))
+        if moved > far_m and body._cmd.vx_m_s > 0.2:
+            return
+    raise AssertionError("the robot never walked on")
+
+
+@pytest.mark.parametrize("back", [False, True], ids=["searching", "going-back"])
+def test_a_hold_while_walking_is_not_taken_for_being_stuck_once_released(back: bool) -> None:
+    """Standing on the order is not pushing against rubble: no rubble is mapped ahead, no backing off."""
+    orders = StandingOrders(NoZenoh(), "demo", "r1")
+    body = BlinkingBody(turns=True)
+    agent = mission(body, PersonAhead(), body.events, orders=orders)
+    agent.calibrate()
+    _walking_on(agent, body, 1.0)
+    if back:
+        orders.apply(
+            RobotOrder(incident_id="demo", robot_id="r1", hold=False, return_to_start=True, revision=1)
+        )
+        _walking_on(agent, body, 0.0)
+    blocked = int(agent.coverage.blocked.sum())
+    _hold_for(agent, orders, CONFIG.follow.stuck_s + 2, revision=2)
+    del body.events[:]
+    for _ in range(5):
+        agent.tick()
+    assert all(c.vx_m_s >= 0 for kind, c in body.events if kind == "cmd")
+    assert int(agent.coverage.blocked.sum()) == blocked

@@ -20,9 +20,17 @@ def victim_position(pose: Pose, range_m: float, bearing_rad: float = 0.0) -> tup
     return pose.x_m + reach * math.cos(heading), pose.y_m + reach * math.sin(heading)
 
 
+def _drive_bound_m(uncertainty: PoseCovariance, driven_m: float) -> float:
+    """How far apart (1-sigma) the reckoned and the true body can be, whatever the linearised
+    covariance says: they left starts the start's spread apart and each went about ``driven_m``.
+    Without the start's spread a robot set down by hand said 0 m before its first step."""
+    return uncertainty.model.start_position_sd_m + 2 * driven_m
+
+
 def pose_uncertainty_m(uncertainty: PoseCovariance, driven_m: float) -> float:
     """The robot's own 1-sigma, worst direction, bounded as below."""
-    return round(min(uncertainty.position_sd_m(), 2 * driven_m, MAX_LOCATION_UNCERTAINTY_M), 2)
+    bound = _drive_bound_m(uncertainty, driven_m)
+    return round(min(uncertainty.position_sd_m(), bound, MAX_LOCATION_UNCERTAINTY_M), 2)
 
 
 def location_uncertainty_m(
@@ -33,6 +41,6 @@ def location_uncertainty_m(
     reach = RANGER_AHEAD_OF_CENTRE_M + range_m + BODY_DEPTH_M
     along = math.hypot(RANGER_SD_M + RANGER_SD_PER_M * range_m, PERSON_EXTENT_SD_M)
     sd = uncertainty.point_ahead_sd_m(reach, pose.yaw_rad + bearing_rad, along, PERSON_EXTENT_SD_M)
-    # Linearised, a heading lost altogether grows without bound; but the reckoned and the true body
-    # both left the same start and went about as far, so they are at most twice that apart.
-    return round(min(sd, 2 * driven_m + reach + PERSON_EXTENT_SD_M, MAX_LOCATION_UNCERTAINTY_M), 2)
+    # Linearised, a heading lost altogether grows without bound (``_drive_bound_m``).
+    bound = _drive_bound_m(uncertainty, driven_m) + reach + PERSON_EXTENT_SD_M
+    return round(min(sd, bound, MAX_LOCATION_UNCERTAINTY_M), 2)

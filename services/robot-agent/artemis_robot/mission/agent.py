@@ -294,13 +294,21 @@ class SearchMission:
             self._held = held
             if held:
                 self._held_since = self.t
-            else:  # a hold is not time spent approaching or driving to a goal
-                paused = self.t - self._held_since
-                self._held_s += paused
-                self.state = resumed_after(self.state, paused)
-                self._driver.pause(paused)
+            else:
+                self._resume_after_hold(self.t - self._held_since)
             self._report(force=True)  # the command post sees "held" (or its end) now
         return held
+
+    def _resume_after_hold(self, paused: float) -> None:
+        """A hold is not time spent approaching or driving to a goal. Nor is it being stuck: a
+        follower that wanted to walk and saw no progress for its ``stuck_s`` mapped rubble ahead and
+        backed off on release, so the walk goes on with a fresh one (it replans the same path)."""
+        self._held_s += paused
+        self.state = resumed_after(self.state, paused)
+        self._driver.pause(paused)
+        self._driver.follower = PathFollower(self.config.follow)
+        if self._way_back is not None:
+            self._way_back.follower = PathFollower(self.config.follow)
 
     def _stand(self, pose: Pose) -> None:
         """Held: stand still, keep reckoning and reporting; no search, no approach until released
@@ -501,6 +509,9 @@ class SearchMission:
         # filed the next person found under the first one's record.
         seq = self._next_seq()
         encounter_id = f"{self._robot_id}-p{seq}"
+        # Of the pose the person is placed from: backing away to look undoes part of the drift's
+        # swing in the covariance, and the person's stated spread came out smaller than it is.
+        spread_m = location_uncertainty_m(self.reckoner.uncertainty, pose, reach, self.reckoner.distance_m)
         seen = self._person_in_front(range_m)
         held: list[RobotMessage] = []
         # What the camera did not confirm waits for the interview's and the vitals' word.
@@ -512,9 +523,7 @@ class SearchMission:
             detection=detection,
             robot_pose=self._pose2d(pose),
             victim_position=SitePoint(x_m=x, y_m=y),
-            location_uncertainty_m=location_uncertainty_m(
-                self.reckoner.uncertainty, pose, reach, self.reckoner.distance_m
-            ),
+            location_uncertainty_m=spread_m,
             landmarks_at_arrival=detection.landmarks,
         )
         log.info(

@@ -88,7 +88,7 @@ class Assessment:
         self._script = script
         self._max_interview_s = max_interview_s
         self._pacing = pacing
-        self.last: AssessmentResult | None = None
+        self.last: AssessmentResult | None = None  # of the latest arrival handled
 
     def handle(
         self, backend: RobotBackend, encounter: Encounter, publish: Publish, next_seq: NextSeq
@@ -107,8 +107,9 @@ class Assessment:
             publish(reading)
         report = _report(envelope, encounter, outcome, transcripts, readings)
         publish(report)
+        # Not held: no result, rather than the one before, which was another victim's.
+        self.last = None if outcome is None else AssessmentResult(report, outcome)
         if outcome is not None:
-            self.last = AssessmentResult(report, outcome)
             _close(backend, outcome, encounter)
 
     def _interview(
