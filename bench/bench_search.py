@@ -237,20 +237,27 @@ def first_urgent(run: dict[str, Any], scene: Scene) -> float | None:
     return min(times) if times else None
 
 
+def censored_median(times: list[float]) -> float | str:
+    """Unfinished scenes count as longer than the limit. A median that rests on one is known only to
+    exceed the median with them at the limit: of 500 s and one unfinished, more than 700 s, not 900."""
+    bound = statistics.median([min(t, LIMIT_S) for t in times])
+    return round(bound, 1) if math.isfinite(statistics.median(times)) else f"> {bound:.0f}"
+
+
 def summary(runs: list[dict[str, Any]], sites: list[Scene]) -> dict[str, Any]:
     victims_total = sum(len(s.victims) for s in sites)
     all_times = [time_to_find_all(r, len(s.victims)) for r, s in zip(runs, sites, strict=True)]
     finished = [t for t in all_times if math.isfinite(t)]
-    censored = statistics.median(all_times)  # unfinished scenes count as longer than the limit
     urgent = [u for r, s in zip(runs, sites, strict=True) if (u := first_urgent(r, s)) is not None]
+    firsts = [min(r["found"].values()) for r in runs if r["found"]]
     return {
         "scenes_all_found": len(finished),
-        "median_time_to_find_all_s": round(censored, 1) if math.isfinite(censored) else f"> {LIMIT_S:.0f}",
+        "median_time_to_find_all_s": censored_median(all_times),
         "median_time_to_find_all_where_found_s": round(statistics.median(finished), 1) if finished else None,
         "time_to_find_all_s_per_scene": [round(t, 1) if math.isfinite(t) else None for t in all_times],
-        "median_time_to_first_found_s": round(
-            statistics.median([min(r["found"].values()) for r in runs if r["found"]]), 1
-        ),
+        # Over the scenes where anyone was found (counted beside it): none found is no time at all.
+        "median_time_to_first_found_s": round(statistics.median(firsts), 1) if firsts else None,
+        "scenes_with_a_find": len(firsts),
         "median_time_to_first_level_1_2_s": round(statistics.median(urgent), 1) if urgent else None,
         "scenes_with_a_level_1_2_found": len(urgent),
         "missed_share": round(1 - sum(len(r["found"]) for r in runs) / victims_total, 3),

@@ -14,6 +14,7 @@ import sys
 import tempfile
 from datetime import datetime
 from pathlib import Path
+from typing import Any
 
 from sqlalchemy import select
 
@@ -22,14 +23,15 @@ from artemis_hub.victim.duplicates import possible_duplicates
 from artemis_hub.victim.models import Victim
 from artemis_hub.victim.service import detail
 from artemis_sim.scene import Scene
-from artemis_sim.scorer import ReportedVictim, RunScore, markdown, reported_from_hub, score_run
+from artemis_sim.scorer import ReportedVictim, RunScore, markdown, reports_from_hub, score_run
 
 DEFAULT_RUN = Path(__file__).resolve().parent.parent / "bench-results" / "scenario"
 HINT_RADIUS_M = 3.0  # HubSettings.duplicate_hint_radius_m, which the bench's hub runs with
 
 
-def hub_reports(database: Path, scored_at: datetime) -> list[ReportedVictim]:
-    """The live victims with a position that the hub held when the run was scored."""
+def hub_reports(database: Path, scored_at: datetime) -> tuple[list[ReportedVictim], int]:
+    """The live victims with a position that the hub held when the run was scored, and how many
+    it held with none."""
     with tempfile.TemporaryDirectory() as scratch:
         for suffix in ("", "-wal", "-shm"):
             if Path(f"{database}{suffix}").exists():
@@ -46,15 +48,18 @@ def hub_reports(database: Path, scored_at: datetime) -> list[ReportedVictim]:
                 for v in live
             ]
         engine.dispose()
-    reports = [reported_from_hub(d) for d in details if d["x_m"] is not None]
-    return [r for r in reports if r.found_at <= scored_at]
+    return reports_from_hub([d for d in details if _found_at(d) <= scored_at])
+
+
+def _found_at(detail_json: dict[str, Any]) -> datetime:
+    return datetime.fromisoformat(detail_json["found_at"].replace("Z", "+00:00"))
 
 
 def rescore(run_dir: Path) -> RunScore:
     times = json.loads((run_dir / "run" / "run.json").read_text())
     started, scored = (datetime.fromisoformat(times[k]) for k in ("started_at", "scored_at"))
-    reports = hub_reports(run_dir / "run" / "hub.db", scored)
-    return score_run(Scene.load(run_dir / "run" / "scene.json"), reports, started)
+    reports, unplaced = hub_reports(run_dir / "run" / "hub.db", scored)
+    return score_run(Scene.load(run_dir / "run" / "scene.json"), reports, started, unplaced=unplaced)
 
 
 def main(argv: list[str]) -> int:

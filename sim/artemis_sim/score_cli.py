@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from artemis_sim.scene import Scene
-from artemis_sim.scorer import RunScore, markdown, reported_from_hub, score_run
+from artemis_sim.scorer import RunScore, markdown, reports_from_hub, score_run
 
 
 def _get(hub_url: str, path: str, token: str) -> Any:
@@ -28,8 +28,8 @@ def fetch_details(hub_url: str, token: str) -> list[dict[str, Any]]:
 
 
 def score_from_hub(scene: Scene, hub_url: str, token: str, started_at: datetime) -> RunScore:
-    reports = [reported_from_hub(d) for d in fetch_details(hub_url, token) if d["x_m"] is not None]
-    return score_run(scene, reports, started_at)
+    reports, unplaced = reports_from_hub(fetch_details(hub_url, token))
+    return score_run(scene, reports, started_at, unplaced=unplaced)
 
 
 def write(run: RunScore, out: Path, title: str) -> None:

@@ -53,6 +53,9 @@ class VictimScore(BaseModel):
     found_after_s: float | None
     location_error_m: float | None
     stated_uncertainty_m: float | None = None
+    # Judged on the unrounded error: 1.004 m against a stated 1.0 m is outside it, though shown as 1.0.
+    within_stated: bool | None = None
+    within_twice_stated: bool | None = None
     heart_rate_ok: bool | None  # None: no reading or no true value to compare
     resp_rate_ok: bool | None
     complaint_ok: bool | None
@@ -63,6 +66,8 @@ class RunScore(BaseModel):
     found: int
     missed: int
     false_reports: int
+    # Live victims the hub lists with no position: neither a find nor a false report, but on the board.
+    reports_without_position: int = 0
     seconds_to_all_found: float | None
     seconds_to_each_level_1_2: dict[str, float | None]
     location_error_median_m: float | None
@@ -142,14 +147,17 @@ def score_victim(victim: SceneVictim, report: ReportedVictim | None, started_at:
             resp_rate_ok=None,
             complaint_ok=None,
         )
+    error = math.dist((victim.x_m, victim.y_m), (report.x_m, report.y_m))
     return VictimScore(
         truth_id=victim.victim_id,
         reported_id=report.victim_id,
         true_acuity=record.acuity if record else None,
         reported_acuity=report.acuity,
         found_after_s=round((report.found_at - started_at).total_seconds(), 1),
-        location_error_m=round(math.dist((victim.x_m, victim.y_m), (report.x_m, report.y_m)), 2),
+        location_error_m=round(error, 2),
         stated_uncertainty_m=report.location_uncertainty_m,
+        within_stated=_inside(error, report.location_uncertainty_m, 1.0),
+        within_twice_stated=_inside(error, report.location_uncertainty_m, 2.0),
         heart_rate_ok=_within(
             report.heart_rate_bpm, record.heart_rate_bpm if record else None, HR_TOLERANCE_BPM
         ),
@@ -176,7 +184,11 @@ def _triage_flags(
 
 
 def score_run(
-    scene: Scene, reports: list[ReportedVictim], started_at: datetime, max_match_m: float = 5.0
+    scene: Scene,
+    reports: list[ReportedVictim],
+    started_at: datetime,
+    max_match_m: float = 5.0,
+    unplaced: int = 0,
 ) -> RunScore:
     matched = match(scene.victims, reports, max_match_m)
     by_id = {r.victim_id: r for r in reports}
@@ -190,12 +202,13 @@ def score_run(
         found=len(found),
         missed=len(scores) - len(found),
         false_reports=len(reports) - len(found),
+        reports_without_position=unplaced,
         seconds_to_all_found=max(times) if len(found) == len(scores) and times else None,
         seconds_to_each_level_1_2={s.truth_id: s.found_after_s for s in scores if s.true_acuity in (1, 2)},
         location_error_median_m=round(statistics.median(errors), 2) if errors else None,
         location_error_max_m=max(errors) if errors else None,
-        within_stated_uncertainty=_share([_inside(s, 1.0) for s in found]),
-        within_twice_stated_uncertainty=_share([_inside(s, 2.0) for s in found]),
+        within_stated_uncertainty=_share([s.within_stated for s in found]),
+        within_twice_stated_uncertainty=_share([s.within_twice_stated for s in found]),
         heart_rate_within_5=_share([s.heart_rate_ok for s in found]),
         resp_rate_within_3=_share([s.resp_rate_ok for s in found]),
         acuity_exact=_share(exact),
@@ -223,10 +236,16 @@ def _two_people_offered(reports: list[ReportedVictim], matched: dict[str, int]) 
     return sum(pair <= true_ones for pair in _offered_pairs(reports))
 
 
-def _inside(score: VictimScore, times: float) -> bool | None:
-    if score.location_error_m is None or score.stated_uncertainty_m is None:
-        return None
-    return score.location_error_m <= times * score.stated_uncertainty_m
+def _inside(error_m: float, stated_m: float | None, times: float) -> bool | None:
+    return None if stated_m is None else error_m <= times * stated_m
+
+
+def reports_from_hub(details: list[dict[str, Any]]) -> tuple[list[ReportedVictim], int]:
+    """The hub's live victims with a position as reports, and how many live ones have none. A detail
+    fetched just after its victim was merged away still says so, and is that person again."""
+    live = [d for d in details if d.get("merged_into_id") is None]
+    placed = [reported_from_hub(d) for d in live if d["x_m"] is not None and d["y_m"] is not None]
+    return placed, len(live) - len(placed)
 
 
 def reported_from_hub(detail: dict[str, Any]) -> ReportedVictim:
@@ -256,6 +275,7 @@ def markdown(run: RunScore, title: str) -> str:
         "found",
         "missed",
         "false_reports",
+        "reports_without_position",
         "seconds_to_all_found",
         "location_error_median_m",
         "location_error_max_m",

@@ -1,9 +1,13 @@
 """The scorer: nearest-first matching, each side once; DARPA tolerances; under/over-triage."""
 
 from datetime import UTC, datetime, timedelta
+from typing import Any
 
+import pytest
+
+from artemis_sim import score_cli
 from artemis_sim.scene import PatientRecord, Scene, SceneVictim
-from artemis_sim.scorer import ReportedVictim, match, score_run
+from artemis_sim.scorer import ReportedVictim, markdown, match, score_run
 
 T0 = datetime(2026, 1, 1, tzinfo=UTC)
 
@@ -138,3 +142,45 @@ def test_a_coded_complaint_is_held_to_its_code_not_to_what_the_mapper_reads_in_i
     assert run.complaints_recognised == "1/1 (100%)"
     run = score_run(_scene(victim), [_report(1, 0, 0, 60, 3, category="other")], T0)
     assert run.complaints_recognised == "0/1 (0%)"
+
+
+def test_within_the_stated_sigma_is_judged_on_the_error_before_it_is_rounded() -> None:
+    # 1.004 m is shown as 1.0 m; against a stated 1.0 m it is still outside.
+    run = score_run(_scene(_victim("a", 0, 0, 3)), [_report(1, 1.004, 0, 10, 3, uncertainty=1.0)], T0)
+    assert run.per_victim[0].location_error_m == 1.0
+    assert run.within_stated_uncertainty == "0/1 (0%)"
+    assert run.within_twice_stated_uncertainty == "1/1 (100%)"
+
+
+def _detail(ident: int, x: float | None, merged_into: int | None = None) -> dict[str, Any]:
+    return {
+        "id": ident,
+        "x_m": x,
+        "y_m": None if x is None else 0.0,
+        "found_at": "2026-01-01T00:01:00Z",
+        "acuity": 3,
+        "vitals": [],
+        "merged_into_id": merged_into,
+    }
+
+
+def test_a_victim_merged_away_while_the_board_is_read_is_no_second_report(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # The robots still run while the run is scored: victim 2 was merged into 1 between the list and
+    # its detail, which still answers, with the position it keeps for an undo.
+    details = [_detail(1, 0.2), _detail(2, 0.5, merged_into=1)]
+    monkeypatch.setattr(score_cli, "fetch_details", lambda _url, _token: details)
+    run = score_cli.score_from_hub(_scene(_victim("a", 0, 0, 3)), "http://hub", "t", T0)
+    assert (run.found, run.false_reports) == (1, 0)
+
+
+def test_victims_on_the_board_with_no_position_are_counted_not_dropped(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # Victim 3 is on the board with no position (a sighting without a range, no report yet).
+    details = [_detail(1, 0.2), _detail(3, None)]
+    monkeypatch.setattr(score_cli, "fetch_details", lambda _url, _token: details)
+    run = score_cli.score_from_hub(_scene(_victim("a", 0, 0, 3)), "http://hub", "t", T0)
+    assert (run.found, run.false_reports, run.reports_without_position) == (1, 0, 1)
+    assert "| reports without position | 1 |" in markdown(run, "t")
