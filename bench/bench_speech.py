@@ -253,7 +253,9 @@ def _answers(recognizer: Any, with_question: bool) -> dict[str, Any]:
 YES_NO_REPLIES: tuple[tuple[str, bool | None], ...] = (
     ("Yes, I can walk.", True),
     ("No, I can't walk.", False),
-    ("Yes, I can hear you. Please help me.", True),
+    # The simulator's reply to "Can you hear me?": to "Can you walk?" it is another feat, no walking
+    # yes (labelled a yes until session 27, when the parser began to ask again on it).
+    ("Yes, I can hear you. Please help me.", None),
     ("Yes, that is right.", True),
     ("No. I am 45 years old.", False),
     ("My right leg is broken.", None),
