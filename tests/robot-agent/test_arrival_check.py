@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.scripted_body import NoZenoh
 
 from artemis_robot.backend.base import (
     AudioClip,
@@ -40,6 +41,7 @@ from artemis_robot.mission.agent import TRACK_BATCH_MAX, AgentConfig, SearchMiss
 from artemis_robot.mission.assessment import Assessment
 from artemis_robot.mission.confirm import ConfirmConfig, pulse_measured, sighting_fits, worth_reporting
 from artemis_robot.mission.encounter import Encounter
+from artemis_robot.mission.orders import StandingOrders
 from artemis_robot.perception.detector import Sighting
 from artemis_robot.reporting.outbox import Outbox
 from artemis_robot.search.coverage import CoverageMap
@@ -55,6 +57,9 @@ from artemis_shared.messages import (
     PersonDetection,
     Pose2D,
     RobotMessage,
+    RobotMode,
+    RobotOrder,
+    RobotStatus,
     SitePoint,
     TrackSample,
     VictimReport,
@@ -155,8 +160,10 @@ def run_to_arrival(
     echo_after_m: float = 2.0,
     next_seq: Callable[[], int] | None = None,
     config: AgentConfig = CONFIG,
+    body: Body | None = None,
+    orders: StandingOrders | None = None,
 ) -> tuple[SearchMission, Body, Eyes, list[RobotMessage]]:
-    body = Body(echo_after_m)
+    body = body or Body(echo_after_m)
     eyes = Eyes(body, sees)
     published: list[RobotMessage] = []
     seq = itertools.count()
@@ -171,6 +178,7 @@ def run_to_arrival(
         next_seq or (lambda: next(seq)),
         start=Pose(1.0, 5.0, 0.0),
         config=config,
+        orders=orders,
     )
     agent.calibrate()
     for _ in range(200):
@@ -317,6 +325,49 @@ def test_the_location_uncertainty_is_that_of_the_arrival_pose_not_of_the_pose_ba
     lever = report.detection.robot_pose.x_m - 1.0 + RANGER_AHEAD_OF_CENTRE_M + ECHO_M + BODY_DEPTH_M
     across = math.hypot(heading_sd * lever, PERSON_EXTENT_SD_M)
     assert report.location_uncertainty_m == pytest.approx(across, abs=0.01)
+
+
+@dataclass
+class HeldInTheLook(Body):
+    """Held by the command post as the arrival look begins (``hold``), released 5 s later."""
+
+    orders: StandingOrders = field(default_factory=lambda: StandingOrders(NoZenoh(), "demo", "r1"))
+    held_at: tuple[float, int] | None = None  # the body's time, and the commands sent by then
+    released_at: int | None = None  # the commands sent by the release
+
+    def hold(self) -> None:
+        if self.held_at is None:
+            self.orders.apply(RobotOrder(incident_id="demo", robot_id="r1", hold=True, revision=1))
+            self.held_at = (self.t, len(self.commands))
+
+    def camera(self) -> CameraFrame:
+        if self.held_at is not None and self.released_at is None and self.t > self.held_at[0] + 5.0:
+            self.orders.apply(RobotOrder(incident_id="demo", robot_id="r1", hold=False, revision=2))
+            self.released_at = len(self.commands)
+        return super().camera()
+
+
+def test_a_hold_ordered_during_the_arrival_look_stands_the_robot_until_released() -> None:
+    """The look backs away for seconds: a hold must stop it at once, and the look go on after it."""
+
+    def held_as_it_looks(body: Body, region: str) -> bool:
+        if body.standing and region == "full" and body.x > 1.0:  # arrived, looking
+            assert isinstance(body, HeldInTheLook)
+            body.hold()
+        return seen_at_start(body, region)
+
+    body = HeldInTheLook(echo_after_m=2.0)
+    _agent, _body, _eyes, published = run_to_arrival(
+        held_as_it_looks, sensor(RECORD), body=body, orders=body.orders
+    )
+    assert body.held_at is not None
+    during = body.commands[body.held_at[1] : body.released_at]
+    assert all(c == STOP for c in during)  # no backing away while held
+    assert body.released_at is not None and len(during) > 40  # 5 s of frames, standing
+    assert min(c.vx_m_s for c in body.commands[body.released_at :]) < 0  # the look went on
+    modes = [m.mode for m in published if isinstance(m, RobotStatus)]
+    assert RobotMode.HELD in modes  # the command post saw the hold taken
+    assert len(of(VictimReport, published)) == 1
 
 
 def _encounter(encounter_id: str, seq: int) -> Encounter:

@@ -5,7 +5,9 @@ from pathlib import Path
 
 import pytest
 
-from artemis_robot.config import HAND_PLACED_SD_M, HAND_POINTED_SD_RAD, RobotSettings
+from artemis_robot.config import HAND_PLACED_SD_M, HAND_POINTED_SD_RAD, ROBOT_ID_MAX_CHARS, RobotSettings
+from artemis_robot.mission.encounter import encounter_id_for
+from artemis_shared.messages import PersonDetection, Pose2D
 
 
 def test_setting_connect_alone_keeps_the_listen_endpoint(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -55,3 +57,20 @@ def test_each_incident_has_its_own_outbox(tmp_path: Path) -> None:
     second = first.model_copy(update={"incident_id": "fire-0613"})
     assert first.outbox_path() != second.outbox_path()
     assert first.outbox_path().name == second.outbox_path().name == "robot-1.outbox.sqlite"
+
+
+def test_the_longest_robot_id_taken_still_names_the_persons_it_finds_within_the_contract() -> None:
+    """A 62-character robot id was taken, and the first person found failed the encounter id's
+    validation (64 characters at most), which ended the mission at the first victim."""
+    longest = "r" * ROBOT_ID_MAX_CHARS
+    settings = RobotSettings(robot_id=longest)
+    encounter_id = encounter_id_for(settings.robot_id, 2**63 - 1)  # the most digits a seq has
+    detection = PersonDetection(
+        incident_id="demo", robot_id=longest, seq=2**63 - 1, encounter_id=encounter_id,
+        detector="blazepose", bearing_rad=0.0, robot_pose=Pose2D(x_m=0.0, y_m=0.0, yaw_rad=0.0),
+        confidence=0.9,
+    )  # fmt: skip
+    assert detection.encounter_id == encounter_id
+    for too_long in ("r" * 62, longest + "1"):
+        with pytest.raises(ValueError, match="robot_id"):
+            RobotSettings(robot_id=too_long)

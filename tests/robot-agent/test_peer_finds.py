@@ -2,13 +2,22 @@
 
 import math
 import time
+from pathlib import Path
 
 import zenoh
 from helpers.hub import detection
 from helpers.processes import free_port, wait_until
+from helpers.scripted_body import CONFIG, BlinkingBody, NoZenoh, PersonAhead
 
 from artemis_robot.config import RobotSettings
+from artemis_robot.control.approach import Phase
+from artemis_robot.localisation.dead_reckoning import Pose
+from artemis_robot.mission.agent import SearchMission
+from artemis_robot.mission.location_report import LocationOnlyHandler
+from artemis_robot.reporting.outbox import Outbox
+from artemis_robot.search.coverage import CoverageMap
 from artemis_robot.search.peer_finds import PeerFinds
+from artemis_robot.search.planners import FarthestPointPlanner
 from artemis_robot.search.revisit import sight_passes_near
 from artemis_shared.keys import encode_message, key_for, robot_key
 from artemis_shared.zenoh_session import ZenohSettings, close_session, open_session
@@ -63,3 +72,57 @@ def test_a_robot_learns_where_its_peers_reached_people_and_ignores_its_own() -> 
         peers.close()
         for session in (second, first, hub):
             close_session(session)
+
+
+def _lifetime(outbox: Outbox, earlier: bool) -> tuple[BlinkingBody, PersonAhead, SearchMission]:
+    """One run of the robot process: a mission at the start, facing a person 1.5 m ahead, that
+    reports through ``outbox``; ``earlier``: it knows what the outbox kept, as the runner wires it."""
+    body, detector = BlinkingBody(echo_m=0.8), PersonAhead(range_m=1.5)
+    peers = PeerFinds(NoZenoh(), "demo", "r1", earlier=outbox.finds() if earlier else None)
+    agent = SearchMission(
+        body, FarthestPointPlanner(), detector, LocationOnlyHandler("demo", "r1"),  # type: ignore[arg-type]
+        CoverageMap(10.0, 10.0), ("demo", "r1"), outbox.put, outbox.next_seq,
+        start=Pose(1.0, 1.0, 0.0), config=CONFIG, peers=peers,
+    )  # fmt: skip
+    agent.calibrate()
+    detector.sees = True
+    for _ in range(5):
+        agent.tick()
+    return body, detector, agent
+
+
+def _detections(outbox: Outbox) -> list[str]:
+    return [p.key for p in outbox.due(time.time() + 1) if p.key.endswith("/detection")]
+
+
+def test_a_restarted_robot_does_not_walk_up_again_to_a_person_it_reached_before(tmp_path: Path) -> None:
+    """The hub has acknowledged the first run's detection, so nothing of it is sent again: only the
+    outbox's note of the find tells the second run that the person ahead is already reported."""
+    path = tmp_path / "r1.outbox.sqlite"
+    outbox = Outbox(path, max_messages=1000)
+    _body, _eyes, first = _lifetime(outbox, earlier=True)
+    assert len(first.found) == 1 and len(_detections(outbox)) == 1
+    outbox.acknowledge([p.seq for p in outbox.due(time.time() + 1)])
+    outbox.close()
+
+    outbox = Outbox(path, max_messages=1000)  # the process restarted
+    try:
+        assert outbox.finds() == {first.found[0].encounter_id: first.found[0].position}
+        _body, _eyes, second = _lifetime(outbox, earlier=True)
+        assert second.found == [] and _detections(outbox) == []
+        assert second.state.phase is Phase.SEARCH  # the sighting started no approach
+    finally:
+        outbox.close()
+
+
+def test_only_located_detections_are_kept_as_finds(tmp_path: Path) -> None:
+    outbox = Outbox(tmp_path / "r1.outbox.sqlite", max_messages=1000)
+    try:
+        outbox.put(detection("r1", "p1", 1, 4.0, 6.0))
+        outbox.put(detection("r1", "p2", 2, 0.0, 0.0).model_copy(update={"position": None}))
+        outbox.put(detection("r1", "p1", 3, 4.5, 6.0))  # the same person placed again: the newest
+        assert outbox.finds() == {"r1-p1": (4.5, 6.0)}
+        peers = PeerFinds(NoZenoh(), "inc", "r1", earlier=outbox.finds())
+        assert peers.positions() == [(4.5, 6.0)]
+    finally:
+        outbox.close()

@@ -11,6 +11,11 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 from artemis_shared.zenoh_session import ZenohSettings, given_fields
 
 _ID = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"
+# A searching robot names each person it finds f"{robot_id}-p{seq}" (mission/encounter.py), which
+# must still be a contract Identifier (64 characters) when seq has its most digits (19: < 2**63).
+# A longer robot id passed here and failed validation at the first person found, ending the mission.
+ROBOT_ID_MAX_CHARS = 64 - len("-p") - len(str(2**63 - 1))
+_ROBOT_ID = rf"^[A-Za-z0-9][A-Za-z0-9_.-]{{0,{ROBOT_ID_MAX_CHARS - 1}}}$"
 HAND_PLACED_SD_M, HAND_POINTED_SD_RAD = 0.25, math.radians(5)  # a body set down at a marked spot
 
 
@@ -33,7 +38,7 @@ class RobotSettings(BaseSettings):
         env_prefix="ARTEMIS_ROBOT_", env_file=".env", env_nested_delimiter="__", extra="ignore"
     )
 
-    robot_id: str = Field(default="robot-1", pattern=_ID)
+    robot_id: str = Field(default="robot-1", pattern=_ROBOT_ID)
     incident_id: str = Field(default="demo", pattern=_ID)
     state_dir: Path = Field(default=Path("var/robots"), description="outbox and seq counter live here")
     scene: Path | None = Field(default=None, description="scene JSON for the scripted mission")

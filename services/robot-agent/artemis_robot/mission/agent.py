@@ -27,7 +27,7 @@ import threading
 import time
 from dataclasses import dataclass, field, replace
 from datetime import datetime
-from typing import Any
+from typing import Any, Literal
 
 from artemis_robot.backend.base import (
     CameraFrame,
@@ -60,7 +60,7 @@ from artemis_robot.mission.confirm import (
     sighting_fits,
     worth_reporting,
 )
-from artemis_robot.mission.encounter import ArrivalHandler, Encounter, NextSeq, Publish
+from artemis_robot.mission.encounter import ArrivalHandler, Encounter, NextSeq, Publish, encounter_id_for
 from artemis_robot.mission.orders import StandingOrders
 from artemis_robot.mission.watch import BodyWatch
 from artemis_robot.navigation.follow import FollowConfig, PathFollower, mark_echo
@@ -191,6 +191,8 @@ class SearchMission:
         self.found: list[Found] = []
         self._given_up: list[Found] = []  # targets of abandoned approaches and of non-persons, with when
         self.done = False
+        # How run() ended: "over" (done, or out of time) or "stopped"; None while it runs.
+        self._ended: Literal["over", "stopped"] | None = None
         self._cmd = STOP
         self._best: tuple[Sighting, CameraFrame, Pose] | None = None
         self._looks: list[Appearance] = []  # of the person approached, kept with them on arrival
@@ -231,6 +233,8 @@ class SearchMission:
                 self.tick()
         finally:
             self._stand_still()
+        # The last status: what the body does from now on, not the phase it was in when stopped.
+        self._ended = "stopped" if stop.is_set() else "over"
         self._report(force=True)
 
     def _stand_still(self) -> None:
@@ -508,10 +512,11 @@ class SearchMission:
         # began again at p1 after a restart, and the hub, which knows an encounter by robot and id,
         # filed the next person found under the first one's record.
         seq = self._next_seq()
-        encounter_id = f"{self._robot_id}-p{seq}"
+        encounter_id = encounter_id_for(self._robot_id, seq)
         # Of the pose the person is placed from: backing away to look undoes part of the drift's
         # swing in the covariance, and the person's stated spread came out smaller than it is.
         spread_m = location_uncertainty_m(self.reckoner.uncertainty, pose, reach, self.reckoner.distance_m)
+        last_seen_s = self.t - self.state.last_seen_t  # before the arrival look moves the clock on
         seen = self._person_in_front(range_m)
         held: list[RobotMessage] = []
         # What the camera did not confirm waits for the interview's and the vitals' word.
@@ -533,7 +538,7 @@ class SearchMission:
             x,
             y,
             "none" if range_m is None else f"{range_m:.2f}",
-            self.t - self.state.last_seen_t,
+            last_seen_s,
             "a person in view" if seen else "no person in view: held back until the interview",
         )
         self._report(force=True)
@@ -606,18 +611,27 @@ class SearchMission:
         return self._look_ahead()
 
     def _look_ahead(self) -> bool:
-        """Stand, then back away slowly, looking with the whole frame for a person ahead."""
+        """Stand, then back away slowly, looking with the whole frame for a person ahead. A hold
+        ordered meanwhile stands the robot at once (the look backs away for seconds); the look
+        goes on where it was when the robot is released."""
         cfg = self.config.confirm
-        cmd, t0, seen = self._cmd, None, False
+        cmd, looked_s, seen = self._cmd, 0.0, False
+        last_t: float | None = None
         while not seen and (senses := self._sense()) is not None:  # paces the look at camera rate
             frame, imu, echo_m = senses.frame, senses.imu, senses.ranged.range_m
-            self.reckoner.update(frame.t, imu.gyro_rad_s[2], cmd, imu.body_velocity_m_s)
+            pose = self.reckoner.update(frame.t, imu.gyro_rad_s[2], cmd, imu.body_velocity_m_s)
+            since = 0.0 if last_t is None else frame.t - last_t
+            last_t = self.t = frame.t
+            if self._hold_ordered():
+                self._stand(pose)
+                cmd = STOP
+                continue
+            looked_s += since
             sighting = self.detector.detect(frame.rgb, frame.horizontal_fov_rad, "full")
             seen = sighting is not None and sighting_fits(
                 sighting.bearing_rad, sighting.range_from_image_m, echo_m, cfg
             )
-            t0 = frame.t if t0 is None else t0
-            if (next_cmd := look_command(frame.t - t0, cfg)) is None:
+            if (next_cmd := look_command(looked_s, cfg)) is None:
                 break
             cmd = next_cmd
             self.backend.command(cmd)
@@ -716,6 +730,8 @@ class SearchMission:
         trip = self._way_back
         if self._fault is not None:
             return RobotMode.FAULT
+        if self._ended is not None:
+            return self._final_mode()
         if self._held and not (self.done and (trip is None or trip.arrived)):
             return RobotMode.HELD
         if trip is not None and not trip.arrived:
@@ -724,15 +740,32 @@ class SearchMission:
             return RobotMode.DONE
         return RobotMode.RETURNED if trip is not None else _MODES[self.state.phase]
 
+    def _final_mode(self) -> RobotMode:
+        """Standing for good: back at the start, done (its search, or its time), or stopped."""
+        trip = self._way_back
+        if trip is not None and trip.arrived and not self.done:
+            return RobotMode.RETURNED
+        return RobotMode.DONE if self.done or self._ended == "over" else RobotMode.IDLE
+
     def _problem(self) -> str | None:
         if self._fault is not None:
             return f"{self._fault.what}: {self._fault}"[:500]
         if self._way_back is not None and self._way_back.lost:
             return "no known way back to the start round the rubble mapped: standing where it is"
+        if (note := self._unfinished()) is not None:
+            return note
         if self.done and self._driver.cut_off is not None:
             seen = f"{100 * self._driver.cut_off:.0f}%"
             return f"search ended at {seen} of the site seen: the rest is cut off by the rubble mapped"
         return None
+
+    def _unfinished(self) -> str | None:
+        """Why the mission ended before its search did (none while it runs, or once back at the start)."""
+        if self._ended is None or self.done or self._final_mode() is RobotMode.RETURNED:
+            return None
+        seen = f"{100 * self.coverage.fraction_seen():.0f}% of the site seen"
+        why = "stopped" if self._ended == "stopped" else f"at its {self.config.max_duration_s:.0f} s limit"
+        return f"mission {why} with {seen}: standing where it is"
 
     def _battery(self) -> float:
         """The charge a backend that knows it tells (a Go1's pack, the world's simulated one). A

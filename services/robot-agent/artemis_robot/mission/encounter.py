@@ -15,6 +15,12 @@ Publish = Callable[[RobotMessage], None]
 NextSeq = Callable[[], int]
 
 
+def encounter_id_for(robot_id: str, seq: int) -> str:
+    """A person's id: the seq of their detection, which the outbox keeps across restarts. Its
+    length bounds the robot id (config.ROBOT_ID_MAX_CHARS)."""
+    return f"{robot_id}-p{seq}"
+
+
 @dataclass(frozen=True)
 class Encounter:
     encounter_id: str

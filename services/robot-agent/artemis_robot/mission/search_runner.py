@@ -198,7 +198,7 @@ class _FleetLinks:
 
     coverage: CoverageMap
     share: CoverageShare  # the coverage map, shared with peers
-    peers: PeerFinds  # the people peers have reached
+    peers: PeerFinds  # the people peers have reached, and this robot before a restart
     orders: StandingOrders  # the command post's
 
     @classmethod
@@ -211,10 +211,13 @@ class _FleetLinks:
         config: AgentConfig,
     ) -> "_FleetLinks":
         ids = (reporting.session, settings.incident_id, settings.robot_id)
+        earlier = reporting.outbox.finds()
+        if earlier:
+            log.info("robot %s knows %d people it reached before a restart", settings.robot_id, len(earlier))
         return cls(
             coverage,
             CoverageShare(*ids, coverage, site.camera_fov_rad, config.see_range_m),
-            PeerFinds(*ids),
+            PeerFinds(*ids, earlier=earlier),
             StandingOrders(*ids),
         )
 

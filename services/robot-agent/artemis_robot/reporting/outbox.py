@@ -2,6 +2,9 @@
 
 SQLite gives atomic writes and survives a process kill; the seq counter lives in the same file
 so seqs stay monotonic across restarts (a restarted robot never reuses a seq the hub has seen).
+Where each person this robot reported was found is kept there too, and kept once the hub has acked:
+a restarted robot has no other way to know them (the hub sends nothing back but acks and orders,
+and peers do not repeat its detections), and it walked up to them again under new encounter ids.
 """
 
 import sqlite3
@@ -11,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from artemis_shared.keys import encode_message, key_for
-from artemis_shared.messages import RobotMessage
+from artemis_shared.messages import PersonDetection, RobotMessage
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS outbox (
@@ -20,6 +23,7 @@ CREATE TABLE IF NOT EXISTS outbox (
 );
 CREATE TABLE IF NOT EXISTS counter (id INTEGER PRIMARY KEY CHECK (id = 1), next_seq INTEGER NOT NULL);
 INSERT OR IGNORE INTO counter (id, next_seq) VALUES (1, 0);
+CREATE TABLE IF NOT EXISTS finds (encounter_id TEXT PRIMARY KEY, x_m REAL NOT NULL, y_m REAL NOT NULL);
 """
 
 
@@ -63,10 +67,24 @@ class Outbox:
             payload = encode_message(message)
             if self._used_bytes() + len(payload) > self._max_bytes:
                 raise OutboxFullError(f"outbox would exceed {self._max_bytes} bytes on disk")
-            self._db.execute(
-                "INSERT INTO outbox (seq, key, payload, kind, next_attempt) VALUES (?, ?, ?, ?, ?)",
-                (message.seq, key_for(message), payload, message.kind, time.time()),
-            )
+            self._db.execute("BEGIN")
+            with self._db:  # the find is known exactly when its detection is queued
+                self._db.execute(
+                    "INSERT INTO outbox (seq, key, payload, kind, next_attempt) VALUES (?, ?, ?, ?, ?)",
+                    (message.seq, key_for(message), payload, message.kind, time.time()),
+                )
+                self._remember_find(message)
+
+    def _remember_find(self, message: RobotMessage) -> None:
+        if isinstance(message, PersonDetection) and message.position is not None:
+            where = (message.position.x_m, message.position.y_m)
+            self._db.execute("INSERT OR REPLACE INTO finds VALUES (?, ?, ?)", (message.encounter_id, *where))
+
+    def finds(self) -> dict[str, tuple[float, float]]:
+        """Where (site frame, metres) each person this robot reported was, by encounter id."""
+        with self._lock:
+            rows = self._db.execute("SELECT encounter_id, x_m, y_m FROM finds").fetchall()
+        return {str(e): (float(x), float(y)) for e, x, y in rows}
 
     def due(self, now: float, limit: int = 200) -> list[Pending]:
         with self._lock:

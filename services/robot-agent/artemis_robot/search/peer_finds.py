@@ -5,10 +5,15 @@ listens to its peers' detections and treats those positions as found, exactly li
 robot approaching someone a peer has just reached drops the approach and searches on, and the hub
 gets one report per person instead of two it must merge. A lost or late detection only means a
 second visit, which the hub's merge still catches.
+
+A restarted robot also starts with the people it reached itself before the restart (its outbox
+keeps them, reporting/outbox.py): the finds of its present run are the mission's own, kept with
+their looks, so its own detections heard back over Zenoh are still ignored.
 """
 
 import logging
 import threading
+from collections.abc import Mapping
 from typing import Any
 
 from pydantic import ValidationError
@@ -20,12 +25,19 @@ log = logging.getLogger(__name__)
 
 
 class PeerFinds:
-    """Positions (site frame, metres) of people other robots reached, keyed by encounter."""
+    """Positions (site frame, metres) of people other robots reached, and this one before a
+    restart (``earlier``), keyed by encounter."""
 
-    def __init__(self, session: Any, incident_id: str, robot_id: str) -> None:
+    def __init__(
+        self,
+        session: Any,
+        incident_id: str,
+        robot_id: str,
+        earlier: Mapping[str, tuple[float, float]] | None = None,
+    ) -> None:
         self._robot_id = robot_id
         self._lock = threading.Lock()
-        self._positions: dict[str, tuple[float, float]] = {}
+        self._positions: dict[str, tuple[float, float]] = dict(earlier or {})
         self._sub = session.declare_subscriber(robot_key(incident_id, "*", "detection"), self._on_detection)
 
     def _on_detection(self, sample: Any) -> None:
