@@ -1,5 +1,6 @@
 """HTTP ingest for robots without a Zenoh link (the same store-once path, acknowledged in the reply)."""
 
+from collections.abc import Sequence
 from typing import Annotated
 
 from fastapi import APIRouter, Body, HTTPException, Request, Response
@@ -8,7 +9,8 @@ from artemis_hub.auth.models import Role
 from artemis_hub.database.core import transaction
 from artemis_hub.deps import Admin, FactoryDep, Ingester, SettingsDep
 from artemis_hub.ingest.service import store_batch
-from artemis_shared.messages import AnyRobotMessage, HubAck
+from artemis_shared.http_errors import validation_detail
+from artemis_shared.messages import AnyRobotMessage, HubAck, RobotMessage
 
 router = APIRouter(tags=["ingest"])
 MAX_HTTP_BATCH = 1000
@@ -34,7 +36,7 @@ def ingest(
         return Response(status_code=204)
     robot_ids = {m.robot_id for m in messages}
     if len(robot_ids) > 1:
-        raise HTTPException(422, "one robot's messages per request")
+        raise HTTPException(422, _another_robot(messages))
     if who.role == Role.ROBOT and robot_ids - {who.name}:
         raise HTTPException(403, f"robot token {who.name!r} may only send its own messages")
     with transaction(factory) as session:
@@ -43,6 +45,16 @@ def ingest(
         request.app.state.after_store(fresh)
     own = [m.seq for m in messages if m.incident_id == settings.incident_id]
     return HubAck(robot_id=robot_ids.pop(), seqs=sorted(set(own)), hub_id=settings.hub_id)
+
+
+def _another_robot(messages: Sequence[RobotMessage]) -> list[dict[str, object]]:
+    """The hub's 422 form (errors.py): the first message from another robot, by its field."""
+    first = messages[0].robot_id
+    index = next(i for i, m in enumerate(messages) if m.robot_id != first)
+    msg = (
+        f"one robot's messages per request: message 0 is {first!r}'s, this one {messages[index].robot_id!r}'s"
+    )
+    return validation_detail([{"type": "value_error", "loc": ("body", index, "robot_id"), "msg": msg}])
 
 
 @router.get("/hub/stats")

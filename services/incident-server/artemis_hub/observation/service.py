@@ -173,14 +173,30 @@ def record_report(session: Session, observation: Observation, report: VictimRepo
 
 
 def latest_vitals(session: Session, observation_ids: list[int]) -> dict[str, tuple[datetime, float]]:
-    """The newest value of each vital across observations; blood pressure as one pair."""
-    rows = session.scalars(
-        select(VitalsRecord)
-        .where(VitalsRecord.observation_id.in_(observation_ids))
-        .order_by(VitalsRecord.created_at, VitalsRecord.id)
-    )
-    latest: dict[str, tuple[datetime, float]] = {}
+    """The newest value of each vital across observations; blood pressure as one pair.
+
+    Within one observation (one robot) the newest is the highest seq: that robot's wall clock may
+    step back (a Go1 keeps no time while off), and a reading dated before it would never count.
+    Only across robots, which share no seq, do their clocks decide."""
+    rows = session.scalars(select(VitalsRecord).where(VitalsRecord.observation_id.in_(observation_ids)))
+    by_observation: dict[int, list[VitalsRecord]] = defaultdict(list)
     for row in rows:
+        by_observation[row.observation_id].append(row)
+    latest: dict[str, tuple[datetime, float]] = {}
+    for _observation, readings in sorted(by_observation.items()):  # a tie goes the same way every pass
+        own = _newest_of(sorted(readings, key=lambda r: (_seq(r.message_id), r.id)))
+        _keep_later(latest, own)
+    return latest
+
+
+def _seq(message_id: str) -> int:
+    return int(message_id.rsplit(":", 1)[1])  # a message id is robot_id:seq (artemis_shared.messages)
+
+
+def _newest_of(readings: list[VitalsRecord]) -> dict[str, tuple[datetime, float]]:
+    """The last value of each vital in the order given; blood pressure from the last reading with either."""
+    latest: dict[str, tuple[datetime, float]] = {}
+    for row in readings:
         if any(getattr(row, name) is not None for name in _BLOOD_PRESSURE):
             for name in _BLOOD_PRESSURE:
                 latest.pop(name, None)
@@ -189,3 +205,17 @@ def latest_vitals(session: Session, observation_ids: list[int]) -> dict[str, tup
             if value is not None:
                 latest[name] = (row.created_at, value)
     return latest
+
+
+def _keep_later(latest: dict[str, tuple[datetime, float]], other: dict[str, tuple[datetime, float]]) -> None:
+    """Take another robot's values where they are the later ones; its blood pressure as a pair."""
+    for name in [n for n in other if n not in _BLOOD_PRESSURE]:
+        if name not in latest or other[name][0] >= latest[name][0]:
+            latest[name] = other[name]
+    theirs = max((other[n][0] for n in _BLOOD_PRESSURE if n in other), default=None)
+    ours = max((latest[n][0] for n in _BLOOD_PRESSURE if n in latest), default=None)
+    if theirs is not None and (ours is None or theirs >= ours):
+        for name in _BLOOD_PRESSURE:
+            latest.pop(name, None)
+            if name in other:
+                latest[name] = other[name]

@@ -1,0 +1,37 @@
+"""The HTTP ingest's own refusals take the hub's 422 form: each error names its field."""
+
+from collections.abc import Iterator
+
+import pytest
+from fastapi.testclient import TestClient
+from helpers.hub import ADMIN, TOKENS, bearer, detection
+from helpers.processes import free_port
+
+from artemis_hub.config import HubSettings
+from artemis_hub.main import create_app
+from artemis_shared.zenoh_session import ZenohSettings
+
+
+@pytest.fixture
+def client(tmp_path: object) -> Iterator[TestClient]:
+    settings = HubSettings(
+        database_url=f"sqlite:///{tmp_path}/hub.db",
+        tokens=TOKENS,
+        incident_id="inc",
+        triage_url=f"http://127.0.0.1:{free_port()}",
+        zenoh=ZenohSettings(listen=[f"tcp/127.0.0.1:{free_port()}"]),
+    )
+    with TestClient(create_app(settings)) as test_client:
+        yield test_client
+
+
+def test_a_batch_of_two_robots_is_refused_naming_the_first_message_of_the_other(client: TestClient) -> None:
+    messages = [detection("r1", "a", 1, 1, 1), detection("r1", "b", 2, 2, 2), detection("r2", "a", 1, 3, 3)]
+    body = "[" + ",".join(m.model_dump_json() for m in messages) + "]"
+    response = client.post(
+        "/api/v1/ingest", content=body, headers=bearer(ADMIN) | {"content-type": "application/json"}
+    )
+    assert response.status_code == 422
+    [error] = response.json()["detail"]
+    assert (error["field"], error["loc"]) == ("2.robot_id", ["body", 2, "robot_id"])
+    assert "'r1'" in error["msg"] and "'r2'" in error["msg"]
