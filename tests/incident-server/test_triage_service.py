@@ -200,3 +200,36 @@ def test_while_triage_is_down_new_reports_do_not_retry_it_before_the_retry_perio
         assert len(client.calls) == 1
     finally:
         worker.stop()
+
+
+def _many_victims(factory: sessionmaker[Session], count: int) -> None:
+    _ingest(factory, *(vitals("r1", f"e{i}", i, heart_rate_bpm=60 + i % 50) for i in range(count)))
+
+
+def _waiting(factory: sessionmaker[Session]) -> list[tuple[VictimState, str | None]]:
+    with factory() as session:
+        return [(v.state, v.triage_error) for v in session.scalars(select(Victim).order_by(Victim.id))]
+
+
+def test_every_victim_is_asked_in_a_pass_when_each_request_fails(
+    session_factory: sessionmaker[Session],
+) -> None:
+    # One page of 50 a pass, and the same 50 failing again on every pass: the 51st was never asked.
+    _many_victims(session_factory, 60)
+    client = ScriptedTriage(TriageUnavailableError("triage-api answered 500", this_request_only=True))
+    triage_pending(session_factory, client, "inc")
+    assert len(client.calls) == 60
+    assert set(_waiting(session_factory)) == {(VictimState.AWAITING_TRIAGE, "triage-api answered 500")}
+    client.outcome = ANSWER
+    assert triage_pending(session_factory, client, "inc").assessed == 60
+
+
+def test_every_victim_shows_triage_is_down_after_one_pass(session_factory: sessionmaker[Session]) -> None:
+    # The tablet shows why a victim has no acuity: the 51st had no word of triage-api being down.
+    _many_victims(session_factory, 60)
+    client = ScriptedTriage(TriageUnavailableError("triage-api unreachable: ConnectError"))
+    assert triage_pending(session_factory, client, "inc").down
+    assert len(client.calls) == 1
+    assert set(_waiting(session_factory)) == {
+        (VictimState.AWAITING_TRIAGE, "triage-api unreachable: ConnectError")
+    }

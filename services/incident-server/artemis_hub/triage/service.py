@@ -4,7 +4,9 @@ The HTTP call happens outside any database transaction, so a slow triage-api nev
 that ingest needs; a victim whose inputs change during the call is simply triaged again.
 """
 
+from collections.abc import Iterator
 from dataclasses import dataclass
+from itertools import chain
 
 from pydantic import ValidationError
 from sqlalchemy.orm import Session, sessionmaker
@@ -21,9 +23,17 @@ from artemis_shared.triage import TriageRequest, TriageResponse
 Pending = tuple[int, int, TriageRequest | None]
 
 
-def _pending(factory: sessionmaker[Session], incident_id: str) -> list[Pending]:
+def _pending(
+    factory: sessionmaker[Session], incident_id: str, after_id: int
+) -> tuple[list[Pending], int] | None:
+    """The next page of victims to ask about, after ``after_id``, and the page's last id; None when
+    none is left."""
     with factory() as session:
-        pending, refused = _requests(session, victims_needing_triage(session, incident_id))
+        victims = victims_needing_triage(session, incident_id, after_id)
+        if not victims:
+            return None
+        last_id = victims[-1].id
+        pending, refused = _requests(session, victims)
         unchanged = {
             victim_id for victim_id, _v, request in pending if _same_as_last(session, victim_id, request)
         }
@@ -31,7 +41,16 @@ def _pending(factory: sessionmaker[Session], incident_id: str) -> list[Pending]:
         _finish(factory, victim_id, version, None, (VictimState.UNASSESSED, why))
     for victim_id, version, _request in [p for p in pending if p[0] in unchanged]:
         _finish(factory, victim_id, version, None, None)
-    return [p for p in pending if p[0] not in unchanged]
+    return [p for p in pending if p[0] not in unchanged], last_id
+
+
+def _pages(factory: sessionmaker[Session], incident_id: str) -> Iterator[list[Pending]]:
+    """Every victim waiting, a page at a time. One page a pass let the first 50 fill every pass while
+    each failed: the 51st was never asked, nor marked "awaiting triage" while triage-api was down."""
+    after_id = 0
+    while (page := _pending(factory, incident_id, after_id)) is not None:
+        pending, after_id = page
+        yield pending
 
 
 def _requests(session: Session, victims: list[Victim]) -> tuple[list[Pending], list[tuple[int, int, str]]]:
@@ -81,7 +100,7 @@ def triage_pending(factory: sessionmaker[Session], client: Assessor, incident_id
     assessed = 0
     down: TriageUnavailableError | None = None
     waiting: list[tuple[int, int]] = []
-    for victim_id, version, request in _pending(factory, incident_id):
+    for victim_id, version, request in chain.from_iterable(_pages(factory, incident_id)):
         if request is None:
             _finish(factory, victim_id, version, None, (VictimState.UNASSESSED, "no triage inputs yet"))
             continue

@@ -267,10 +267,20 @@ def list_victims(
     return list(session.scalars(query)), total
 
 
-def victims_needing_triage(session: Session, incident_id: str, limit: int = 50) -> list[Victim]:
+def victims_needing_triage(
+    session: Session, incident_id: str, after_id: int = 0, limit: int = 50
+) -> list[Victim]:
+    """A page of the victims waiting for triage, by id from ``after_id``: a pass pages through all
+    of them (triage/service.py)."""
     query = (
         select(Victim)
-        .where(Victim.incident_id == incident_id, Victim.needs_triage, Victim.merged_into_id.is_(None))
+        .where(
+            Victim.incident_id == incident_id,
+            Victim.needs_triage,
+            Victim.merged_into_id.is_(None),
+            Victim.id > after_id,
+        )
+        .order_by(Victim.id)
         .options(selectinload(Victim.observations))
         .limit(limit)
     )
