@@ -29,3 +29,10 @@ def test_a_refused_request_holds_back_only_itself() -> None:
     with pytest.raises(TriageUnavailableError) as refused:
         _answering(422, b'{"detail": "age_years"}').assess(REQUEST)
     assert refused.value.this_request_only and not refused.value.no_model
+
+
+@pytest.mark.parametrize("status", [502, 504])
+def test_a_proxy_that_cannot_reach_triage_api_means_it_is_down_for_everyone(status: int) -> None:
+    with pytest.raises(TriageUnavailableError) as down:
+        _answering(status, b"<html>Bad Gateway</html>").assess(REQUEST)
+    assert not down.value.this_request_only and not down.value.no_model

@@ -18,6 +18,11 @@ class TriageUnavailableError(Exception):
         self.this_request_only = this_request_only
 
 
+# A proxy's word that triage-api behind it is unreachable: it is down for every victim, not only for
+# this one's request (taken so, each pass asked it once per victim waiting).
+_GATEWAY_DOWN = (502, 504)
+
+
 class Assessor(Protocol):
     def assess(self, request: TriageRequest) -> TriageResponse: ...
 
@@ -37,6 +42,8 @@ class TriageClient:
             raise TriageUnavailableError(f"triage-api unreachable: {exc.__class__.__name__}") from exc
         if response.status_code == 503:
             raise TriageUnavailableError(f"triage-api: {response.text[:200]}", no_model=True)
+        if response.status_code in _GATEWAY_DOWN:
+            raise TriageUnavailableError(f"triage-api unreachable behind a proxy: {response.status_code}")
         if response.status_code != 200:
             raise TriageUnavailableError(
                 f"triage-api answered {response.status_code}: {response.text[:200]}", this_request_only=True
