@@ -65,7 +65,7 @@ function startApp(token) {
     showLogin(`Signed out: ${message}`);
   };
 
-  const alerts = new Alerts($("#alerts"), $("#sound"), { onShow: (id) => openVictim(id) });
+  const alerts = new Alerts($("#alerts"), $("#sound"), store, { onShow: (id) => openVictim(id) });
   const list = new VictimList($("#board"), $("#filters"), $("#victims"), store, { onSelect: (id) => openVictim(id) });
   const map = new SiteMap($("#map"), store, {
     onSelectVictim: (id) => openVictim(id),

@@ -6,7 +6,7 @@
 // and with the big +/− buttons, because pinching in gloves is unreliable.
 
 import { h, s } from "./dom.js";
-import { tagOf, duration, searchRadius, RESPONDER_STATES } from "./format.js";
+import { tagOf, byUrgency, duration, searchRadius, RESPONDER_STATES } from "./format.js";
 import { hubNow } from "./api.js";
 
 export const SILENT_AFTER_S = 10; // a robot reports every second; ten missed reports is "silent"
@@ -124,10 +124,10 @@ export class SiteMap {
     if (byUser) this.userMoved = false;
     const { x0, y0, x1, y1 } = this.bounds();
     const { w, h: hgt } = this.size();
-    // Leave room for the markers' radius, 80 px on the right for the toolbar, and 90 px at the
-    // bottom for the scale bar and legend: robots stand by at their start, often a site corner,
-    // and one there was hidden under the scale bar, label and all.
-    const [top, bottom] = [50, 90];
+    // Leave room for the markers' radius, 80 px on the right for the toolbar, and at the bottom for
+    // the scale bar and legend (60 px) under a robot's label (45 px below its arrow): robots stand
+    // by at their start, often a site corner, and one there was hidden under the scale bar.
+    const [top, bottom] = [50, 110];
     const ppm = clamp(Math.min((w - 150) / Math.max(x1 - x0, 4), (hgt - top - bottom) / Math.max(y1 - y0, 4)), MIN_PPM, MAX_PPM);
     this.view = { cx: (x0 + x1) / 2 + 35 / ppm, cy: (y0 + y1) / 2 - (bottom - top) / 2 / ppm, ppm };
     this.applyView();
@@ -410,8 +410,9 @@ export class SiteMap {
   drawVictimMarkers() {
     const stopOrder = new Map((this.route?.stops ?? []).map((st, i) => [st.victim_id, i + 1]));
     const victims = [...this.store.victims.values()].filter((v) => v.x_m !== null);
-    // Most urgent drawn last, so it is on top where markers overlap.
-    victims.sort((a, b) => (b.acuity ?? 99) - (a.acuity ?? 99));
+    // The list's order, drawn backwards: the most urgent of those still waiting ends on top where
+    // markers overlap, never one a responder has already been to (treated, dead, no one there).
+    victims.sort((a, b) => byUrgency(b, a));
     const focusedId = this.victimMarkers.contains(document.activeElement) ? document.activeElement.dataset.victimId : null;
     const nodes = victims.map((v) => this.victimMarker(v, stopOrder.get(v.id)));
     for (const id of this.victimNodes.keys()) if (!this.store.victims.has(id)) this.victimNodes.delete(id);
