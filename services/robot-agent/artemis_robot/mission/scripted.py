@@ -5,9 +5,11 @@ contract messages through the real outbox, so every seam downstream is exercised
 and vitals say ``scripted`` so no one can mistake them for sensed values. It obeys the command
 post's standing orders as the search does (mission/orders.py): held, it stands; called back, it
 walks straight back to its start and stands there; released, it goes on with the next victim.
-It does not go back on its own when its replay is done.
+It does not go back on its own when its replay is done. Stopped, it stands where it is and its last
+status says so, as the search's does (mission/agent.py).
 """
 
+import hashlib
 import math
 import threading
 import time
@@ -34,6 +36,8 @@ from artemis_shared.timeutil import utc_now
 from artemis_sim.scene import Scene, SceneVictim
 
 STANDOFF_M = 1.0
+IDENTIFIER_MAX_CHARS = 64  # an Identifier in the contract (artemis_shared.messages)
+_DIGEST_CHARS = 16  # hex: 64 bits of the victim id's SHA-256
 _VITALS = (
     "heart_rate_bpm",
     "resp_rate_per_min",
@@ -42,6 +46,19 @@ _VITALS = (
     "diastolic_bp_mmhg",
     "temperature_c",
 )
+
+
+def encounter_id_for_victim(robot_id: str, victim_id: str) -> str:
+    """The id of the replay's encounter with a scene victim: f"{robot_id}-{victim_id}" when that is a
+    contract Identifier; else the head of the victim id and a digest of all of it, so it is still the
+    same id after a restart and distinct per victim. A robot id of up to 47 characters leaves room
+    (config.ROBOT_ID_MAX_CHARS allows 43)."""
+    plain = f"{robot_id}-{victim_id}"
+    if len(plain) <= IDENTIFIER_MAX_CHARS:
+        return plain
+    digest = hashlib.sha256(victim_id.encode()).hexdigest()[:_DIGEST_CHARS]
+    head = victim_id[: IDENTIFIER_MAX_CHARS - len(robot_id) - len("-.") - _DIGEST_CHARS]
+    return f"{robot_id}-{head}.{digest}" if head else f"{robot_id}-{digest}"
 
 
 class ScriptedMission:
@@ -67,6 +84,8 @@ class ScriptedMission:
         self._track: list[PoseSample] = []
         self._mode = RobotMode.SEARCHING
         self._last_status = 0.0
+        self._reported = 0
+        self._last_error: str | None = None
 
     def _envelope(self) -> dict[str, Any]:
         return {**self._ids, "seq": self._next_seq()}
@@ -75,21 +94,40 @@ class ScriptedMission:
         here = (self._pose.x_m, self._pose.y_m)
         victims = self._scene.victims
         for index in nearest_neighbour_order(here, [(v.x_m, v.y_m) for v in victims]):
-            if stop.is_set():
-                return
-            self._visit(victims[index], stop)
-        self._mode = RobotMode.DONE
+            if stop.is_set() or not self._visit(victims[index], stop):
+                break
+        if self._reported == len(victims):
+            self._mode = RobotMode.DONE
+        else:
+            self._stopped(len(victims))
         self._flush_track()
         self._send_status()
 
-    def _visit(self, victim: SceneVictim, stop: threading.Event) -> None:
+    def _stopped(self, victims: int) -> None:
+        """Stopped before the replay was done: it stands where it is, and says so (back at the
+        start on a call back, it says only that, as the search does)."""
+        here = (self._pose.x_m, self._pose.y_m)
+        if self._orders is not None and self._orders.returning and math.dist(here, self._start) < 0.1:
+            self._mode = RobotMode.RETURNED
+            return
+        self._mode = RobotMode.IDLE
+        self._last_error = (
+            f"mission stopped with {self._reported} of {victims} victims reported: standing where it is"
+        )
+
+    def _visit(self, victim: SceneVictim, stop: threading.Event) -> bool:
+        """Walk up to the victim and report them; False when stopped first."""
         while not self._walk_to(victim, stop):  # stopped, or interrupted by an order: obey, walk on
             if stop.is_set():
-                return
+                return False
             self._obey(stop)
+        if stop.is_set():
+            return False
         self._mode = RobotMode.INTERVIEWING
         self._flush_track()
         self._report(victim)
+        self._reported += 1
+        return True
 
     def _walk_to(self, victim: SceneVictim, stop: threading.Event) -> bool:
         """Walk up to the victim; False when stopped or an order came first."""
@@ -140,7 +178,15 @@ class ScriptedMission:
 
     def _send_status(self) -> None:
         self._last_status = time.monotonic()
-        self._publish(RobotStatus(**self._envelope(), pose=self._pose, battery_pct=100.0, mode=self._mode))
+        self._publish(
+            RobotStatus(
+                **self._envelope(),
+                pose=self._pose,
+                battery_pct=100.0,
+                mode=self._mode,
+                last_error=self._last_error,
+            )
+        )
 
     def _flush_track(self) -> None:
         if self._track:
@@ -148,7 +194,7 @@ class ScriptedMission:
             self._track = []
 
     def _report(self, victim: SceneVictim) -> None:
-        encounter = f"{self._ids['robot_id']}-{victim.victim_id}"
+        encounter = encounter_id_for_victim(self._ids["robot_id"], victim.victim_id)
         range_m = math.dist((self._pose.x_m, self._pose.y_m), (victim.x_m, victim.y_m))
         bearing = math.remainder(
             math.atan2(victim.y_m - self._pose.y_m, victim.x_m - self._pose.x_m) - self._pose.yaw_rad,
