@@ -327,7 +327,12 @@ class VictimReport(RobotMessage):
     def _parts_are_about_this_person(self) -> Self:
         seen: dict[int, str] = {}
         for field_name, part in self._bundled_parts():
-            if part.encounter_id != self.encounter_id or part.robot_id != self.robot_id:
+            # The hub stores each part under its own incident_id: one of another incident's would be
+            # stored there (or, for a report of another incident, its parts of this one stored here).
+            for same in ("incident_id", "robot_id"):
+                if (theirs := getattr(part, same)) != (ours := getattr(self, same)):
+                    raise ValueError(f"{field_name}.{same} {theirs!r} is not the report's {ours!r}")
+            if part.encounter_id != self.encounter_id:
                 raise ValueError(f"{part.kind} {part.message_id} belongs to another encounter")
             # Each part was sent before its report. One sharing the report's message_id would be
             # stored in its place (stored once per id) and the report acked yet never stored.

@@ -238,6 +238,33 @@ def test_a_report_cannot_bundle_another_persons_vitals() -> None:
         )
 
 
+def _elsewhere(part: RobotMessage, same: str) -> RobotMessage:
+    """The part as another incident's, or another robot's, would send it."""
+    return type(part).model_validate(part.model_dump() | {same: "elsewhere", "message_id": ""})
+
+
+@pytest.mark.parametrize("same", ["incident_id", "robot_id"])
+@pytest.mark.parametrize("part", ["detection", "vitals", "transcripts"])
+def test_a_bundled_part_of_another_incident_or_robot_is_refused_naming_the_field(
+    part: str, same: str
+) -> None:
+    # The hub stores each part under its own incident: one of another incident's was stored there,
+    # or (a report of another incident) its parts were stored here while the report was not.
+    own = {"detection": _detection(seq=2), "vitals": _vitals(seq=3), "transcripts": _transcript(seq=4)}[part]
+    bundled = _elsewhere(own, same)
+    field = "detection" if part == "detection" else f"{part}[0]"
+    with pytest.raises(
+        ValidationError, match=rf"{re.escape(field)}\.{same} 'elsewhere' is not the report's '{BASE[same]}'"
+    ):
+        VictimReport(
+            **BASE,
+            seq=10,
+            encounter_id="go1-a-e1",
+            location=SitePoint(x_m=0, y_m=0),
+            **{part: bundled if part == "detection" else [bundled]},  # type: ignore[arg-type]
+        )
+
+
 @pytest.mark.parametrize(("part", "field"), [("detection", "detection"), ("vitals", "vitals[0]")])
 def test_a_bundled_part_with_a_seq_not_below_the_reports_is_refused_naming_it(part: str, field: str) -> None:
     bundled = {"detection": _detection(seq=10), "vitals": [_vitals(seq=10)]}[part]

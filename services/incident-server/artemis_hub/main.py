@@ -22,6 +22,7 @@ from artemis_hub.event.views import router as event_router
 from artemis_hub.incident.service import ensure_incident
 from artemis_hub.incident.views import current_router as current_incident_router
 from artemis_hub.incident.views import router as incident_router
+from artemis_hub.ingest.service import EncounterMessage
 from artemis_hub.ingest.views import router as ingest_router
 from artemis_hub.ingest.worker import IngestWorker
 from artemis_hub.robot.views import router as robot_router
@@ -50,7 +51,9 @@ def _workers(app: FastAPI, zenoh_session: Any) -> tuple[IngestWorker, TriageWork
 
     def on_stored(messages: Sequence[RobotMessage]) -> None:
         signal.notify_threadsafe()
-        if any(m.kind in ("vitals", "transcript", "report") for m in messages):
+        # Any message about a person may flag a victim for triage: a detection too, by the automatic
+        # merge it causes (the survivor's inputs are then both robots'). Statuses and tracks never do.
+        if any(isinstance(m, EncounterMessage) for m in messages):
             triage.poke()
 
     app.state.after_store = on_stored  # the HTTP ingest's too: its reports are triaged at once as well

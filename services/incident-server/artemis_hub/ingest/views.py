@@ -39,12 +39,13 @@ def ingest(
         raise HTTPException(422, _another_robot(messages))
     if who.role == Role.ROBOT and robot_ids - {who.name}:
         raise HTTPException(403, f"robot token {who.name!r} may only send its own messages")
+    if any(m.incident_id != settings.incident_id for m in messages):
+        raise HTTPException(422, _another_incident(messages, settings.incident_id))
     with transaction(factory) as session:
         fresh = store_batch(session, settings.incident_id, messages, settings.merge_policy())
     if fresh:  # as the Zenoh ingest does: tablets told, and triage asked now, not at its next retry
         request.app.state.after_store(fresh)
-    own = [m.seq for m in messages if m.incident_id == settings.incident_id]
-    return HubAck(robot_id=robot_ids.pop(), seqs=sorted(set(own)), hub_id=settings.hub_id)
+    return HubAck(robot_id=robot_ids.pop(), seqs=sorted({m.seq for m in messages}), hub_id=settings.hub_id)
 
 
 def _another_robot(messages: Sequence[RobotMessage]) -> list[dict[str, object]]:
@@ -55,6 +56,14 @@ def _another_robot(messages: Sequence[RobotMessage]) -> list[dict[str, object]]:
         f"one robot's messages per request: message 0 is {first!r}'s, this one {messages[index].robot_id!r}'s"
     )
     return validation_detail([{"type": "value_error", "loc": ("body", index, "robot_id"), "msg": msg}])
+
+
+def _another_incident(messages: Sequence[RobotMessage], incident_id: str) -> list[dict[str, object]]:
+    """The hub's 422 form: the first message of another incident. Acked as before (200, no seqs), a
+    robot set up with the wrong incident id resent them forever, lost to the command post unawares."""
+    index, message = next((i, m) for i, m in enumerate(messages) if m.incident_id != incident_id)
+    msg = f"this hub serves incident {incident_id!r}: this message is for {message.incident_id!r}"
+    return validation_detail([{"type": "value_error", "loc": ("body", index, "incident_id"), "msg": msg}])
 
 
 @router.get("/hub/stats")
