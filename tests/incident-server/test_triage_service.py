@@ -233,3 +233,23 @@ def test_every_victim_shows_triage_is_down_after_one_pass(session_factory: sessi
     assert set(_waiting(session_factory)) == {
         (VictimState.AWAITING_TRIAGE, "triage-api unreachable: ConnectError")
     }
+
+
+def test_while_triage_refuses_every_request_new_reports_do_not_retry_it_before_the_retry_period(
+    session_factory: sessionmaker[Session],
+) -> None:
+    # A triage-api that answers 500 to everyone: every ingest batch sent it every victim waiting again.
+    _three_victims(session_factory)
+    client = ScriptedTriage(TriageUnavailableError("triage-api answered 500: bug", this_request_only=True))
+    worker = TriageWorker(session_factory, cast(Any, client), "inc", retry_s=60.0)
+    worker.start()
+    try:
+        deadline = time.monotonic() + 10
+        while len(client.calls) < 3 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        for _ in range(10):  # what the ingest does after each batch with vitals
+            worker.poke()
+            time.sleep(0.02)
+        assert len(client.calls) == 3  # the first pass only
+    finally:
+        worker.stop()

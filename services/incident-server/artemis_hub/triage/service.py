@@ -88,6 +88,9 @@ def _same_as_last(session: Session, victim_id: int, request: TriageRequest | Non
 class TriagePass:
     assessed: int  # victims that got a new acuity
     down: bool  # triage-api was unreachable or had no model: wait the retry period before the next
+    # Every request asked was refused (each "this request only"): asked again on every ingest batch,
+    # each pass would send triage-api all of them again, so the next pass waits the retry period too.
+    refused: bool = False
 
 
 def triage_pending(factory: sessionmaker[Session], client: Assessor, incident_id: str) -> TriagePass:
@@ -97,7 +100,7 @@ def triage_pending(factory: sessionmaker[Session], client: Assessor, incident_id
     those victims are marked in one transaction and retried on the next pass. Without this a fleet
     sending vitals while triage-api is down cost one connection attempt and one commit per victim
     per ingest batch, taking the CPU and the write lock that ingest needs."""
-    assessed = 0
+    assessed = refusals = 0
     down: TriageUnavailableError | None = None
     waiting: list[tuple[int, int]] = []
     for victim_id, version, request in chain.from_iterable(_pages(factory, incident_id)):
@@ -112,12 +115,13 @@ def triage_pending(factory: sessionmaker[Session], client: Assessor, incident_id
         except TriageUnavailableError as exc:
             _finish(factory, victim_id, version, None, _failure(exc), retry=True)
             down = None if exc.this_request_only else exc
+            refusals += exc.this_request_only
             continue
         _finish(factory, victim_id, version, (request, answer), None)
         assessed += 1
     if down is not None and waiting:
         _finish_many(factory, waiting, _failure(down))
-    return TriagePass(assessed=assessed, down=down is not None)
+    return TriagePass(assessed=assessed, down=down is not None, refused=refusals > 0 and assessed == 0)
 
 
 def _failure(exc: TriageUnavailableError) -> tuple[VictimState, str]:

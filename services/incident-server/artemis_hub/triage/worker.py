@@ -53,7 +53,8 @@ class TriageWorker:
             down = False
             try:
                 if self._leadership is None or self._leadership.held():
-                    down = triage_pending(self._factory, self._client, self._incident_id).down
+                    result = triage_pending(self._factory, self._client, self._incident_id)
+                    down = result.down or result.refused
                 if self._on_change is not None:
                     self._on_change()
             except Exception:
@@ -62,8 +63,9 @@ class TriageWorker:
 
     def _pause(self, triage_down: bool) -> None:
         """Until the next pass: a poke (new inputs) or the retry period. While triage-api is down,
-        only the retry period: a pass then marks every changed victim "awaiting triage" anyway,
-        and a fleet's pokes would otherwise retry it at the ingest's batch rate."""
+        or refused every request of the last pass, only the retry period: a pass then marks every
+        changed victim "awaiting triage" anyway, and a fleet's pokes would otherwise retry it at the
+        ingest's batch rate."""
         if triage_down:
             self._stop.wait(timeout=self._retry_s)
         else:
