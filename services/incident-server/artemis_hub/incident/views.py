@@ -75,10 +75,12 @@ def read_route(
     _who: Reader,
     start: Annotated[str, Query(alias="from", description="responder position 'x,y' in site metres")],
 ) -> RouteRead:
-    _incident(session, incident_id)
+    """Most urgent first, then the shortest walk; round the site's known rubble where it is set."""
+    incident = _incident(session, incident_id)
     victims, _total = list_victims(session, incident_id, states=None, limit=10_000, offset=0)
     waiting = [v for v in victims if v.state not in RESPONDER_STATES and v.x_m is not None]
-    return plan_for(_parse_point(start), waiting)
+    site = SiteMap.model_validate(incident.site) if incident.site is not None else None
+    return plan_for(_parse_point(start), waiting, site)
 
 
 @router.get("/{incident_id}/casualties", response_model=CasualtyCount)

@@ -258,8 +258,11 @@ export class SiteMap {
       this.routeInfo.replaceChildren(h("span", {}, "Route: nobody is waiting"), this.clearRouteButton());
     } else {
       const order = route.stops.map((st) => `#${st.victim_id}`).join(" → ");
+      // A stop no open way reaches (shut in by rubble, as far as the hub knows) is still listed.
+      const shut = route.stops.filter((st) => st.reachable === false).map((st) => `#${st.victim_id}`);
       this.routeInfo.replaceChildren(
         h("span", { "data-testid": "route-summary" }, `Route: ${route.stops.length} stops, ${route.total_m.toFixed(0)} m (${route.method}) · ${order}`),
+        ...(shut.length ? [h("span", { "data-testid": "route-unreachable" }, ` · no open way known to ${shut.join(", ")}`)] : []),
         this.clearRouteButton(),
       );
     }
@@ -351,7 +354,7 @@ export class SiteMap {
   overlayParts() {
     const parts = [];
     if (this.route && this.route.stops.length) {
-      const pts = [[this.route.start_x_m, this.route.start_y_m], ...this.route.stops.map((st) => [st.x_m, st.y_m])];
+      const pts = routePoints(this.route);
       parts.push(s("polyline", { class: "route", points: pts.map(([x, y]) => `${x},${y}`).join(" "), "vector-effect": "non-scaling-stroke" }));
     }
     const chosen = this.store.victims.get(this.selectedId);
@@ -488,4 +491,15 @@ function placeInOrder(parent, nodes) {
 
 function clamp(v, lo, hi) {
   return Math.min(hi, Math.max(lo, v));
+}
+
+// The route's way as one line: each leg through its waypoints (round the known rubble) where the hub
+// gives them, else straight from the stop before (a leg no open way walks is straight too).
+function routePoints(route) {
+  const pts = [[route.start_x_m, route.start_y_m]];
+  for (const st of route.stops) {
+    const way = Array.isArray(st.waypoints) && st.waypoints.length >= 2 ? st.waypoints.slice(1, -1) : [];
+    pts.push(...way.map((p) => [p.x_m, p.y_m]), [st.x_m, st.y_m]);
+  }
+  return pts;
 }
