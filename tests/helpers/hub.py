@@ -29,9 +29,11 @@ def encounter(robot_id: str, name: str, incident_id: str = "inc") -> dict[str, A
     return {"incident_id": incident_id, "robot_id": robot_id, "encounter_id": f"{robot_id}-{name}"}
 
 
-def detection(robot_id: str, name: str, seq: int, x: float, y: float, **extra: Any) -> PersonDetection:
+def detection(
+    robot_id: str, name: str, seq: int, x: float, y: float, incident_id: str = "inc", **extra: Any
+) -> PersonDetection:
     return PersonDetection(
-        **encounter(robot_id, name),
+        **encounter(robot_id, name, incident_id),
         seq=seq,
         detector="blazepose",
         bearing_rad=0.0,

@@ -9,12 +9,12 @@ from typing import Any
 
 from fastapi.testclient import TestClient
 from fhir.resources.R4B.bundle import Bundle
-from helpers.hub import ADMIN, EMS, POSE, RESPONDER, TOKENS, bearer, detection, encounter, report
+from helpers.hub import ADMIN, EMS, RESPONDER, TOKENS, bearer, detection, encounter, report
 from helpers.processes import free_port
 
 from artemis_hub.config import HubSettings
 from artemis_hub.main import create_app
-from artemis_shared.messages import Measurement, PersonDetection, RobotMessage, SitePoint, VitalsReading
+from artemis_shared.messages import Measurement, RobotMessage, VitalsReading
 from artemis_shared.zenoh_session import ZenohSettings
 
 R4_ID = re.compile(r"[A-Za-z0-9\-.]{1,64}")  # R4B's models check the characters, not the length
@@ -40,19 +40,6 @@ def _ingest(client: TestClient, *messages: RobotMessage) -> None:
     assert response.status_code == 200, response.text
 
 
-def _sighting(incident_id: str, robot_id: str, name: str, seq: int, x: float, y: float) -> PersonDetection:
-    return PersonDetection(
-        **encounter(robot_id, name, incident_id),
-        seq=seq,
-        detector="blazepose",
-        bearing_rad=0.0,
-        range_m=1.0,
-        robot_pose=POSE,
-        position=SitePoint(x_m=x, y_m=y),
-        confidence=0.9,
-    )
-
-
 def _reading(incident_id: str, name: str, seq: int, **values: Measurement) -> VitalsReading:
     return VitalsReading(**encounter("r1", name, incident_id), seq=seq, sensor="radar", **values)
 
@@ -75,7 +62,7 @@ def _by_id(bundle: dict[str, Any]) -> dict[str, dict[str, Any]]:
 def test_an_incident_id_the_hub_accepts_gives_a_valid_bundle_id(tmp_path: Path) -> None:
     for incident_id in ("mci_north", "x" * 64):  # "_" and the length pass the hub's id rule, not FHIR's
         with _hub(tmp_path / f"{incident_id[:9]}.db", incident_id) as client:
-            _ingest(client, _sighting(incident_id, "r1", "a", 1, 3, 3))
+            _ingest(client, detection("r1", "a", 1, 3, 3, incident_id))
             first = _export(client, f"/incidents/{incident_id}")["id"]
             assert _export(client, f"/incidents/{incident_id}")["id"] == first  # stable across exports
 
@@ -117,7 +104,7 @@ def test_a_blood_pressure_half_missing_still_gives_both_components(tmp_path: Pat
 def _heart_rate_identifier(client: TestClient, incident_id: str) -> dict[str, str]:
     _ingest(
         client,
-        _sighting(incident_id, "r1", "a", 1, 4, 7),
+        detection("r1", "a", 1, 4, 7, incident_id),
         _reading(incident_id, "a", 2, heart_rate_bpm=Measurement(value=120)),
     )
     (identifier,) = _by_id(_export(client, "/victims/1"))["v1-8867-4"]["identifier"]
@@ -141,7 +128,7 @@ def test_two_incidents_first_victims_do_not_share_a_full_url(tmp_path: Path) -> 
     urls = []
     for incident_id in ("north", "south"):
         with _hub(tmp_path / f"{incident_id}.db", incident_id) as client:
-            _ingest(client, _sighting(incident_id, "r1", "a", 1, 4, 7))
+            _ingest(client, detection("r1", "a", 1, 4, 7, incident_id))
             for path in ("/victims/1", f"/incidents/{incident_id}"):
                 entries = _export(client, path)["entry"]
                 urls.append({e["fullUrl"] for e in entries if e["resource"]["resourceType"] == "Patient"})

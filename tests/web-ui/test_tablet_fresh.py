@@ -12,26 +12,9 @@ from typing import Any
 import pytest
 from helpers.hub import RESPONDER
 from helpers.processes import wait_until
+from helpers.tablet import LANDSCAPE, LIVE, STREAM_S, open_app, open_victim
 
 pytestmark = [pytest.mark.browser, pytest.mark.e2e, pytest.mark.timeout(90)]
-
-LANDSCAPE = (1280, 800)
-LIVE = "● LIVE"
-STREAM_S = 10
-
-
-def open_app(page: Any, site: Any) -> None:
-    page.goto(f"{site.web_url}/#token={RESPONDER}")
-    page.locator("#connection", has_text=LIVE).wait_for()
-    page.locator(".victim-row").first.wait_for()
-
-
-def open_victim(page: Any, victim_id: int) -> Any:
-    page.click(f'.victim-row[data-victim-id="{victim_id}"]')
-    detail = page.locator("#detail")
-    detail.locator("#detail-title", has_text=f"Victim #{victim_id}").wait_for()
-    detail.locator("[data-testid=detail-tag]").wait_for()  # its data, not "Loading…"
-    return detail
 
 
 # A hub's list of 700 (more than one page), in its order, served to the tablet's own paging code; between

@@ -16,14 +16,13 @@ from typing import Any
 import pytest
 from helpers.hub import RESPONDER
 from helpers.processes import wait_until
+from helpers.tablet import LANDSCAPE, LIVE, open_app
 
 from artemis_shared.messages import Pose2D, PoseSample, RobotMode, TrackSample
 from artemis_shared.timeutil import utc_now
 
 pytestmark = [pytest.mark.browser, pytest.mark.e2e, pytest.mark.timeout(90)]
 
-LANDSCAPE = (1280, 800)
-LIVE = "● LIVE"
 STEP_M = 0.2  # store.js TRACK_STEP_M: a point closer than this to the last one kept is not kept
 HZ = 15  # how often a robot reports its pose
 SAME = 2e-5  # the drawn path holds float32 coordinates
@@ -42,12 +41,6 @@ def placed(site: Any) -> dict[str, int]:
         "focused": site.victim("r1", "xena", 25, 8, complaint="my arm hurts"),
         "other": site.victim("r1", "yann", 20, 4),
     }
-
-
-def open_app(page: Any, site: Any) -> None:
-    page.goto(f"{site.web_url}/#token={RESPONDER}")
-    page.locator("#connection", has_text=LIVE).wait_for()
-    page.locator(".victim-row").first.wait_for()
 
 
 # ---- a long track ------------------------------------------------------------------------------

@@ -9,15 +9,13 @@ from typing import Any
 import pytest
 from helpers.hub import RESPONDER, bearer
 from helpers.processes import wait_until
+from helpers.tablet import LANDSCAPE, STREAM_S, open_app
 
 from artemis_shared.messages import RobotMode
 
 pytestmark = [pytest.mark.browser, pytest.mark.e2e, pytest.mark.timeout(90)]
 
 PORTRAIT = (800, 1280)
-LANDSCAPE = (1280, 800)
-LIVE = "● LIVE"
-STREAM_S = 10
 
 # What is under the centre of a victim's marker: the id of the marker a tap there would select.
 ON_TOP = """(id) => {
@@ -26,12 +24,6 @@ ON_TOP = """(id) => {
   const hit = document.elementFromPoint(box.x + box.width / 2, box.y + box.height / 2);
   return Number(hit.closest("[data-victim-id]")?.dataset.victimId ?? -1);
 }"""
-
-
-def open_app(page: Any, site: Any) -> None:
-    page.goto(f"{site.web_url}/#token={RESPONDER}")
-    page.locator("#connection", has_text=LIVE).wait_for()
-    page.locator(".victim-row").first.wait_for()
 
 
 def mark(site: Any, victim_id: int, state: str) -> None:
