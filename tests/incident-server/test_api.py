@@ -9,28 +9,18 @@ from typing import Any
 import pytest
 from fastapi.testclient import TestClient
 from helpers.hub import ADMIN, EMS, JPEG, POSE, RESPONDER, ROBOT, TOKENS, bearer, detection, report, vitals
-from helpers.processes import free_port
+from helpers.hub_app import hub_client
 from sqlalchemy import select
 
-from artemis_hub.config import HubSettings
 from artemis_hub.event.models import AuditEntry
-from artemis_hub.main import create_app
 from artemis_hub.victim.models import Merge
 from artemis_shared.messages import RobotMessage, RobotStatus, Snapshot
 from artemis_shared.timeutil import utc_now
-from artemis_shared.zenoh_session import ZenohSettings
 
 
 @contextmanager
 def _hub(database_url: str, tokens: str = TOKENS) -> Iterator[TestClient]:
-    settings = HubSettings(
-        database_url=database_url,
-        tokens=tokens,
-        incident_id="inc",
-        triage_url=f"http://127.0.0.1:{free_port()}",  # nothing listens: victims wait for triage
-        zenoh=ZenohSettings(listen=[f"tcp/127.0.0.1:{free_port()}"]),
-    )
-    with TestClient(create_app(settings)) as test_client:  # the lifespan runs: ingest and triage workers too
+    with hub_client(database_url, tokens=tokens) as test_client:
         yield test_client
 
 

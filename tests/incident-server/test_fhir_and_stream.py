@@ -10,14 +10,11 @@ from typing import Any
 import pytest
 from fastapi.testclient import TestClient
 from fhir.resources.R4B.bundle import Bundle
-from helpers.hub import ADMIN, EMS, RESPONDER, TOKENS, bearer, detection, report
-from helpers.processes import free_port
+from helpers.hub import ADMIN, EMS, RESPONDER, bearer, detection, report
+from helpers.hub_app import hub_client
 from starlette.websockets import WebSocketDisconnect
 
-from artemis_hub.config import HubSettings
-from artemis_hub.main import create_app
 from artemis_shared.messages import Measurement, RobotMessage, VitalsReading
-from artemis_shared.zenoh_session import ZenohSettings
 
 
 @pytest.fixture
@@ -28,14 +25,7 @@ def client(tmp_path: Path) -> Iterator[TestClient]:
 
 @contextmanager
 def _hub(database: Path) -> Iterator[TestClient]:
-    settings = HubSettings(
-        database_url=f"sqlite:///{database}",
-        tokens=TOKENS,
-        incident_id="inc",
-        triage_url=f"http://127.0.0.1:{free_port()}",
-        zenoh=ZenohSettings(listen=[f"tcp/127.0.0.1:{free_port()}"]),
-    )
-    with TestClient(create_app(settings)) as test_client:
+    with hub_client(f"sqlite:///{database}") as test_client:
         yield test_client
 
 

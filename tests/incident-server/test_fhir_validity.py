@@ -9,27 +9,17 @@ from typing import Any
 
 from fastapi.testclient import TestClient
 from fhir.resources.R4B.bundle import Bundle
-from helpers.hub import ADMIN, EMS, RESPONDER, TOKENS, bearer, detection, encounter, report
-from helpers.processes import free_port
+from helpers.hub import ADMIN, EMS, RESPONDER, bearer, detection, encounter, report
+from helpers.hub_app import hub_client
 
-from artemis_hub.config import HubSettings
-from artemis_hub.main import create_app
 from artemis_shared.messages import Measurement, RobotMessage, VitalsReading
-from artemis_shared.zenoh_session import ZenohSettings
 
 R4_ID = re.compile(r"[A-Za-z0-9\-.]{1,64}")  # R4B's models check the characters, not the length
 
 
 @contextmanager
 def _hub(database: Path, incident_id: str = "inc") -> Iterator[TestClient]:
-    settings = HubSettings(
-        database_url=f"sqlite:///{database}",
-        tokens=TOKENS,
-        incident_id=incident_id,
-        triage_url=f"http://127.0.0.1:{free_port()}",
-        zenoh=ZenohSettings(listen=[f"tcp/127.0.0.1:{free_port()}"]),
-    )
-    with TestClient(create_app(settings)) as test_client:
+    with hub_client(f"sqlite:///{database}", incident_id) as test_client:
         yield test_client
 
 

@@ -4,24 +4,13 @@ from collections.abc import Iterator
 
 import pytest
 from fastapi.testclient import TestClient
-from helpers.hub import ADMIN, TOKENS, bearer, detection
-from helpers.processes import free_port
-
-from artemis_hub.config import HubSettings
-from artemis_hub.main import create_app
-from artemis_shared.zenoh_session import ZenohSettings
+from helpers.hub import ADMIN, bearer, detection
+from helpers.hub_app import hub_client
 
 
 @pytest.fixture
 def client(tmp_path: object) -> Iterator[TestClient]:
-    settings = HubSettings(
-        database_url=f"sqlite:///{tmp_path}/hub.db",
-        tokens=TOKENS,
-        incident_id="inc",
-        triage_url=f"http://127.0.0.1:{free_port()}",
-        zenoh=ZenohSettings(listen=[f"tcp/127.0.0.1:{free_port()}"]),
-    )
-    with TestClient(create_app(settings)) as test_client:
+    with hub_client(f"sqlite:///{tmp_path}/hub.db") as test_client:
         yield test_client
 
 

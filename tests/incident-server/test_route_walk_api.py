@@ -7,12 +7,8 @@ from typing import Any
 
 import pytest
 from fastapi.testclient import TestClient
-from helpers.hub import ADMIN, RESPONDER, ROBOT, TOKENS, bearer, detection, report
-from helpers.processes import free_port
-
-from artemis_hub.config import HubSettings
-from artemis_hub.main import create_app
-from artemis_shared.zenoh_session import ZenohSettings
+from helpers.hub import ADMIN, RESPONDER, ROBOT, bearer, detection, report
+from helpers.hub_app import hub_client
 
 WALL = {"x_min_m": 9, "y_min_m": 0, "x_max_m": 11, "y_max_m": 16}  # open above y = 16
 HEAP = {"x_min_m": 0, "y_min_m": 12, "x_max_m": 6, "y_max_m": 20}  # a victim 3 m into it is shut in
@@ -22,14 +18,7 @@ BEHIND_WALL, NEAR, IN_HEAP = (12.0, 2.0), (2.0, 9.0), (3.0, 16.0)
 
 @pytest.fixture
 def client(database_url: str) -> Iterator[TestClient]:
-    settings = HubSettings(
-        database_url=database_url,
-        tokens=TOKENS,
-        incident_id="inc",
-        triage_url=f"http://127.0.0.1:{free_port()}",  # nothing listens: victims wait for triage
-        zenoh=ZenohSettings(listen=[f"tcp/127.0.0.1:{free_port()}"]),
-    )
-    with TestClient(create_app(settings)) as test_client:
+    with hub_client(database_url) as test_client:
         yield test_client
 
 
